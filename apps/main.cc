@@ -1,0 +1,255 @@
+// camsonar: 3-D person tracking around a mobile robot from a monocular camera and an ultrasonic
+// array. This file only parses flags and dispatches; the work lives in the libraries.
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "apps/contact_sheet.h"
+#include "io/input_error.h"
+#include "io/run.h"
+#include "io/run_summary.h"
+#include "sim/simulate.h"
+
+DEFINE_string(run, "", "Run directory (see docs/run-format.md).");
+DEFINE_string(out, "",
+              "Output directory (or file, for contact-sheet). Written under a temporary "
+              "name and renamed when complete; an existing one is replaced.");
+DEFINE_string(scene, "indoor",
+              "Scene: indoor, outdoor (data/scenes/NAME.yaml) or a YAML file path.");
+DEFINE_double(duration_s, 60.0, "Simulated duration in seconds.");
+DEFINE_uint64(seed, 1, "Random seed; the same seed gives byte-identical CSV files.");
+DEFINE_string(robot, "static",
+              "Robot motion: static, or follow (the paper's proportional controller).");
+DEFINE_bool(
+    measurements_only, false,
+    "Skip rendering: write measurements.csv straight from the models with known Gaussian noise.");
+DEFINE_string(
+    truth_motion, "scene",
+    "With --measurements_only: scene (the walking person), random_walk or constant_velocity "
+    "(drawn from that model with the scene's noise level).");
+DEFINE_bool(sweep, false, "Write a sonar calibration sweep (sweep.csv) instead of a run.");
+DEFINE_double(sweep_step, 0.25, "Sweep grid step in metres.");
+DEFINE_int32(sweep_repeats, 1, "Readings per sweep grid point.");
+DEFINE_int32(frames, 12, "Number of frames on a contact sheet.");
+
+namespace {
+
+struct Command {
+  const char* summary;
+  const char* usage;
+  std::vector<const char*> flags;
+  int (*run)();
+};
+
+std::string DataDir() {
+  if (const char* env = std::getenv("CAMSONAR_DATA")) return env;
+  return CAMSONAR_DATA_DIR;
+}
+
+std::string ScenePath(const std::string& scene) {
+  if (scene.find('/') != std::string::npos || scene.find(".yaml") != std::string::npos)
+    return scene;
+  return DataDir() + "/scenes/" + scene + ".yaml";
+}
+
+void RequireFlag(const std::string& value, const char* name) {
+  if (value.empty()) throw std::invalid_argument(std::string("--") + name + " is required");
+}
+
+camsonar::SimulateOptions SimulateOptionsFromFlags(const std::string& command_line) {
+  camsonar::SimulateOptions o;
+  o.duration_s = FLAGS_duration_s;
+  o.seed = FLAGS_seed;
+  if (FLAGS_robot != "static" && FLAGS_robot != "follow") {
+    throw std::invalid_argument("--robot must be static or follow, not '" + FLAGS_robot + "'");
+  }
+  o.follow_robot = FLAGS_robot == "follow";
+  if (FLAGS_measurements_only && FLAGS_sweep) {
+    throw std::invalid_argument("--measurements_only and --sweep exclude each other");
+  }
+  o.mode = FLAGS_sweep               ? camsonar::SimulationMode::kSweep
+           : FLAGS_measurements_only ? camsonar::SimulationMode::kMeasurementsOnly
+                                     : camsonar::SimulationMode::kRendered;
+  if (FLAGS_truth_motion == "scene") {
+    o.truth_motion = camsonar::TruthMotion::kScene;
+  } else if (FLAGS_truth_motion == "random_walk") {
+    o.truth_motion = camsonar::TruthMotion::kRandomWalk;
+  } else if (FLAGS_truth_motion == "constant_velocity") {
+    o.truth_motion = camsonar::TruthMotion::kConstantVelocity;
+  } else {
+    throw std::invalid_argument("--truth_motion must be scene, random_walk or constant_velocity");
+  }
+  if (o.truth_motion != camsonar::TruthMotion::kScene && !FLAGS_measurements_only) {
+    throw std::invalid_argument("--truth_motion needs --measurements_only");
+  }
+  if (!(FLAGS_sweep_step > 0.01)) throw std::invalid_argument("--sweep_step must exceed 0.01 m");
+  if (FLAGS_sweep_repeats < 1) throw std::invalid_argument("--sweep_repeats must be at least 1");
+  o.sweep_step = FLAGS_sweep_step;
+  o.sweep_repeats = FLAGS_sweep_repeats;
+  o.command_line = command_line;
+  o.progress = [](double done, double total) {
+    std::fprintf(stderr, "  simulated %.0f / %.0f s\n", done, total);
+  };
+  return o;
+}
+
+std::string g_command_line;
+
+int CmdSimulate() {
+  RequireFlag(FLAGS_out, "out");
+  const camsonar::Scene scene = camsonar::LoadScene(ScenePath(FLAGS_scene));
+  const camsonar::SimulateOptions o = SimulateOptionsFromFlags(g_command_line);
+  const camsonar::SimulationSummary s = camsonar::Simulate(scene, o, FLAGS_out);
+  std::printf(
+      "wrote %s: %d frames, %d sonar readings, %d measurements, %d sweep samples in %.1f s\n",
+      FLAGS_out.c_str(), s.frames, s.sonar_readings, s.measurements, s.sweep_samples, s.seconds);
+  return 0;
+}
+
+int CmdInfo() {
+  RequireFlag(FLAGS_run, "run");
+  const camsonar::Run run = camsonar::LoadRun(FLAGS_run);
+  std::fputs(camsonar::FormatRunSummary(run, camsonar::SummariseRun(run)).c_str(), stdout);
+  return 0;
+}
+
+int CmdContactSheet() {
+  RequireFlag(FLAGS_run, "run");
+  RequireFlag(FLAGS_out, "out");
+  if (FLAGS_frames < 1 || FLAGS_frames > 64) throw std::invalid_argument("--frames must be 1..64");
+  camsonar::WriteContactSheet(camsonar::LoadRun(FLAGS_run), FLAGS_frames, FLAGS_out);
+  std::printf("wrote %s\n", FLAGS_out.c_str());
+  return 0;
+}
+
+int CmdDemo() {
+  std::string dir = FLAGS_run;
+  if (dir.empty()) {
+    dir = FLAGS_out.empty() ? "out/default-run" : FLAGS_out;
+    std::printf("no --run given: simulating the default run (scene %s, seed %lu, %.0f s) into %s\n",
+                FLAGS_scene.c_str(), static_cast<unsigned long>(FLAGS_seed), FLAGS_duration_s,
+                dir.c_str());
+    const camsonar::Scene scene = camsonar::LoadScene(ScenePath(FLAGS_scene));
+    const camsonar::SimulationSummary s =
+        camsonar::Simulate(scene, SimulateOptionsFromFlags(g_command_line), dir);
+    std::printf("simulated %d frames and %d sonar readings in %.1f s\n", s.frames, s.sonar_readings,
+                s.seconds);
+  }
+  const camsonar::Run run = camsonar::LoadRun(dir);
+  std::fputs(camsonar::FormatRunSummary(run, camsonar::SummariseRun(run)).c_str(), stdout);
+  return 0;
+}
+
+const std::map<std::string, Command>& Commands() {
+  static const std::map<std::string, Command> commands = {
+      {"simulate",
+       {"simulate a run, a measurement log or a sonar calibration sweep",
+        "camsonar simulate --scene=indoor|outdoor|FILE --duration_s=N --seed=N --out=DIR\n"
+        "                  [--robot=static|follow] [--measurements_only [--truth_motion=...]]\n"
+        "                  [--sweep [--sweep_step=M --sweep_repeats=N]]\n"
+        "Writes run.yaml, frames.avi, frames.csv, sonar.csv and truth.csv (docs/run-format.md);\n"
+        "with --measurements_only run.yaml, measurements.csv and truth.csv; with --sweep run.yaml\n"
+        "and sweep.csv. Scenes are described in docs/scenes.md.",
+        {"scene", "duration_s", "seed", "out", "robot", "measurements_only", "truth_motion",
+         "sweep", "sweep_step", "sweep_repeats"},
+        CmdSimulate}},
+      {"info",
+       {"validate a run and print a summary",
+        "camsonar info --run=DIR\n"
+        "Validates every file of the run as all commands do (exit status 2 and the file and line\n"
+        "on the first error), then prints duration, rates, gaps, missing echoes and truth.",
+        {"run"},
+        CmdInfo}},
+      {"contact-sheet",
+       {"save a PNG of frames showing occlusions and clear views",
+        "camsonar contact-sheet --run=DIR --out=FILE.png [--frames=12]",
+        {"run", "out", "frames"},
+        CmdContactSheet}},
+      {"demo",
+       {"the main job: simulate the default run when none is given, validate it, summarise it",
+        "camsonar demo [--run=DIR] [--out=DIR] [--scene=indoor --seed=1 --duration_s=60]",
+        {"run", "out", "scene", "seed", "duration_s", "robot"},
+        CmdDemo}},
+  };
+  return commands;
+}
+
+void PrintTopHelp() {
+  std::printf(
+      "camsonar: 3-D tracking of a person around a mobile robot from a monocular camera and an\n"
+      "ultrasonic array (Wang et al., \"Real-time 3D Human Tracking for Mobile Robots with\n"
+      "Multisensors\").\n\nusage: camsonar COMMAND [--flags]   (camsonar COMMAND --help for its "
+      "flags)\n\n"
+      "commands:\n");
+  for (const auto& [name, c] : Commands()) std::printf("  %-14s %s\n", name.c_str(), c.summary);
+  std::printf(
+      "\nexit status: 0 success, 2 bad input or flags (the message names the file and line).\n");
+}
+
+void PrintCommandHelp(const std::string& name, const Command& c) {
+  std::printf("camsonar %s: %s\n\nusage: %s\n\nflags:\n", name.c_str(), c.summary, c.usage);
+  for (const char* flag : c.flags) {
+    gflags::CommandLineFlagInfo info;
+    if (!gflags::GetCommandLineFlagInfo(flag, &info)) continue;
+    std::printf("  --%s (%s, default '%s')\n      %s\n", info.name.c_str(), info.type.c_str(),
+                info.default_value.c_str(), info.description.c_str());
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  FLAGS_logtostderr = true;
+  google::InitGoogleLogging(argv[0]);
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
+      std::string(argv[1]) == "help") {
+    PrintTopHelp();
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string name = argv[1];
+  const auto it = Commands().find(name);
+  if (it == Commands().end()) {
+    std::fprintf(stderr, "camsonar: unknown command '%s' (camsonar --help lists them)\n",
+                 name.c_str());
+    return 2;
+  }
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h" || a == "-help") {
+      PrintCommandHelp(name, it->second);
+      return 0;
+    }
+    g_command_line += (g_command_line.empty() ? "camsonar " + name + " " : " ") + a;
+  }
+  if (g_command_line.empty()) g_command_line = "camsonar " + name;
+  // gflags sees the command's flags only; unknown flags are an error.
+  std::vector<char*> args = {argv[0]};
+  for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+  int n = static_cast<int>(args.size());
+  char** a = args.data();
+  gflags::SetUsageMessage("camsonar COMMAND --help");
+  gflags::ParseCommandLineNonHelpFlags(&n, &a, true);
+  if (n > 1) {
+    std::fprintf(stderr, "camsonar %s: unexpected argument '%s'\n", name.c_str(), a[1]);
+    return 2;
+  }
+  try {
+    return it->second.run();
+  } catch (const camsonar::InputError& e) {
+    std::fprintf(stderr, "camsonar %s: error: %s\n", name.c_str(), e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "camsonar %s: error: %s\n", name.c_str(), e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "camsonar %s: error: %s\n", name.c_str(), e.what());
+    return 1;
+  }
+}

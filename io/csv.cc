@@ -1,0 +1,155 @@
+#include "io/csv.h"
+
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/input_error.h"
+
+namespace camsonar {
+namespace {
+
+std::string Trim(const std::string& s) {
+  size_t b = 0, e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  return s.substr(b, e - b);
+}
+
+std::vector<std::string> Split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, ',')) out.push_back(Trim(field));
+  if (!line.empty() && line.back() == ',') out.push_back("");
+  return out;
+}
+
+std::string Join(const std::vector<std::string>& v) {
+  std::string out;
+  for (size_t i = 0; i < v.size(); ++i) out += (i ? "," : "") + v[i];
+  return out;
+}
+
+}  // namespace
+
+std::vector<CsvRow> ReadCsv(const std::string& path, const std::vector<std::string>& header) {
+  if (!std::filesystem::exists(path)) throw InputError(path, 0, "missing file");
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "cannot open file");
+  std::string line;
+  int line_no = 0;
+  bool have_header = false;
+  std::vector<CsvRow> rows;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::string trimmed = Trim(line);
+    if (trimmed.empty() || trimmed[0] == '#') continue;
+    std::vector<std::string> fields = Split(trimmed);
+    if (!have_header) {
+      if (fields != header) {
+        throw InputError(path, line_no,
+                         "header is '" + trimmed + "', expected '" + Join(header) + "'");
+      }
+      have_header = true;
+      continue;
+    }
+    if (fields.size() != header.size()) {
+      throw InputError(path, line_no,
+                       "has " + std::to_string(fields.size()) + " columns, expected " +
+                           std::to_string(header.size()) + " (" + Join(header) + ")");
+    }
+    rows.push_back({line_no, std::move(fields)});
+  }
+  if (in.bad()) throw InputError(path, line_no, "read error");
+  if (!have_header) throw InputError(path, 0, "is empty, expected header '" + Join(header) + "'");
+  return rows;
+}
+
+double ParseCsvNumber(const std::string& path, const CsvRow& row, size_t column,
+                      const std::vector<std::string>& header, bool allow_missing) {
+  const std::string& s = row.fields.at(column);
+  const std::string where = "column " + std::to_string(column + 1) + " (" + header[column] + ")";
+  std::string lower;
+  for (char c : s) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (s.empty() || lower == "nan") {
+    if (allow_missing) return std::nan("");
+    throw InputError(path, row.line, where + ": a value is required here");
+  }
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(v)) {
+    throw InputError(path, row.line, where + ": '" + s + "' is not a finite number");
+  }
+  return v;
+}
+
+CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& header)
+    : path_(path) {
+  file_ = std::fopen(path.c_str(), "w");
+  if (!file_) throw InputError(path, 0, "cannot create file");
+  for (const auto& h : header) Field(h);
+  EndRow();
+}
+
+CsvWriter::~CsvWriter() {
+  if (file_) std::fclose(file_);
+}
+
+void CsvWriter::Separator() {
+  if (!first_in_row_) std::fputc(',', file_);
+  first_in_row_ = false;
+}
+
+CsvWriter& CsvWriter::Field(double value, int decimals) {
+  Separator();
+  if (std::isnan(value)) {
+    std::fputs("nan", file_);
+  } else {
+    std::fprintf(file_, "%.*f", decimals, value);
+  }
+  return *this;
+}
+
+CsvWriter& CsvWriter::FieldSignificant(double value, int digits) {
+  Separator();
+  if (std::isnan(value)) {
+    std::fputs("nan", file_);
+  } else {
+    std::fprintf(file_, "%.*g", digits, value);
+  }
+  return *this;
+}
+
+CsvWriter& CsvWriter::Field(long value) {
+  Separator();
+  std::fprintf(file_, "%ld", value);
+  return *this;
+}
+
+CsvWriter& CsvWriter::Field(const std::string& value) {
+  Separator();
+  std::fputs(value.c_str(), file_);
+  return *this;
+}
+
+void CsvWriter::EndRow() {
+  std::fputc('\n', file_);
+  first_in_row_ = true;
+}
+
+void CsvWriter::Close() {
+  if (!file_) return;
+  const bool failed = std::ferror(file_) != 0;
+  const bool close_failed = std::fclose(file_) != 0;
+  file_ = nullptr;
+  if (failed || close_failed) throw InputError(path_, 0, "write failed (disk full?)");
+}
+
+}  // namespace camsonar

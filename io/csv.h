@@ -1,0 +1,49 @@
+// Strict CSV: a fixed header, a fixed column count, numbers that parse to the last character.
+// Readers built on it report the first offending line and never return partial tables.
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace camsonar {
+
+struct CsvRow {
+  int line = 0;                     // 1-based line number in the file
+  std::vector<std::string> fields;  // trimmed of surrounding blanks
+};
+
+// Reads `path`, requiring its first line to equal `header` (comma separated). Blank lines and
+// lines starting with '#' are skipped. Throws InputError on a missing file, a wrong header or a
+// row whose column count differs from the header's.
+std::vector<CsvRow> ReadCsv(const std::string& path, const std::vector<std::string>& header);
+
+// Parses one field as a finite double. With `allow_missing`, an empty field or "nan" (any case)
+// gives NaN. Throws InputError naming the file, line and column otherwise.
+double ParseCsvNumber(const std::string& path, const CsvRow& row, size_t column,
+                      const std::vector<std::string>& header, bool allow_missing = false);
+
+// Writes rows with fixed formatting, so that the same values give the same bytes.
+class CsvWriter {
+ public:
+  CsvWriter(const std::string& path, const std::vector<std::string>& header);
+  ~CsvWriter();
+  CsvWriter(const CsvWriter&) = delete;
+  CsvWriter& operator=(const CsvWriter&) = delete;
+
+  CsvWriter& Field(double value, int decimals);           // NaN is written as "nan"
+  CsvWriter& FieldSignificant(double value, int digits);  // %.*g, for variances
+  CsvWriter& Field(long value);
+  CsvWriter& Field(const std::string& value);
+  void EndRow();
+  // Flushes and closes; throws InputError when the disk write failed.
+  void Close();
+
+ private:
+  void Separator();
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  bool first_in_row_ = true;
+};
+
+}  // namespace camsonar

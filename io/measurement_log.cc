@@ -1,0 +1,67 @@
+#include "io/measurement_log.h"
+
+#include "io/csv.h"
+#include "io/input_error.h"
+
+namespace camsonar {
+namespace {
+const std::vector<std::string> kHeader = {"arrival_t", "t",   "sensor", "z0",
+                                          "z1",        "c00", "c01",    "c11"};
+}
+
+const char* SensorName(Sensor s) { return s == Sensor::kCamera ? "camera" : "sonar"; }
+
+std::vector<Measurement> ReadMeasurementLog(const std::string& path) {
+  std::vector<Measurement> out;
+  double last_arrival = -1e300;
+  for (const CsvRow& row : ReadCsv(path, kHeader)) {
+    Measurement m;
+    m.arrival_t = ParseCsvNumber(path, row, 0, kHeader);
+    m.t = ParseCsvNumber(path, row, 1, kHeader);
+    const std::string& sensor = row.fields[2];
+    if (sensor == "camera") {
+      m.sensor = Sensor::kCamera;
+    } else if (sensor == "sonar") {
+      m.sensor = Sensor::kSonar;
+    } else {
+      throw InputError(path, row.line,
+                       "column 3 (sensor): '" + sensor + "' is not a sensor (camera or sonar)");
+    }
+    m.z << ParseCsvNumber(path, row, 3, kHeader), ParseCsvNumber(path, row, 4, kHeader);
+    const double c00 = ParseCsvNumber(path, row, 5, kHeader);
+    const double c01 = ParseCsvNumber(path, row, 6, kHeader);
+    const double c11 = ParseCsvNumber(path, row, 7, kHeader);
+    if (m.t < 0) throw InputError(path, row.line, "column 2 (t): time is negative");
+    if (m.arrival_t < m.t) {
+      throw InputError(path, row.line,
+                       "arrival_t is before t: a measurement cannot arrive "
+                       "before it is taken");
+    }
+    if (m.arrival_t < last_arrival) {
+      throw InputError(path, row.line, "arrival_t goes backwards: rows must be in arrival order");
+    }
+    if (!(c00 > 0 && c11 > 0 && c00 * c11 - c01 * c01 > 0)) {
+      throw InputError(path, row.line, "covariance [c00 c01; c01 c11] is not positive definite");
+    }
+    last_arrival = m.arrival_t;
+    m.covariance << c00, c01, c01, c11;
+    out.push_back(m);
+  }
+  return out;
+}
+
+void WriteMeasurementLog(const std::vector<Measurement>& log, const std::string& path) {
+  CsvWriter w(path, kHeader);
+  for (const Measurement& m : log) {
+    const int zdec = m.sensor == Sensor::kCamera ? 4 : 6;
+    w.Field(m.arrival_t, 6).Field(m.t, 6).Field(std::string(SensorName(m.sensor)));
+    w.Field(m.z(0), zdec).Field(m.z(1), zdec);
+    w.FieldSignificant(m.covariance(0, 0), 10)
+        .FieldSignificant(m.covariance(0, 1), 10)
+        .FieldSignificant(m.covariance(1, 1), 10);
+    w.EndRow();
+  }
+  w.Close();
+}
+
+}  // namespace camsonar

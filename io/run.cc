@@ -1,0 +1,461 @@
+#include "io/run.h"
+
+#include <unistd.h>
+
+#include <Eigen/LU>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "io/csv.h"
+#include "io/input_error.h"
+
+namespace camsonar {
+namespace fs = std::filesystem;
+namespace {
+
+// Reads typed fields out of run.yaml with errors that name the field's path.
+class YamlReader {
+ public:
+  explicit YamlReader(const std::string& path) : path_(path) {}
+
+  cv::FileNode Child(const cv::FileNode& parent, const std::string& parent_name,
+                     const std::string& key, bool required = true) const {
+    const cv::FileNode n = parent[key];
+    if (n.empty() && required) throw Error(Join(parent_name, key), "missing field");
+    return n;
+  }
+
+  double Number(const cv::FileNode& parent, const std::string& parent_name, const std::string& key,
+                double lo, double hi) const {
+    const std::string name = Join(parent_name, key);
+    const cv::FileNode n = Child(parent, parent_name, key);
+    return CheckRange(name, ToNumber(n, name), lo, hi);
+  }
+
+  std::vector<double> Numbers(const cv::FileNode& parent, const std::string& parent_name,
+                              const std::string& key, size_t count, double lo, double hi) const {
+    const std::string name = Join(parent_name, key);
+    const cv::FileNode n = Child(parent, parent_name, key);
+    if (!n.isSeq() || n.size() != count) {
+      throw Error(name, "expected a list of " + std::to_string(count) + " numbers");
+    }
+    std::vector<double> out;
+    for (size_t i = 0; i < count; ++i) {
+      const std::string item = name + "[" + std::to_string(i) + "]";
+      out.push_back(CheckRange(item, ToNumber(n[static_cast<int>(i)], item), lo, hi));
+    }
+    return out;
+  }
+
+  std::string String(const cv::FileNode& parent, const std::string& parent_name,
+                     const std::string& key, bool required = true) const {
+    const cv::FileNode n = Child(parent, parent_name, key, required);
+    if (n.empty()) return "";
+    if (!n.isString()) throw Error(Join(parent_name, key), "expected a string");
+    return static_cast<std::string>(n);
+  }
+
+  InputError Error(const std::string& name, const std::string& what) const {
+    return InputError(path_, 0, "field '" + name + "': " + what);
+  }
+
+ private:
+  static std::string Join(const std::string& a, const std::string& b) {
+    return a.empty() ? b : a + "." + b;
+  }
+  double ToNumber(const cv::FileNode& n, const std::string& name) const {
+    if (!n.isReal() && !n.isInt()) throw Error(name, "is not a number");
+    const double v = static_cast<double>(n);
+    if (!std::isfinite(v)) throw Error(name, "is not finite");
+    return v;
+  }
+  double CheckRange(const std::string& name, double v, double lo, double hi) const {
+    if (v < lo || v > hi) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%g is out of range [%g, %g]", v, lo, hi);
+      throw Error(name, buf);
+    }
+    return v;
+  }
+  std::string path_;
+};
+
+Eigen::Vector3d ToVector3(const std::vector<double>& v, size_t offset = 0) {
+  return Eigen::Vector3d(v[offset], v[offset + 1], v[offset + 2]);
+}
+
+void RequireIncreasing(const std::string& path, int line, double t, double previous,
+                       const char* what) {
+  if (!(t > previous)) {
+    throw InputError(path, line,
+                     std::string(what) + " goes backwards or repeats (" + std::to_string(t) +
+                         " after " + std::to_string(previous) + ")");
+  }
+}
+
+}  // namespace
+
+RunConfig ReadRunConfig(const std::string& path) {
+  if (!fs::exists(path)) throw InputError(path, 0, "missing file");
+  cv::FileStorage storage;
+  try {
+    if (!storage.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML)) {
+      throw InputError(path, 0, "cannot open file");
+    }
+  } catch (const cv::Exception& e) {
+    throw InputError(path, 0, "not valid YAML: " + e.msg);
+  }
+  const YamlReader yaml(path);
+  const cv::FileNode root = storage.root();
+  RunConfig c;
+  const double version = yaml.Number(root, "", "format_version", 1, 1000);
+  if (version != kRunFormatVersion) {
+    throw yaml.Error("format_version",
+                     "this camsonar reads version " + std::to_string(kRunFormatVersion));
+  }
+  c.description = yaml.String(root, "", "description", false);
+
+  const cv::FileNode cam = yaml.Child(root, "", "camera");
+  if (!cam.isMap()) throw yaml.Error("camera", "expected a map");
+  CameraModel& k = c.camera;
+  k.width = static_cast<int>(yaml.Number(cam, "camera", "image_width", 16, 20000));
+  k.height = static_cast<int>(yaml.Number(cam, "camera", "image_height", 16, 20000));
+  k.fx = yaml.Number(cam, "camera", "fx", 1, 1e5);
+  k.fy = yaml.Number(cam, "camera", "fy", 1, 1e5);
+  k.cx = yaml.Number(cam, "camera", "cx", 0, k.width);
+  k.cy = yaml.Number(cam, "camera", "cy", 0, k.height);
+  const auto dist = yaml.Numbers(cam, "camera", "distortion", 5, -100, 100);
+  std::copy(dist.begin(), dist.end(), k.distortion.begin());
+  const auto r = yaml.Numbers(cam, "camera", "R_cam_robot", 9, -1.0 - 1e-9, 1.0 + 1e-9);
+  k.R_cam_robot = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(r.data());
+  if ((k.R_cam_robot.transpose() * k.R_cam_robot - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+      k.R_cam_robot.determinant() < 0) {
+    throw yaml.Error("camera.R_cam_robot", "is not a rotation (orthonormal, determinant +1)");
+  }
+  k.t_cam_robot = ToVector3(yaml.Numbers(cam, "camera", "t_cam_robot", 3, -10, 10));
+  c.camera_rate_hz = yaml.Number(cam, "camera", "rate_hz", 0.1, 1000);
+
+  const cv::FileNode sonar = yaml.Child(root, "", "sonar");
+  if (!sonar.isMap()) throw yaml.Error("sonar", "expected a map");
+  const auto rec = yaml.Numbers(sonar, "sonar", "receivers", 3 * kNumReceivers, -10, 10);
+  for (int i = 0; i < kNumReceivers; ++i) c.sonar.receivers[i] = ToVector3(rec, 3 * i);
+  for (int i = 1; i < kNumReceivers; ++i) {
+    const Eigen::Vector3d d = c.sonar.receivers[i] - c.sonar.receivers[0];
+    if (std::abs(d.x()) > 1e-6 || std::abs(d.z()) > 1e-6) {
+      throw yaml.Error("sonar.receivers",
+                       "receivers must lie on one line parallel to the robot's y axis "
+                       "(equal x and z), as eq. (sonar_measure) assumes");
+    }
+    if (!(c.sonar.receivers[i].y() > c.sonar.receivers[i - 1].y())) {
+      throw yaml.Error("sonar.receivers", "receivers must be listed in increasing y, distinct");
+    }
+  }
+  const auto em = yaml.Numbers(sonar, "sonar", "emitter_offsets", 3 * kNumEmitters, -1, 1);
+  for (int j = 0; j < kNumEmitters; ++j) c.sonar.emitter_offsets[j] = ToVector3(em, 3 * j);
+  const bool has_speed = !sonar["speed_of_sound_mps"].empty();
+  const bool has_temp = !sonar["temperature_c"].empty();
+  if (has_speed == has_temp) {
+    throw yaml.Error("sonar", "give exactly one of speed_of_sound_mps and temperature_c");
+  }
+  c.sonar.speed_of_sound_mps =
+      has_speed
+          ? yaml.Number(sonar, "sonar", "speed_of_sound_mps", 300, 400)
+          : SpeedOfSoundFromTemperature(yaml.Number(sonar, "sonar", "temperature_c", -40, 60));
+  c.sonar_rate_hz = yaml.Number(sonar, "sonar", "rate_hz", 0.1, 1000);
+
+  const cv::FileNode person = yaml.Child(root, "", "person");
+  c.person_height_m = yaml.Number(person, "person", "height_m", 0.5, 2.5);
+  c.initial_position = ToVector3(yaml.Numbers(person, "person", "initial_position", 3, -50, 50));
+  if (c.initial_position.x() <= c.sonar.Origin().x()) {
+    throw yaml.Error("person.initial_position",
+                     "must be in front of the sonar array (x > array x)");
+  }
+
+  const cv::FileNode frames = yaml.Child(root, "", "frames");
+  const std::string source = yaml.String(frames, "frames", "source");
+  if (source == "video") {
+    c.frame_source = FrameSource::kVideo;
+    c.video_file = yaml.String(frames, "frames", "video");
+  } else if (source == "images") {
+    c.frame_source = FrameSource::kImages;
+    c.image_pattern = yaml.String(frames, "frames", "image_pattern");
+    char probe[512];
+    if (std::snprintf(probe, sizeof probe, c.image_pattern.c_str(), 0L) <= 0 ||
+        c.image_pattern.find('%') == std::string::npos) {
+      throw yaml.Error("frames.image_pattern", "must hold one printf integer field, e.g. %06d");
+    }
+  } else if (source == "none") {
+    c.frame_source = FrameSource::kNone;
+  } else {
+    throw yaml.Error("frames.source", "'" + source + "' is not one of video, images, none");
+  }
+  return c;
+}
+
+void WriteRunConfig(const RunConfig& c, const std::string& path) {
+  cv::FileStorage out(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+  if (!out.isOpened()) throw InputError(path, 0, "cannot create file");
+  out << "format_version" << kRunFormatVersion;
+  out << "description" << c.description;
+  const CameraModel& k = c.camera;
+  out << "camera"
+      << "{";
+  out << "image_width" << k.width << "image_height" << k.height;
+  out << "fx" << k.fx << "fy" << k.fy << "cx" << k.cx << "cy" << k.cy;
+  out << "distortion"
+      << "[:";
+  for (double d : k.distortion) out << d;
+  out << "]";
+  out << "R_cam_robot"
+      << "[:";
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out << k.R_cam_robot(i, j);
+  out << "]";
+  out << "t_cam_robot"
+      << "[:" << k.t_cam_robot.x() << k.t_cam_robot.y() << k.t_cam_robot.z() << "]";
+  out << "rate_hz" << c.camera_rate_hz;
+  out << "}";
+  out << "sonar"
+      << "{";
+  out << "receivers"
+      << "[:";
+  for (const auto& r : c.sonar.receivers) out << r.x() << r.y() << r.z();
+  out << "]";
+  out << "emitter_offsets"
+      << "[:";
+  for (const auto& e : c.sonar.emitter_offsets) out << e.x() << e.y() << e.z();
+  out << "]";
+  out << "speed_of_sound_mps" << c.sonar.speed_of_sound_mps;
+  out << "rate_hz" << c.sonar_rate_hz;
+  out << "}";
+  out << "person"
+      << "{";
+  out << "height_m" << c.person_height_m;
+  out << "initial_position"
+      << "[:" << c.initial_position.x() << c.initial_position.y() << c.initial_position.z() << "]";
+  out << "}";
+  out << "frames"
+      << "{";
+  switch (c.frame_source) {
+    case FrameSource::kVideo:
+      out << "source"
+          << "video"
+          << "video" << c.video_file;
+      break;
+    case FrameSource::kImages:
+      out << "source"
+          << "images"
+          << "image_pattern" << c.image_pattern;
+      break;
+    case FrameSource::kNone:
+      out << "source"
+          << "none";
+      break;
+  }
+  out << "}";
+  out.release();
+}
+
+namespace {
+const std::vector<std::string> kFramesHeader = {"index", "t"};
+const std::vector<std::string> kSonarHeader = {"t", "tof_1", "tof_2", "tof_3", "tof_4"};
+const std::vector<std::string> kTruthHeader = {"t", "x", "y", "z", "u", "v", "w", "h", "visible"};
+}  // namespace
+
+std::vector<FrameStamp> ReadFramesCsv(const std::string& path) {
+  std::vector<FrameStamp> out;
+  for (const CsvRow& row : ReadCsv(path, kFramesHeader)) {
+    FrameStamp f;
+    const double index = ParseCsvNumber(path, row, 0, kFramesHeader);
+    f.t = ParseCsvNumber(path, row, 1, kFramesHeader);
+    if (index != static_cast<double>(static_cast<long>(out.size()))) {
+      throw InputError(path, row.line,
+                       "index " + row.fields[0] + " breaks the sequence 0, 1, 2, ... (expected " +
+                           std::to_string(out.size()) + ")");
+    }
+    if (f.t < 0) throw InputError(path, row.line, "column 2 (t): time is negative");
+    if (!out.empty()) RequireIncreasing(path, row.line, f.t, out.back().t, "time");
+    f.index = static_cast<long>(index);
+    out.push_back(f);
+  }
+  return out;
+}
+
+std::vector<SonarReading> ReadSonarCsv(const std::string& path) {
+  std::vector<SonarReading> out;
+  for (const CsvRow& row : ReadCsv(path, kSonarHeader)) {
+    SonarReading s;
+    s.t = ParseCsvNumber(path, row, 0, kSonarHeader);
+    if (s.t < 0) throw InputError(path, row.line, "column 1 (t): time is negative");
+    if (!out.empty()) RequireIncreasing(path, row.line, s.t, out.back().t, "time");
+    for (int i = 0; i < kNumReceivers; ++i) {
+      const double tof = ParseCsvNumber(path, row, i + 1, kSonarHeader, /*allow_missing=*/true);
+      if (!std::isnan(tof) && !(tof > 0 && tof <= kMaxTofS)) {
+        throw InputError(path, row.line,
+                         "column " + std::to_string(i + 2) + " (" + kSonarHeader[i + 1] +
+                             "): " + row.fields[i + 1] + " s is out of physical range (0, " +
+                             std::to_string(kMaxTofS) + "] s");
+      }
+      s.tof_s[i] = tof;
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::vector<TruthSample> ReadTruthCsv(const std::string& path) {
+  std::vector<TruthSample> out;
+  for (const CsvRow& row : ReadCsv(path, kTruthHeader)) {
+    TruthSample s;
+    s.t = ParseCsvNumber(path, row, 0, kTruthHeader);
+    if (s.t < 0) throw InputError(path, row.line, "column 1 (t): time is negative");
+    if (!out.empty()) RequireIncreasing(path, row.line, s.t, out.back().t, "time");
+    for (int i = 0; i < 3; ++i) {
+      s.position(i) = ParseCsvNumber(path, row, i + 1, kTruthHeader);
+      if (std::abs(s.position(i)) > kMaxPositionM) {
+        throw InputError(path, row.line,
+                         "column " + std::to_string(i + 2) + " (" + kTruthHeader[i + 1] +
+                             "): position beyond " + std::to_string(kMaxPositionM) + " m");
+      }
+    }
+    s.box.u = ParseCsvNumber(path, row, 4, kTruthHeader, true);
+    s.box.v = ParseCsvNumber(path, row, 5, kTruthHeader, true);
+    s.box.w = ParseCsvNumber(path, row, 6, kTruthHeader, true);
+    s.box.h = ParseCsvNumber(path, row, 7, kTruthHeader, true);
+    if (s.box.w < 0 || s.box.h < 0) {
+      throw InputError(path, row.line, "box width and height must not be negative");
+    }
+    s.visible = ParseCsvNumber(path, row, 8, kTruthHeader);
+    if (s.visible < 0 || s.visible > 1) {
+      throw InputError(path, row.line, "column 9 (visible): must be a fraction in [0, 1]");
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+void WriteFramesCsv(const std::vector<FrameStamp>& frames, const std::string& path) {
+  CsvWriter w(path, kFramesHeader);
+  for (const FrameStamp& f : frames) {
+    w.Field(f.index).Field(f.t, 6);
+    w.EndRow();
+  }
+  w.Close();
+}
+
+void WriteSonarCsv(const std::vector<SonarReading>& readings, const std::string& path) {
+  CsvWriter w(path, kSonarHeader);
+  for (const SonarReading& s : readings) {
+    w.Field(s.t, 6);
+    for (double tof : s.tof_s) w.Field(tof, 9);
+    w.EndRow();
+  }
+  w.Close();
+}
+
+void WriteTruthCsv(const std::vector<TruthSample>& truth, const std::string& path) {
+  CsvWriter w(path, kTruthHeader);
+  for (const TruthSample& s : truth) {
+    w.Field(s.t, 6).Field(s.position.x(), 6).Field(s.position.y(), 6).Field(s.position.z(), 6);
+    w.Field(s.box.u, 3).Field(s.box.v, 3).Field(s.box.w, 3).Field(s.box.h, 3);
+    w.Field(s.visible, 4);
+    w.EndRow();
+  }
+  w.Close();
+}
+
+std::string FrameImagePath(const Run& run, long index) {
+  char name[1024];
+  std::snprintf(name, sizeof name, run.config.image_pattern.c_str(), index);
+  return run.dir + "/" + name;
+}
+
+Run LoadRun(const std::string& dir, bool check_frames) {
+  if (!fs::is_directory(dir)) throw InputError(dir, 0, "is not a run directory");
+  Run run;
+  run.dir = dir;
+  run.config = ReadRunConfig(dir + "/run.yaml");
+  const RunConfig& c = run.config;
+  if (c.frame_source != FrameSource::kNone) run.frames = ReadFramesCsv(dir + "/frames.csv");
+  if (fs::exists(dir + "/sonar.csv") || c.frame_source != FrameSource::kNone) {
+    run.sonar = ReadSonarCsv(dir + "/sonar.csv");
+  }
+  run.has_truth = fs::exists(dir + "/truth.csv");
+  if (run.has_truth) run.truth = ReadTruthCsv(dir + "/truth.csv");
+  run.has_measurements = fs::exists(dir + "/measurements.csv");
+  if (run.has_measurements) run.measurements = ReadMeasurementLog(dir + "/measurements.csv");
+  if (c.frame_source == FrameSource::kNone && !run.has_measurements) {
+    throw InputError(dir, 0, "a run without frames (frames.source: none) needs measurements.csv");
+  }
+
+  if (check_frames && c.frame_source == FrameSource::kVideo) {
+    const std::string video = dir + "/" + c.video_file;
+    if (!fs::exists(video)) throw InputError(video, 0, "missing file (named by run.yaml)");
+    cv::VideoCapture cap(video, cv::CAP_ANY);
+    if (!cap.isOpened()) throw InputError(video, 0, "cannot be opened as a video");
+    const long count = static_cast<long>(cap.get(cv::CAP_PROP_FRAME_COUNT));
+    if (count != static_cast<long>(run.frames.size())) {
+      throw InputError(video, 0,
+                       "holds " + std::to_string(count) + " frames but frames.csv lists " +
+                           std::to_string(run.frames.size()));
+    }
+    const int w = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_WIDTH));
+    const int h = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_HEIGHT));
+    if (w != c.camera.width || h != c.camera.height) {
+      throw InputError(video, 0,
+                       "frames are " + std::to_string(w) + "x" + std::to_string(h) +
+                           ", run.yaml says " + std::to_string(c.camera.width) + "x" +
+                           std::to_string(c.camera.height));
+    }
+  } else if (check_frames && c.frame_source == FrameSource::kImages) {
+    for (const FrameStamp& f : run.frames) {
+      const std::string p = FrameImagePath(run, f.index);
+      if (!fs::exists(p)) throw InputError(p, 0, "missing frame image (listed in frames.csv)");
+    }
+    if (!run.frames.empty()) {
+      const std::string p = FrameImagePath(run, 0);
+      const cv::Mat first = cv::imread(p, cv::IMREAD_COLOR);
+      if (first.empty()) throw InputError(p, 0, "cannot be read as an image");
+      if (first.cols != c.camera.width || first.rows != c.camera.height) {
+        throw InputError(p, 0,
+                         "image is " + std::to_string(first.cols) + "x" +
+                             std::to_string(first.rows) + ", run.yaml says " +
+                             std::to_string(c.camera.width) + "x" +
+                             std::to_string(c.camera.height));
+      }
+    }
+  }
+  return run;
+}
+
+OutputDir::OutputDir(const std::string& target) : target_(target) {
+  fs::path t(target);
+  if (t.has_parent_path() && !fs::exists(t.parent_path())) {
+    fs::create_directories(t.parent_path());
+  }
+  tmp_ = target + ".tmp-" + std::to_string(::getpid());
+  fs::remove_all(tmp_);
+  if (!fs::create_directory(tmp_)) throw InputError(tmp_, 0, "cannot create directory");
+}
+
+OutputDir::~OutputDir() {
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove_all(tmp_, ec);
+  }
+}
+
+void OutputDir::Commit() {
+  const std::string old = target_ + ".old-" + std::to_string(::getpid());
+  const bool had_old = fs::exists(target_);
+  if (had_old) fs::rename(target_, old);
+  fs::rename(tmp_, target_);
+  if (had_old) fs::remove_all(old);
+  committed_ = true;
+}
+
+}  // namespace camsonar

@@ -1,0 +1,103 @@
+// The recorded-run format (docs/run-format.md): a directory with run.yaml, frames (an MJPG .avi
+// or an image sequence) with frames.csv, sonar.csv, and optionally truth.csv and measurements.csv.
+// Every reader validates strictly and throws InputError naming the file and line.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/measurement_log.h"
+#include "sonar/sonar_model.h"
+#include "vision/camera_model.h"
+
+namespace camsonar {
+
+constexpr int kRunFormatVersion = 1;
+
+enum class FrameSource { kNone, kVideo, kImages };
+
+struct RunConfig {
+  CameraModel camera;
+  double camera_rate_hz = 25.0;
+  SonarArray sonar;
+  double sonar_rate_hz = 5.0;
+  double person_height_m = 1.75;
+  Eigen::Vector3d initial_position = Eigen::Vector3d(3, 0, 0);  // pod, robot frame
+  FrameSource frame_source = FrameSource::kVideo;
+  std::string video_file = "frames.avi";          // relative to the run directory
+  std::string image_pattern = "frames/%06d.png";  // printf pattern of the frame index
+  std::string description;                        // free text, e.g. how it was made
+};
+
+struct FrameStamp {
+  long index = 0;
+  double t = 0;
+};
+
+struct SonarReading {
+  double t = 0;
+  std::array<double, kNumReceivers> tof_s;  // NaN: no echo
+};
+
+struct TruthSample {
+  double t = 0;
+  Eigen::Vector3d position;  // pod, robot frame
+  PixelBox box;              // the person's true extent in the image; NaN when not projectable
+  double visible = 0;        // fraction of the person's pixels that are in the image and unoccluded
+};
+
+struct Run {
+  std::string dir;
+  RunConfig config;
+  std::vector<FrameStamp> frames;
+  std::vector<SonarReading> sonar;
+  std::vector<TruthSample> truth;         // empty when truth.csv is absent
+  std::vector<Measurement> measurements;  // empty when measurements.csv is absent
+  bool has_truth = false;
+  bool has_measurements = false;
+};
+
+// Physical limits the readers enforce.
+constexpr double kMaxTofS = 0.1;          // ~34 m of travel: far beyond any array's range
+constexpr double kMaxPositionM = 1000.0;  // sanity bound on truth, far beyond any sensor
+
+RunConfig ReadRunConfig(const std::string& yaml_path);
+void WriteRunConfig(const RunConfig& config, const std::string& yaml_path);
+
+std::vector<FrameStamp> ReadFramesCsv(const std::string& path);
+std::vector<SonarReading> ReadSonarCsv(const std::string& path);
+std::vector<TruthSample> ReadTruthCsv(const std::string& path);
+void WriteFramesCsv(const std::vector<FrameStamp>& frames, const std::string& path);
+void WriteSonarCsv(const std::vector<SonarReading>& readings, const std::string& path);
+void WriteTruthCsv(const std::vector<TruthSample>& truth, const std::string& path);
+
+// Reads and validates a whole run directory, including that the frames on disk match
+// frames.csv (count and image size). `check_frames` = false skips opening the video.
+Run LoadRun(const std::string& dir, bool check_frames = true);
+
+// Path of frame `index` for an image-sequence run.
+std::string FrameImagePath(const Run& run, long index);
+
+// A directory written under a temporary name and renamed into place by Commit(), so a failed
+// or interrupted command leaves nothing half-written. An existing target is replaced only at
+// Commit(). Destruction without Commit() removes the temporary directory.
+class OutputDir {
+ public:
+  explicit OutputDir(const std::string& target);
+  ~OutputDir();
+  OutputDir(const OutputDir&) = delete;
+  OutputDir& operator=(const OutputDir&) = delete;
+  const std::string& path() const { return tmp_; }
+  std::string File(const std::string& name) const { return tmp_ + "/" + name; }
+  void Commit();
+
+ private:
+  std::string target_;
+  std::string tmp_;
+  bool committed_ = false;
+};
+
+}  // namespace camsonar

@@ -1,0 +1,184 @@
+#include "sim/scene.h"
+
+#include <cmath>
+#include <filesystem>
+#include <opencv2/core.hpp>
+
+#include "io/input_error.h"
+
+namespace camsonar {
+namespace {
+
+class SceneReader {
+ public:
+  SceneReader(const std::string& path, const cv::FileNode& root) : path_(path), root_(root) {}
+
+  void Number(const char* section, const char* key, double lo, double hi, double* out) const {
+    const cv::FileNode n = Node(section, key);
+    if (n.empty()) return;
+    *out = Check(section, key, n, lo, hi);
+  }
+  void Integer(const char* section, const char* key, int lo, int hi, int* out) const {
+    double v = *out;
+    Number(section, key, lo, hi, &v);
+    *out = static_cast<int>(v);
+  }
+  template <size_t N>
+  void Numbers(const char* section, const char* key, double lo, double hi,
+               std::array<double, N>* out) const {
+    const cv::FileNode n = Node(section, key);
+    if (n.empty()) return;
+    if (!n.isSeq() || n.size() != N)
+      Fail(section, key, "expected " + std::to_string(N) + " numbers");
+    for (size_t i = 0; i < N; ++i) (*out)[i] = Check(section, key, n[static_cast<int>(i)], lo, hi);
+  }
+  void Flag(const char* section, const char* key, bool* out) const {
+    const cv::FileNode n = Node(section, key);
+    if (n.empty()) return;
+    if (!n.isInt()) Fail(section, key, "expected 0 or 1");
+    *out = static_cast<int>(n) != 0;
+  }
+  std::string String(const char* key) const {
+    const cv::FileNode n = root_[key];
+    if (n.empty() || !n.isString()) Fail("", key, "missing or not a string");
+    return static_cast<std::string>(n);
+  }
+
+ private:
+  cv::FileNode Node(const char* section, const char* key) const {
+    if (!*section) return root_[key];
+    const cv::FileNode s = root_[section];
+    return s.empty() ? cv::FileNode() : s[key];
+  }
+  double Check(const char* section, const char* key, const cv::FileNode& n, double lo,
+               double hi) const {
+    if (!n.isReal() && !n.isInt()) Fail(section, key, "is not a number");
+    const double v = static_cast<double>(n);
+    if (!(v >= lo && v <= hi)) {
+      char buf[128];
+      std::snprintf(buf, sizeof buf, "%g is out of range [%g, %g]", v, lo, hi);
+      Fail(section, key, buf);
+    }
+    return v;
+  }
+  [[noreturn]] void Fail(const char* section, const char* key, const std::string& what) const {
+    const std::string name = *section ? std::string(section) + "." + key : std::string(key);
+    throw InputError(path_, 0, "field '" + name + "': " + what);
+  }
+  std::string path_;
+  cv::FileNode root_;
+};
+
+}  // namespace
+
+Scene LoadScene(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path, 0, "missing scene file");
+  cv::FileStorage storage;
+  try {
+    if (!storage.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML)) {
+      throw InputError(path, 0, "cannot open scene file");
+    }
+  } catch (const cv::Exception& e) {
+    throw InputError(path, 0, "not valid YAML: " + e.msg);
+  }
+  const SceneReader r(path, storage.root());
+  Scene s;
+  s.name = r.String("name");
+  r.Flag("", "outdoor", &s.outdoor);
+  r.Number("", "far_distance_m", 5, 200, &s.far_distance_m);
+
+  r.Number("robot", "sonar_height_m", 0.2, 2.0, &s.sonar_height_m);
+  r.Numbers("robot", "camera_position", -1, 1, &s.camera_position);
+  r.Number("robot", "camera_pitch_deg", -30, 30, &s.camera_pitch_deg);
+  r.Number("robot", "follow_distance_m", 1.0, 6.0, &s.follow_distance_m);
+  r.Number("robot", "follow_k_linear", 0, 10, &s.follow_k_linear);
+  r.Number("robot", "follow_k_angular", 0, 10, &s.follow_k_angular);
+  r.Number("robot", "follow_max_linear_mps", 0, 3, &s.follow_max_linear_mps);
+  r.Number("robot", "follow_max_angular_rps", 0, 3, &s.follow_max_angular_rps);
+
+  r.Integer("camera", "image_width", 64, 4096, &s.camera.width);
+  r.Integer("camera", "image_height", 64, 4096, &s.camera.height);
+  r.Number("camera", "fx", 10, 1e4, &s.camera.fx);
+  r.Number("camera", "fy", 10, 1e4, &s.camera.fy);
+  s.camera.cx = (s.camera.width - 1) / 2.0;
+  s.camera.cy = (s.camera.height - 1) / 2.0;
+  r.Number("camera", "cx", 0, s.camera.width, &s.camera.cx);
+  r.Number("camera", "cy", 0, s.camera.height, &s.camera.cy);
+  r.Number("camera", "rate_hz", 1, 200, &s.camera_rate_hz);
+  r.Number("camera", "jitter_s", 0, 0.02, &s.camera_jitter_s);
+
+  r.Numbers("sonar", "receivers_y", -2, 2, &s.receivers_y);
+  for (int i = 1; i < kNumReceivers; ++i) {
+    if (!(s.receivers_y[i] > s.receivers_y[i - 1])) {
+      throw InputError(path, 0, "field 'sonar.receivers_y': must increase");
+    }
+  }
+  r.Number("sonar", "emitter_radius_m", 0, 0.3, &s.emitter_radius_m);
+  r.Number("sonar", "temperature_c", -40, 60, &s.temperature_c);
+  r.Number("sonar", "rate_hz", 0.5, 50, &s.sonar_rate_hz);
+  r.Number("sonar", "stamp_jitter_s", 0, 0.05, &s.sonar_stamp_jitter_s);
+  r.Number("sonar", "trigger_jitter_s", 0, 1e-3, &s.trigger_jitter_s);
+  r.Number("sonar", "tof_noise_s", 0, 1e-3, &s.tof_noise_s);
+  r.Number("sonar", "angle_delay_m_per_rad2", 0, 2, &s.angle_delay_m_per_rad2);
+  r.Number("sonar", "beam_half_angle_deg", 5, 90, &s.beam_half_angle_deg);
+  r.Number("sonar", "dropout_prob", 0, 1, &s.dropout_prob);
+  r.Number("sonar", "multipath_prob", 0, 1, &s.multipath_prob);
+  r.Numbers("sonar", "multipath_extra_m", 0, 20, &s.multipath_extra_m);
+
+  r.Number("person", "height_m", 1.0, 2.3, &s.person_height_m);
+  r.Numbers("person", "skin_bgr", 0, 255, &s.skin);
+  r.Numbers("person", "shirt_bgr", 0, 255, &s.shirt);
+  r.Numbers("person", "trousers_bgr", 0, 255, &s.trousers);
+  r.Number("person", "speed_min_mps", 0.05, 3, &s.speed_min_mps);
+  r.Number("person", "speed_max_mps", s.speed_min_mps, 3, &s.speed_max_mps);
+  r.Number("person", "range_min_m", 0.5, 20, &s.range_min_m);
+  r.Number("person", "range_max_m", s.range_min_m + 0.5, 30, &s.range_max_m);
+  r.Number("person", "max_bearing_deg", 0, 80, &s.max_bearing_deg);
+  r.Number("person", "leave_view_prob", 0, 1, &s.leave_view_prob);
+  r.Number("person", "crouch_per_min", 0, 30, &s.crouch_per_min);
+  r.Number("person", "raise_per_min", 0, 30, &s.raise_per_min);
+
+  r.Number("hardness", "distractors_per_min", 0, 60, &s.distractors_per_min);
+  r.Number("hardness", "distractor_same_clothes", 0, 1, &s.distractor_same_clothes);
+  r.Number("hardness", "distractor_in_front", 0, 1, &s.distractor_in_front);
+  r.Number("hardness", "occlusions_per_min", 0, 30, &s.occlusions_per_min);
+  r.Numbers("hardness", "occlusion_duration_s", 0.1, 10, &s.occlusion_duration_s);
+  r.Number("hardness", "partial_occlusion_fraction", 0, 1, &s.partial_occlusion_fraction);
+  r.Integer("hardness", "clutter_props", 0, 500, &s.clutter_props);
+  r.Number("hardness", "light_variation", 0, 0.9, &s.light_variation);
+  r.Number("hardness", "light_period_s", 1, 1000, &s.light_period_s);
+  r.Number("hardness", "light_events_per_min", 0, 30, &s.light_events_per_min);
+  r.Number("hardness", "noise_sigma", 0, 50, &s.noise_sigma);
+  r.Number("hardness", "blur_exposure_s", 0, 0.1, &s.blur_exposure_s);
+
+  r.Number("measurements", "camera_sigma_px", 0.01, 100, &s.measurement_camera_sigma_px);
+  r.Number("measurements", "sonar_sigma_m", 1e-4, 5, &s.measurement_sonar_sigma_m);
+  r.Number("measurements", "random_walk_q", 0, 100, &s.random_walk_q);
+  r.Number("measurements", "constant_velocity_q", 0, 100, &s.constant_velocity_q);
+  r.Number("measurements", "camera_latency_s", 0, 5, &s.camera_latency_s);
+  r.Number("measurements", "sonar_latency_s", 0, 5, &s.sonar_latency_s);
+  return s;
+}
+
+RunConfig RunConfigForScene(const Scene& s, const Eigen::Vector3d& initial_position) {
+  RunConfig c;
+  c.camera = s.camera;
+  SetForwardLookingExtrinsics(
+      Eigen::Vector3d(s.camera_position[0], s.camera_position[1], s.camera_position[2]),
+      s.camera_pitch_deg * M_PI / 180.0, 0.0, &c.camera);
+  c.camera_rate_hz = s.camera_rate_hz;
+  for (int i = 0; i < kNumReceivers; ++i)
+    c.sonar.receivers[i] = Eigen::Vector3d(0, s.receivers_y[i], 0);
+  for (int j = 0; j < kNumEmitters; ++j) {
+    const double a = 2.0 * M_PI * j / kNumEmitters;
+    c.sonar.emitter_offsets[j] =
+        Eigen::Vector3d(s.emitter_radius_m * std::cos(a), s.emitter_radius_m * std::sin(a), 0);
+  }
+  c.sonar.speed_of_sound_mps = SpeedOfSoundFromTemperature(s.temperature_c);
+  c.sonar_rate_hz = s.sonar_rate_hz;
+  c.person_height_m = s.person_height_m;
+  c.initial_position = initial_position;
+  return c;
+}
+
+}  // namespace camsonar

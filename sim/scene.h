@@ -1,0 +1,95 @@
+// A simulated scene (data/scenes/*.yaml, documented in docs/scenes.md): the robot and its
+// sensors, the person and how they walk, and what makes tracking hard (distractors, occluders,
+// clutter, lighting, noise, blur, sonar delay and multipath).
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "io/run.h"
+
+namespace camsonar {
+
+using Bgr = std::array<double, 3>;
+
+struct Scene {
+  std::string name;
+  bool outdoor = false;
+  double far_distance_m = 12.0;  // distance of the far layer (walls, buildings)
+
+  // Robot and sensors.
+  double sonar_height_m = 0.85;                           // receiver line above the ground
+  std::array<double, 3> camera_position{0.0, 0.0, 0.12};  // robot frame
+  double camera_pitch_deg = 4.0;
+  CameraModel camera;  // intrinsics only; extrinsics follow from position and pitch
+  double camera_rate_hz = 25.0;
+  double camera_jitter_s = 0.003;
+  std::array<double, kNumReceivers> receivers_y{-0.3, -0.1, 0.1, 0.3};
+  double emitter_radius_m = 0.06;  // 3 emitters at 120 degrees around the pod
+  double temperature_c = 20.0;
+  double sonar_rate_hz = 5.0;
+  double sonar_stamp_jitter_s = 0.002;
+  double trigger_jitter_s = 2e-5;        // RF trigger latency, common to the 4 receivers
+  double tof_noise_s = 3e-5;             // per-receiver timing noise
+  double angle_delay_m_per_rad2 = 0.12;  // systematic extra path off the receiver's axis
+  double beam_half_angle_deg = 60.0;     // no echo outside
+  double dropout_prob = 0.02;
+  double multipath_prob = 0.05;
+  std::array<double, 2> multipath_extra_m{0.3, 2.5};
+
+  // Robot following (--robot=follow): the paper's proportional controller.
+  double follow_distance_m = 2.5;
+  double follow_k_linear = 0.8;
+  double follow_k_angular = 1.5;
+  double follow_max_linear_mps = 1.2;
+  double follow_max_angular_rps = 0.9;
+
+  // The person.
+  double person_height_m = 1.75;
+  Bgr skin{120, 150, 200};
+  Bgr shirt{40, 40, 170};
+  Bgr trousers{90, 60, 40};
+  double speed_min_mps = 0.3;
+  double speed_max_mps = 1.5;
+  double range_min_m = 1.5;
+  double range_max_m = 8.0;
+  double max_bearing_deg = 25.0;
+  double leave_view_prob = 0.12;  // chance a waypoint lies outside the camera's view
+  double crouch_per_min = 1.5;
+  double raise_per_min = 1.0;
+
+  // What makes it hard.
+  double distractors_per_min = 8.0;
+  double distractor_same_clothes = 0.3;
+  double distractor_in_front = 0.5;
+  double occlusions_per_min = 3.0;
+  std::array<double, 2> occlusion_duration_s{0.5, 3.0};
+  double partial_occlusion_fraction = 0.4;
+  int clutter_props = 30;
+  double light_variation = 0.25;
+  double light_period_s = 20.0;
+  double light_events_per_min = 1.0;  // sudden changes (lights switched, clouds)
+  double noise_sigma = 4.0;           // grey levels
+  double blur_exposure_s = 0.015;     // motion blur length = image speed x exposure
+
+  // --measurements_only.
+  double measurement_camera_sigma_px = 3.0;
+  double measurement_sonar_sigma_m = 0.05;
+  double random_walk_q = 0.25;        // m^2/s per axis
+  double constant_velocity_q = 0.01;  // m^2/s^3 per axis (white-noise acceleration)
+  double camera_latency_s = 0.0;
+  double sonar_latency_s = 0.0;
+};
+
+// Reads a scene file. Every field but `name` is optional (defaults above); a field of the wrong
+// type or out of range is an InputError naming it.
+Scene LoadScene(const std::string& path);
+
+// The run.yaml configuration a scene implies (camera extrinsics, array geometry, ...).
+RunConfig RunConfigForScene(const Scene& scene, const Eigen::Vector3d& initial_position);
+
+// Ground height in the robot frame (the receiver line is z = 0).
+inline double GroundZ(const Scene& s) { return -s.sonar_height_m; }
+
+}  // namespace camsonar

@@ -1,0 +1,269 @@
+#include "sim/simulate.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <opencv2/videoio.hpp>
+
+#include "io/input_error.h"
+#include "io/run.h"
+#include "sim/render.h"
+#include "sim/sonar_sim.h"
+#include "sim/world.h"
+
+namespace camsonar {
+namespace {
+
+enum Stream : uint64_t { kStamps = 30, kSonarNoise, kMeasurementNoise, kTruthMotion };
+
+// Nominal rate plus jitter; the jitter is bounded so stamps stay strictly increasing.
+std::vector<double> Stamps(double rate_hz, double jitter_s, double offset_s, double duration_s,
+                           Rng& rng) {
+  std::vector<double> out;
+  const double period = 1.0 / rate_hz;
+  const double bound = 0.4 * period;
+  for (long k = 0;; ++k) {
+    const double nominal = offset_s + k * period;
+    if (nominal >= duration_s) break;
+    out.push_back(std::max(0.0, nominal + std::clamp(rng.Normal(0, jitter_s), -bound, bound)));
+  }
+  return out;
+}
+
+std::vector<double> MergeTimes(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> out(a);
+  out.insert(out.end(), b.begin(), b.end());
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::string Describe(const Scene& scene, const SimulateOptions& o) {
+  std::string d = "simulated by camsonar from scene '" + scene.name + "', seed " +
+                  std::to_string(o.seed) + ", " + std::to_string(o.duration_s) + " s";
+  if (!o.command_line.empty()) d += "; command: " + o.command_line;
+  return d;
+}
+
+SimulationSummary SimulateRendered(const Scene& scene, const SimulateOptions& o, OutputDir& out) {
+  SimulationSummary summary;
+  World world(scene, o.duration_s, o.seed, o.follow_robot);
+  RunConfig config = RunConfigForScene(scene, world.PodInRobot(0));
+  config.description = Describe(scene, o);
+  config.frame_source = FrameSource::kVideo;
+  config.video_file = "frames.avi";
+
+  Rng stamps(o.seed, kStamps), sonar_rng(o.seed, kSonarNoise);
+  const std::vector<double> frame_t =
+      Stamps(scene.camera_rate_hz, scene.camera_jitter_s, 0.0, o.duration_s, stamps);
+  const std::vector<double> sonar_t =
+      Stamps(scene.sonar_rate_hz, scene.sonar_stamp_jitter_s, 0.1, o.duration_s, stamps);
+
+  Renderer renderer(scene, world, config.camera, o.seed);
+  cv::VideoWriter video;
+  if (o.write_video) {
+    const std::string path = out.File(config.video_file);
+    video.open(path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+               scene.camera_rate_hz, cv::Size(config.camera.width, config.camera.height),
+               {cv::VIDEOWRITER_PROP_QUALITY, 90});
+    if (!video.isOpened()) throw InputError(path, 0, "cannot create the MJPG video");
+  }
+
+  std::vector<FrameStamp> frames;
+  std::vector<SonarReading> readings;
+  std::vector<TruthSample> truth;
+  const std::vector<double> truth_t = MergeTimes(frame_t, sonar_t);
+  size_t next_frame = 0, next_sonar = 0;
+  cv::Mat image;
+  double last_report = 0;
+  for (double t : truth_t) {
+    TruthSample s;
+    s.t = t;
+    s.position = world.PodInRobot(t);
+    renderer.Render(t, &image, &s.box, &s.visible);
+    if (next_frame < frame_t.size() && frame_t[next_frame] == t) {
+      frames.push_back({static_cast<long>(next_frame), t});
+      if (o.write_video) video.write(image);
+      ++next_frame;
+    }
+    if (next_sonar < sonar_t.size() && sonar_t[next_sonar] == t) {
+      readings.push_back(SimulateSonarReading(scene, config.sonar, t, s.position,
+                                              world.HeadingInRobot(t), sonar_rng));
+      ++next_sonar;
+    }
+    truth.push_back(s);
+    if (o.progress && t - last_report >= 5.0) {
+      o.progress(t, o.duration_s);
+      last_report = t;
+    }
+  }
+  if (o.write_video) video.release();
+  if (!o.write_video) config.frame_source = FrameSource::kNone;
+
+  WriteRunConfig(config, out.File("run.yaml"));
+  if (o.write_video) WriteFramesCsv(frames, out.File("frames.csv"));
+  WriteSonarCsv(readings, out.File("sonar.csv"));
+  WriteTruthCsv(truth, out.File("truth.csv"));
+  summary.frames = static_cast<int>(frames.size());
+  summary.sonar_readings = static_cast<int>(readings.size());
+  return summary;
+}
+
+SimulationSummary SimulateMeasurements(const Scene& scene, const SimulateOptions& o,
+                                       OutputDir& out) {
+  SimulationSummary summary;
+  World world(scene, o.duration_s, o.seed, o.follow_robot);
+  RunConfig config = RunConfigForScene(scene, world.PodInRobot(0));
+  config.description = Describe(scene, o) + "; measurements only";
+  config.frame_source = FrameSource::kNone;
+
+  Rng stamps(o.seed, kStamps), noise(o.seed, kMeasurementNoise), motion(o.seed, kTruthMotion);
+  const std::vector<double> cam_t =
+      Stamps(scene.camera_rate_hz, scene.camera_jitter_s, 0.0, o.duration_s, stamps);
+  const std::vector<double> sonar_t =
+      Stamps(scene.sonar_rate_hz, scene.sonar_stamp_jitter_s, 0.1, o.duration_s, stamps);
+  const std::vector<double> times = MergeTimes(cam_t, sonar_t);
+
+  // The true trajectory at every measurement time, drawn exactly from the chosen motion model.
+  std::vector<Eigen::Vector3d> position(times.size());
+  Eigen::Vector3d p = config.initial_position, v = Eigen::Vector3d::Zero();
+  for (size_t k = 0; k < times.size(); ++k) {
+    const double dt = k ? times[k] - times[k - 1] : 0.0;
+    switch (o.truth_motion) {
+      case TruthMotion::kScene:
+        p = world.PodInRobot(times[k]);
+        break;
+      case TruthMotion::kRandomWalk:  // x_k = x_{k-1} + w, w ~ N(0, q dt I)
+        for (int i = 0; i < 3; ++i) p(i) += std::sqrt(scene.random_walk_q * dt) * motion.Normal();
+        break;
+      case TruthMotion::kConstantVelocity: {
+        // White-noise acceleration, exact discretisation per axis:
+        // Q = q [dt^3/3, dt^2/2; dt^2/2, dt], drawn through its Cholesky factor.
+        const double q = scene.constant_velocity_q;
+        for (int i = 0; i < 3; ++i) {
+          const double a = std::sqrt(q * dt * dt * dt / 3.0);
+          const double e1 = motion.Normal(), e2 = motion.Normal();
+          const double dp = a * e1;
+          const double dv =
+              dt > 0 ? (q * dt * dt / 2.0) / a * e1 +
+                           std::sqrt(q * dt - std::pow(q * dt * dt / 2.0, 2) / (a * a)) * e2
+                     : 0.0;
+          p(i) += v(i) * dt + dp;
+          v(i) += dv;
+        }
+        break;
+      }
+    }
+    if (p.cwiseAbs().maxCoeff() > kMaxPositionM) {
+      throw std::invalid_argument("the drawn truth drifted beyond " +
+                                  std::to_string(kMaxPositionM) +
+                                  " m at t = " + std::to_string(times[k]) +
+                                  " s: shorten --duration_s or lower the scene's motion noise");
+    }
+    position[k] = p;
+  }
+
+  std::vector<Measurement> log;
+  std::vector<TruthSample> truth;
+  size_t ci = 0, si = 0;
+  const double sc = scene.measurement_camera_sigma_px, ss = scene.measurement_sonar_sigma_m;
+  const Eigen::Vector3d origin = config.sonar.Origin();
+  for (size_t k = 0; k < times.size(); ++k) {
+    const double t = times[k];
+    const Eigen::Vector3d& x = position[k];
+    TruthSample s;
+    s.t = t;
+    s.position = x;
+    s.box = {std::nan(""), std::nan(""), std::nan(""), std::nan("")};
+    if (const auto box = BoxFromPodPosition(config.camera, x, config.person_height_m)) {
+      s.box = *box;
+      // Fraction of the model box inside the image (nothing occludes in this mode).
+      const double x0 = std::max(0.0, box->u - box->w / 2),
+                   x1 = std::min<double>(config.camera.width, box->u + box->w / 2);
+      const double y0 = std::max(0.0, box->v - box->h / 2),
+                   y1 = std::min<double>(config.camera.height, box->v + box->h / 2);
+      s.visible = (x1 > x0 && y1 > y0) ? (x1 - x0) * (y1 - y0) / (box->w * box->h) : 0.0;
+    }
+    truth.push_back(s);
+    // Noise is drawn for every stamp, used or not, so visibility never shifts later draws.
+    if (ci < cam_t.size() && cam_t[ci] == t) {
+      const double n0 = noise.Normal(), n1 = noise.Normal();
+      Eigen::Vector2d uv;
+      if (ProjectToPixel(config.camera, x, &uv) && uv.x() >= 0 && uv.y() >= 0 &&
+          uv.x() < config.camera.width && uv.y() < config.camera.height) {
+        Measurement m;
+        m.t = t;
+        m.arrival_t = t + scene.camera_latency_s;
+        m.sensor = Sensor::kCamera;
+        m.z = uv + sc * Eigen::Vector2d(n0, n1);
+        m.covariance = sc * sc * Eigen::Matrix2d::Identity();
+        log.push_back(m);
+      }
+      ++ci;
+    }
+    if (si < sonar_t.size() && sonar_t[si] == t) {
+      const double n0 = noise.Normal(), n1 = noise.Normal();
+      const Eigen::Vector2d h = SonarMeasurementModel<double>(x - origin);
+      if (h.x() > 0.3) {
+        Measurement m;
+        m.t = t;
+        m.arrival_t = t + scene.sonar_latency_s;
+        m.sensor = Sensor::kSonar;
+        m.z = h + ss * Eigen::Vector2d(n0, n1);
+        m.covariance = ss * ss * Eigen::Matrix2d::Identity();
+        log.push_back(m);
+      }
+      ++si;
+    }
+    if (o.progress && k % 20000 == 0) o.progress(t, o.duration_s);
+  }
+  std::stable_sort(log.begin(), log.end(), [](const Measurement& a, const Measurement& b) {
+    return a.arrival_t < b.arrival_t;
+  });
+  WriteRunConfig(config, out.File("run.yaml"));
+  WriteMeasurementLog(log, out.File("measurements.csv"));
+  WriteTruthCsv(truth, out.File("truth.csv"));
+  summary.measurements = static_cast<int>(log.size());
+  return summary;
+}
+
+SimulationSummary SimulateSweepRun(const Scene& scene, const SimulateOptions& o, OutputDir& out) {
+  SimulationSummary summary;
+  RunConfig config = RunConfigForScene(scene, Eigen::Vector3d(3, 0, 0));
+  config.description = Describe(scene, o) + "; sonar calibration sweep";
+  config.frame_source = FrameSource::kNone;
+  const auto sweep = SimulateSweep(scene, config.sonar, o.seed, o.sweep_x_min, o.sweep_x_max,
+                                   o.sweep_y_min, o.sweep_y_max, o.sweep_step, o.sweep_repeats);
+  WriteRunConfig(config, out.File("run.yaml"));
+  WriteSweepCsv(sweep, out.File("sweep.csv"));
+  summary.sweep_samples = static_cast<int>(sweep.size());
+  return summary;
+}
+
+}  // namespace
+
+SimulationSummary Simulate(const Scene& scene, const SimulateOptions& o,
+                           const std::string& out_dir) {
+  if (!(o.duration_s > 0 && o.duration_s <= 24 * 3600.0)) {
+    throw std::invalid_argument("duration must be in (0, 86400] s");
+  }
+  const auto start = std::chrono::steady_clock::now();
+  OutputDir out(out_dir);
+  SimulationSummary summary;
+  switch (o.mode) {
+    case SimulationMode::kRendered:
+      summary = SimulateRendered(scene, o, out);
+      break;
+    case SimulationMode::kMeasurementsOnly:
+      summary = SimulateMeasurements(scene, o, out);
+      break;
+    case SimulationMode::kSweep:
+      summary = SimulateSweepRun(scene, o, out);
+      break;
+  }
+  out.Commit();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace camsonar

@@ -1,0 +1,44 @@
+// `camsonar simulate`: writes a complete run directory (docs/run-format.md) for a scene, a
+// measurement log drawn straight from the models (--measurements_only), or a sonar calibration
+// sweep (--sweep). Same scene, seed and options: byte-identical CSV files.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "sim/scene.h"
+
+namespace camsonar {
+
+enum class SimulationMode { kRendered, kMeasurementsOnly, kSweep };
+enum class TruthMotion { kScene, kRandomWalk, kConstantVelocity };
+
+struct SimulateOptions {
+  SimulationMode mode = SimulationMode::kRendered;
+  double duration_s = 60.0;
+  uint64_t seed = 1;
+  bool follow_robot = false;
+  TruthMotion truth_motion = TruthMotion::kScene;  // --measurements_only only
+  bool write_video = true;                         // false renders (for truth) but skips encoding
+  // Sweep grid over (x_U, y_U).
+  double sweep_x_min = 0.6, sweep_x_max = 8.0, sweep_y_min = -3.0, sweep_y_max = 3.0;
+  double sweep_step = 0.25;
+  int sweep_repeats = 1;
+  std::string command_line;  // recorded in run.yaml's description
+  std::function<void(double done_s, double total_s)> progress;
+};
+
+struct SimulationSummary {
+  int frames = 0;
+  int sonar_readings = 0;
+  int measurements = 0;
+  int sweep_samples = 0;
+  double seconds = 0;  // wall time
+};
+
+// Writes into `out_dir` atomically (a temporary directory renamed at the end).
+SimulationSummary Simulate(const Scene& scene, const SimulateOptions& options,
+                           const std::string& out_dir);
+
+}  // namespace camsonar

@@ -1,0 +1,111 @@
+#include "sim/sonar_sim.h"
+
+#include <cmath>
+
+#include "io/csv.h"
+#include "io/input_error.h"
+
+namespace camsonar {
+
+double AngleDependentDelayM(const Scene& scene, double angle_rad) {
+  return scene.angle_delay_m_per_rad2 * angle_rad * angle_rad;
+}
+
+SonarReading SimulateSonarReading(const Scene& scene, const SonarArray& array, double t,
+                                  const Eigen::Vector3d& pod_robot, double heading_robot,
+                                  Rng& rng) {
+  SonarReading out;
+  out.t = t;
+  const auto emitters = EmitterPositions(array, pod_robot, heading_robot);
+  const double trigger = rng.Normal(0, scene.trigger_jitter_s);
+  const double half_beam = scene.beam_half_angle_deg * M_PI / 180.0;
+  for (int i = 0; i < kNumReceivers; ++i) {
+    const Eigen::Vector3d& r = array.receivers[i];
+    double first = 1e9;
+    for (const auto& e : emitters) first = std::min(first, (e - r).norm());
+    const Eigen::Vector3d d = pod_robot - r;
+    const double angle = std::atan2(d.y(), d.x());
+    // Draw every random number whatever the outcome, so one dropout does not reshuffle the rest.
+    const double u_drop = rng.Uniform(), u_mp = rng.Uniform(), extra = rng.Uniform();
+    const double noise = rng.Normal(0, scene.tof_noise_s);
+    if (d.x() <= 0 || std::abs(angle) > half_beam || u_drop < scene.dropout_prob) {
+      out.tof_s[i] = std::nan("");
+      continue;
+    }
+    double path = first + AngleDependentDelayM(scene, angle);
+    if (u_mp < scene.multipath_prob) {
+      path += scene.multipath_extra_m[0] +
+              extra * (scene.multipath_extra_m[1] - scene.multipath_extra_m[0]);
+    }
+    const double tof = path / array.speed_of_sound_mps + trigger + noise;
+    out.tof_s[i] = (tof > 0 && tof <= kMaxTofS) ? tof : std::nan("");
+  }
+  return out;
+}
+
+std::vector<SweepSample> SimulateSweep(const Scene& scene, const SonarArray& array, uint64_t seed,
+                                       double x_min, double x_max, double y_min, double y_max,
+                                       double step, int repeats) {
+  Rng rng(seed, 40);
+  std::vector<SweepSample> out;
+  const Eigen::Vector3d o = array.Origin();
+  double t = 0;
+  const int nx = static_cast<int>(std::floor((x_max - x_min) / step + 1e-9)) + 1;
+  const int ny = static_cast<int>(std::floor((y_max - y_min) / step + 1e-9)) + 1;
+  for (int ix = 0; ix < nx; ++ix) {
+    for (int iy = 0; iy < ny; ++iy) {
+      for (int k = 0; k < repeats; ++k) {
+        SweepSample s;
+        s.x_u = x_min + ix * step;
+        s.y_u = y_min + iy * step;
+        // A pod held at a random height within the person's range, facing anywhere ahead.
+        const double z = std::clamp(rng.Uniform(-0.35, 0.25), -0.9 * s.x_u, 0.9 * s.x_u);
+        const Eigen::Vector3d pod = o + Eigen::Vector3d(std::sqrt(s.x_u * s.x_u - z * z), s.y_u, z);
+        const double heading = M_PI + rng.Uniform(-1.2, 1.2);
+        s.reading = SimulateSonarReading(scene, array, t, pod, heading, rng);
+        t += 1.0 / scene.sonar_rate_hz;
+        out.push_back(s);
+      }
+    }
+  }
+  return out;
+}
+
+namespace {
+const std::vector<std::string> kSweepHeader = {"t",     "x_u",   "y_u",  "tof_1",
+                                               "tof_2", "tof_3", "tof_4"};
+}
+
+void WriteSweepCsv(const std::vector<SweepSample>& sweep, const std::string& path) {
+  CsvWriter w(path, kSweepHeader);
+  for (const SweepSample& s : sweep) {
+    w.Field(s.reading.t, 6).Field(s.x_u, 6).Field(s.y_u, 6);
+    for (double tof : s.reading.tof_s) w.Field(tof, 9);
+    w.EndRow();
+  }
+  w.Close();
+}
+
+std::vector<SweepSample> ReadSweepCsv(const std::string& path) {
+  std::vector<SweepSample> out;
+  for (const CsvRow& row : ReadCsv(path, kSweepHeader)) {
+    SweepSample s;
+    s.reading.t = ParseCsvNumber(path, row, 0, kSweepHeader);
+    s.x_u = ParseCsvNumber(path, row, 1, kSweepHeader);
+    s.y_u = ParseCsvNumber(path, row, 2, kSweepHeader);
+    if (!(s.x_u > 0)) throw InputError(path, row.line, "column 2 (x_u): must be positive");
+    for (int i = 0; i < kNumReceivers; ++i) {
+      const double tof = ParseCsvNumber(path, row, 3 + i, kSweepHeader, true);
+      if (!std::isnan(tof) && !(tof > 0 && tof <= kMaxTofS)) {
+        throw InputError(path, row.line,
+                         "column " + std::to_string(4 + i) + " (" + kSweepHeader[3 + i] +
+                             "): out of physical range (0, " + std::to_string(kMaxTofS) + "] s");
+      }
+      s.reading.tof_s[i] = tof;
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace camsonar

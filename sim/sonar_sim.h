@@ -1,0 +1,34 @@
+// Physical ultrasonic readings: the first arrival from the pod's three emitters at each of the
+// four receivers, plus RF-trigger jitter, timing noise, a systematic delay that grows off the
+// receiver's axis, dropouts outside the beam and late multipath echoes.
+#pragma once
+
+#include "io/run.h"
+#include "sim/random.h"
+#include "sim/scene.h"
+
+namespace camsonar {
+
+// One reading for a pod at `pod_robot` whose wearer faces `heading_robot` (robot frame).
+SonarReading SimulateSonarReading(const Scene& scene, const SonarArray& array, double t,
+                                  const Eigen::Vector3d& pod_robot, double heading_robot, Rng& rng);
+
+// Systematic extra path (metres) for a source seen at horizontal angle `angle_rad` off a
+// receiver's axis: the paper's degradation as the target moves across the beam.
+double AngleDependentDelayM(const Scene& scene, double angle_rad);
+
+struct SweepSample {
+  double x_u = 0, y_u = 0;  // eq. (sonar_measure) coordinates of the pod
+  SonarReading reading;
+};
+
+// A calibration sweep: `repeats` readings at each point of a grid over (x_U, y_U), each with a
+// random pod height and heading, the training data of the per-receiver GPR models.
+std::vector<SweepSample> SimulateSweep(const Scene& scene, const SonarArray& array, uint64_t seed,
+                                       double x_min, double x_max, double y_min, double y_max,
+                                       double step, int repeats);
+
+void WriteSweepCsv(const std::vector<SweepSample>& sweep, const std::string& path);
+std::vector<SweepSample> ReadSweepCsv(const std::string& path);
+
+}  // namespace camsonar

@@ -1,0 +1,337 @@
+#include "sim/world.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace camsonar {
+namespace {
+
+double Wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+double Clamp(double v, double lo, double hi) { return std::min(hi, std::max(lo, v)); }
+Eigen::Vector2d Dir(double a) { return Eigen::Vector2d(std::cos(a), std::sin(a)); }
+Eigen::Vector2d Perp(const Eigen::Vector2d& v) { return Eigen::Vector2d(-v.y(), v.x()); }
+
+// Person stream ids for Rng, fixed so that one part's draws never shift another's.
+enum Stream : uint64_t { kMotion = 1, kHeight, kOcclusion, kDistractor, kClutter };
+
+Bgr RandomClothes(Rng& rng) {
+  static const Bgr kPalette[] = {{30, 30, 30},   {200, 200, 200}, {40, 120, 40}, {150, 80, 30},
+                                 {40, 160, 200}, {120, 40, 120},  {60, 60, 120}, {180, 150, 120},
+                                 {30, 90, 160},  {100, 100, 100}};
+  Bgr c = kPalette[rng.Integer(0, 9)];
+  for (double& v : c) v = Clamp(v + rng.Normal(0, 12), 0, 255);
+  return c;
+}
+
+}  // namespace
+
+Eigen::Vector3d WorldToRobot(const Pose2& r, const Eigen::Vector3d& p) {
+  const double c = std::cos(r.yaw), s = std::sin(r.yaw);
+  const double dx = p.x() - r.x, dy = p.y() - r.y;
+  return Eigen::Vector3d(c * dx + s * dy, -s * dx + c * dy, p.z());
+}
+
+World::World(const Scene& scene, double duration_s, uint64_t seed, bool follow_robot)
+    : scene_(scene), duration_(duration_s), follow_(follow_robot) {
+  Rng motion(seed, kMotion), height(seed, kHeight), occl(seed, kOcclusion),
+      distr(seed, kDistractor), clutter(seed, kClutter);
+  ScheduleHeight(height);
+  SimulateMotion(motion);
+  PlaceOcclusions(occl);
+  PlaceDistractors(distr);
+  PlaceClutter(clutter);
+}
+
+void World::ScheduleHeight(Rng& rng) {
+  height_phase_ = rng.Uniform(0, 2 * M_PI);
+  auto schedule = [&](double per_min, double amp_lo, double amp_hi, double dur_lo, double dur_hi) {
+    if (per_min <= 0) return;
+    for (double t = 2.0 + rng.Exponential(per_min / 60.0); t < duration_;
+         t += rng.Exponential(per_min / 60.0)) {
+      const double d = rng.Uniform(dur_lo, dur_hi);
+      height_events_.push_back({t, d, rng.Uniform(amp_lo, amp_hi)});
+      t += d;
+    }
+  };
+  schedule(scene_.crouch_per_min, -0.40, -0.25, 2.0, 4.0);
+  schedule(scene_.raise_per_min, 0.12, 0.25, 1.5, 3.0);
+}
+
+void World::SimulateMotion(Rng& rng) {
+  const Scene& s = scene_;
+  const double hfov = std::atan2(s.camera.width / 2.0, s.camera.fx);
+  const size_t n = static_cast<size_t>(std::ceil((duration_ + 1.0) / kDt)) + 1;
+  person_.resize(n);
+  robot_.resize(n);
+  Pose2 robot;
+  const double r0 = rng.Uniform(std::max(s.range_min_m + 0.8, 2.5), std::min(4.0, s.range_max_m));
+  const double b0 = rng.Uniform(-0.15, 0.15);
+  Eigen::Vector2d pos = r0 * Dir(b0);
+  double heading = rng.Uniform(-M_PI, M_PI);
+  double speed = rng.Uniform(s.speed_min_mps, s.speed_max_mps);
+  double target_speed = speed, segment_time = 0, phase = 0;
+  auto new_waypoint = [&]() -> Eigen::Vector2d {
+    double bearing = rng.Uniform(-1, 1) * s.max_bearing_deg * M_PI / 180.0;
+    if (rng.Bernoulli(s.leave_view_prob)) {
+      bearing = (rng.Bernoulli(0.5) ? 1 : -1) * (hfov + rng.Uniform(0.1, 0.45));
+    }
+    const double range = rng.Uniform(s.range_min_m + 0.5, s.range_max_m - 0.5);
+    target_speed = rng.Uniform(s.speed_min_mps, s.speed_max_mps);
+    segment_time = 0;
+    return Eigen::Vector2d(robot.x, robot.y) + range * Dir(robot.yaw + bearing);
+  };
+  Eigen::Vector2d waypoint = new_waypoint();
+  for (size_t k = 0; k < n; ++k) {
+    const double t = k * kDt;
+    // Store, then step: sample k is the state at t.
+    PersonState& p = person_[k];
+    p.heading = heading;
+    p.speed = speed;
+    p.gait_phase = phase;
+    double z = 0.5 * s.person_height_m - s.sonar_height_m +
+               0.04 * std::sin(2 * M_PI * t / 7.0 + height_phase_);
+    double crouch = 0;
+    for (const HeightEvent& e : height_events_) {
+      if (t >= e.t0 && t <= e.t0 + e.duration) {
+        const double bump = 0.5 * (1 - std::cos(2 * M_PI * (t - e.t0) / e.duration));
+        z += e.amplitude * bump;
+        if (e.amplitude < 0) crouch += e.amplitude * bump;
+      }
+    }
+    p.pod_world = Eigen::Vector3d(pos.x(), pos.y(), z);
+    p.body_scale = Clamp(1.0 + crouch / (0.5 * s.person_height_m), 0.5, 1.0);
+    robot_[k] = robot;
+
+    // The person steers toward the waypoint with bounded turn rate and acceleration.
+    segment_time += kDt;
+    if ((waypoint - pos).norm() < 0.4 || segment_time > 12.0) waypoint = new_waypoint();
+    const Eigen::Vector2d to_wp = waypoint - pos;
+    heading += Clamp(Wrap(std::atan2(to_wp.y(), to_wp.x()) - heading), -1.2 * kDt, 1.2 * kDt);
+    speed += Clamp(target_speed - speed, -0.6 * kDt, 0.6 * kDt);
+    pos += speed * kDt * Dir(heading);
+    phase += 2 * M_PI * speed * kDt / 1.3;  // a 1.3 m stride
+    // Keep 1.5 - 8 m (by default) from the robot.
+    const Eigen::Vector2d rel = pos - Eigen::Vector2d(robot.x, robot.y);
+    const double r = rel.norm();
+    if (r < s.range_min_m) pos = Eigen::Vector2d(robot.x, robot.y) + rel / r * s.range_min_m;
+    if (r > s.range_max_m) pos = Eigen::Vector2d(robot.x, robot.y) + rel / r * s.range_max_m;
+
+    if (follow_) {  // the paper's proportional controller on translation and orientation
+      const Eigen::Vector3d local = WorldToRobot(robot, Eigen::Vector3d(pos.x(), pos.y(), 0));
+      const double range = std::hypot(local.x(), local.y());
+      const double bearing = std::atan2(local.y(), local.x());
+      const double v =
+          Clamp(s.follow_k_linear * (range - s.follow_distance_m), 0, s.follow_max_linear_mps);
+      const double w =
+          Clamp(s.follow_k_angular * bearing, -s.follow_max_angular_rps, s.follow_max_angular_rps);
+      robot.x += v * kDt * std::cos(robot.yaw);
+      robot.y += v * kDt * std::sin(robot.yaw);
+      robot.yaw = Wrap(robot.yaw + w * kDt);
+    }
+  }
+}
+
+size_t World::Index(double t, double* frac) const {
+  const double u = Clamp(t / kDt, 0, static_cast<double>(person_.size() - 2));
+  const size_t i = static_cast<size_t>(u);
+  *frac = u - i;
+  return i;
+}
+
+PersonState World::Person(double t) const {
+  double f;
+  const size_t i = Index(t, &f);
+  const PersonState &a = person_[i], &b = person_[i + 1];
+  PersonState p = a;
+  p.pod_world = (1 - f) * a.pod_world + f * b.pod_world;
+  p.heading = a.heading + f * Wrap(b.heading - a.heading);
+  p.speed = (1 - f) * a.speed + f * b.speed;
+  p.gait_phase = (1 - f) * a.gait_phase + f * b.gait_phase;
+  p.body_scale = (1 - f) * a.body_scale + f * b.body_scale;
+  return p;
+}
+
+Pose2 World::Robot(double t) const {
+  double f;
+  const size_t i = Index(t, &f);
+  const Pose2 &a = robot_[i], &b = robot_[i + 1];
+  return {(1 - f) * a.x + f * b.x, (1 - f) * a.y + f * b.y, a.yaw + f * Wrap(b.yaw - a.yaw)};
+}
+
+Eigen::Vector3d World::PodInRobot(double t) const {
+  return WorldToRobot(Robot(t), Person(t).pod_world);
+}
+
+double World::HeadingInRobot(double t) const { return Wrap(Person(t).heading - Robot(t).yaw); }
+
+bool World::PanelAt(const Panel& p, double t, Eigen::Vector2d* a, Eigen::Vector2d* b) const {
+  if (!p.moving) {
+    *a = p.a;
+    *b = p.b;
+    return true;
+  }
+  if (t < p.t_begin || t > p.t_end) return false;
+  const Pose2 r = Robot(t);
+  const Eigen::Vector2d o(r.x, r.y);
+  const Eigen::Vector2d target = Person(t).pod_world.head<2>();
+  const Eigen::Vector2d n = Perp((target - o).normalized());
+  const Eigen::Vector2d centre = o + p.ratio * (target - o) + p.slide_mps * (t - p.t_centre) * n;
+  *a = centre - p.half_width * n;
+  *b = centre + p.half_width * n;
+  return true;
+}
+
+void World::PlaceOcclusions(Rng& rng) {
+  const Scene& s = scene_;
+  if (s.occlusions_per_min <= 0) return;
+  const double cam_h = s.sonar_height_m + s.camera_position[2];
+  for (double t = 3.0 + rng.Exponential(s.occlusions_per_min / 60.0); t < duration_ - 1.0;
+       t += rng.Exponential(s.occlusions_per_min / 60.0)) {
+    OcclusionEvent ev;
+    ev.duration = rng.Uniform(s.occlusion_duration_s[0], s.occlusion_duration_s[1]);
+    ev.t_centre = t + ev.duration / 2;
+    ev.partial = rng.Bernoulli(s.partial_occlusion_fraction);
+    const Pose2 rc = Robot(ev.t_centre);
+    const Eigen::Vector2d oc(rc.x, rc.y);
+    const double range = (Person(ev.t_centre).pod_world.head<2>() - oc).norm();
+    Panel panel;
+    panel.moving = true;
+    panel.scripted_occluder = true;
+    // Between the two, never so close to the camera that it fills the view.
+    panel.ratio = std::clamp(rng.Uniform(0.55, 0.85), std::min(0.9, 1.5 / range), 0.9);
+    panel.half_width = 0.5 * rng.Uniform(1.0, 1.6);
+    // Fully hidden while the target's silhouette, scaled to the occluder's depth, lies inside
+    // the occluder: |slide| <= half_width - target half-width * ratio.
+    const double target_half = 0.3 * panel.ratio;
+    panel.slide_mps =
+        (rng.Bernoulli(0.5) ? 1 : -1) * 2 * (panel.half_width - target_half) / ev.duration;
+    panel.t_centre = ev.t_centre;
+    // It enters and leaves well outside the view: 4 m of sliding on either side.
+    const double travel = (panel.half_width + 4.0) / std::abs(panel.slide_mps);
+    panel.t_begin = ev.t_centre - travel;
+    panel.t_end = ev.t_centre + travel;
+    // Height such that the sight line over the top meets the target at `cover` above ground.
+    const double cover =
+        ev.partial ? rng.Uniform(0.35, 0.65) * s.person_height_m : s.person_height_m + 0.25;
+    panel.height = std::clamp(cam_h + panel.ratio * (cover - cam_h), 0.3, 3.0);
+    if (s.outdoor) {
+      panel.kind = PanelKind::kCar;  // a passing van, or a car for a partial occlusion
+      panel.colour = RandomClothes(rng);
+    } else {
+      panel.kind = PanelKind::kCabinet;  // a trolley stacked with boxes
+      panel.colour = ev.partial ? Bgr{60, 100, 140} : Bgr{70, 120, 165};
+    }
+    for (double& c : panel.colour) c = Clamp(c + rng.Normal(0, 15), 0, 255);
+    panels_.push_back(panel);
+    occlusions_.push_back(ev);
+    t += ev.duration + 2.0;
+  }
+}
+
+void World::PlaceDistractors(Rng& rng) {
+  const Scene& s = scene_;
+  if (s.distractors_per_min <= 0) return;
+  for (double t = 1.0 + rng.Exponential(s.distractors_per_min / 60.0); t < duration_;
+       t += rng.Exponential(s.distractors_per_min / 60.0)) {
+    const Pose2 r = Robot(t);
+    const Eigen::Vector2d o(r.x, r.y);
+    const Eigen::Vector2d p = Person(t).pod_world.head<2>();
+    const bool in_front = rng.Bernoulli(s.distractor_in_front);
+    const double ratio = in_front ? rng.Uniform(0.45, 0.8) : rng.Uniform(1.2, 1.7);
+    const Eigen::Vector2d cross = o + ratio * (p - o);
+    const Eigen::Vector2d dir = (rng.Bernoulli(0.5) ? 1.0 : -1.0) * Perp((p - o).normalized());
+    Figure f;
+    const double speed = rng.Uniform(0.7, 1.4), half = 6.0;
+    f.t_begin = t - half;
+    f.t_end = t + half;
+    f.velocity = speed * dir;
+    f.start = cross - f.velocity * half;
+    f.height = rng.Uniform(1.55, 1.9);
+    f.dressed_like_target = rng.Bernoulli(s.distractor_same_clothes);
+    if (f.dressed_like_target) {
+      f.shirt = s.shirt;
+      f.trousers = s.trousers;
+      f.height = s.person_height_m + rng.Uniform(-0.08, 0.08);
+    } else {
+      f.shirt = RandomClothes(rng);
+      f.trousers = RandomClothes(rng);
+    }
+    f.skin = s.skin;
+    for (double& c : f.skin) c = Clamp(c + rng.Normal(0, 25), 0, 255);
+    figures_.push_back(f);
+  }
+}
+
+void World::PlaceClutter(Rng& rng) {
+  const Scene& s = scene_;
+  int placed = 0;
+  for (int attempt = 0; placed < s.clutter_props && attempt < 40 * s.clutter_props + 40;
+       ++attempt) {
+    const Eigen::Vector2d c(rng.Uniform(1.0, s.far_distance_m - 0.5),
+                            rng.Uniform(-0.8, 0.8) * s.far_distance_m);
+    // Keep clear of the paths: clutter is scenery, the scripted occluders hide the target.
+    bool clear = true;
+    for (size_t k = 0; clear && k < person_.size(); k += 25) {
+      clear = (person_[k].pod_world.head<2>() - c).norm() > 1.0 &&
+              (Eigen::Vector2d(robot_[k].x, robot_[k].y) - c).norm() > 2.5;
+    }
+    if (!clear) continue;
+    Panel p;
+    const double yaw = rng.Uniform(-M_PI, M_PI);
+    double width;
+    static const PanelKind kIndoor[] = {PanelKind::kPlant, PanelKind::kChair, PanelKind::kCabinet,
+                                        PanelKind::kPillar};
+    static const PanelKind kOutdoor[] = {PanelKind::kTree, PanelKind::kPost, PanelKind::kCar,
+                                         PanelKind::kCounter};
+    p.kind = s.outdoor ? kOutdoor[rng.Integer(0, 3)] : kIndoor[rng.Integer(0, 3)];
+    switch (p.kind) {
+      case PanelKind::kPlant:
+        width = 0.5;
+        p.height = rng.Uniform(0.8, 1.5);
+        p.colour = {40, 120, 50};
+        break;
+      case PanelKind::kChair:
+        width = 0.5;
+        p.height = 0.9;
+        p.colour = {30, 60, 110};
+        break;
+      case PanelKind::kCabinet:
+        width = rng.Uniform(0.6, 1.4);
+        p.height = rng.Uniform(1.0, 2.0);
+        p.colour = {70, 110, 150};
+        break;
+      case PanelKind::kPillar:
+        width = 0.4;
+        p.height = 3.0;
+        p.colour = {190, 190, 185};
+        break;
+      case PanelKind::kTree:
+        width = rng.Uniform(1.2, 2.5);
+        p.height = rng.Uniform(3, 6);
+        p.colour = {40, 110, 60};
+        break;
+      case PanelKind::kPost:
+        width = 0.15;
+        p.height = 4.0;
+        p.colour = {60, 60, 60};
+        break;
+      case PanelKind::kCar:
+        width = 4.0;
+        p.height = 1.45;
+        p.colour = RandomClothes(rng);
+        break;
+      default:
+        width = 1.0;
+        p.height = 1.0;
+        p.colour = {90, 120, 120};
+        break;
+    }
+    for (double& v : p.colour) v = Clamp(v + rng.Normal(0, 15), 0, 255);
+    p.a = c - 0.5 * width * Dir(yaw);
+    p.b = c + 0.5 * width * Dir(yaw);
+    panels_.push_back(p);
+    ++placed;
+  }
+}
+
+}  // namespace camsonar

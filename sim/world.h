@@ -1,0 +1,107 @@
+// The simulated world over time: the target's walk, the robot's motion (static, or following with
+// the paper's proportional controller), distractor people and static panels (occluders, clutter).
+// The world frame is the robot's pose at t = 0; heights are robot-frame z (receiver line at 0).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <cstdint>
+#include <vector>
+
+#include "sim/random.h"
+#include "sim/scene.h"
+
+namespace camsonar {
+
+struct Pose2 {
+  double x = 0, y = 0, yaw = 0;
+};
+
+struct PersonState {
+  Eigen::Vector3d pod_world;  // pod: world x, y; robot-frame height z
+  double heading = 0;         // walking direction, world frame
+  double speed = 0;
+  double gait_phase = 0;  // radians, advances one cycle per stride
+  double body_scale = 1;  // < 1 while crouching
+};
+
+// A walking person who is not the target.
+struct Figure {
+  double t_begin = 0, t_end = 0;
+  Eigen::Vector2d start = Eigen::Vector2d::Zero();  // position at t_begin, world
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+  double height = 1.7;
+  Bgr skin, shirt, trousers;
+  bool dressed_like_target = false;
+};
+
+enum class PanelKind { kPillar, kCabinet, kCounter, kPlant, kChair, kTree, kCar, kPost, kWall };
+
+// A vertical rectangle standing on the ground, from a to b (world), `height` tall.
+struct Panel {
+  Eigen::Vector2d a = Eigen::Vector2d::Zero(), b = Eigen::Vector2d::Zero();
+  double bottom = 0;  // above the ground
+  double height = 1;
+  PanelKind kind = PanelKind::kPillar;
+  Bgr colour{128, 128, 128};
+  // A scripted occluder (a trolley, a van) moves: it exists from t_begin to t_end, and at time t
+  // stands at `ratio` of the way from the robot to the target, slid sideways across the line of
+  // sight by slide_mps * (t - t_centre), so that it hides the target for a chosen duration.
+  bool scripted_occluder = false;
+  bool moving = false;
+  double t_begin = 0, t_end = 0, t_centre = 0, ratio = 0.8, slide_mps = 0, half_width = 0.5;
+};
+
+struct OcclusionEvent {
+  double t_centre = 0, duration = 0;
+  bool partial = false;
+};
+
+class World {
+ public:
+  World(const Scene& scene, double duration_s, uint64_t seed, bool follow_robot);
+
+  PersonState Person(double t) const;
+  Pose2 Robot(double t) const;
+  // Pod position and walking heading in the robot frame at time t.
+  Eigen::Vector3d PodInRobot(double t) const;
+  double HeadingInRobot(double t) const;
+  // Ground endpoints of a panel at time t; false while a moving panel does not exist.
+  bool PanelAt(const Panel& p, double t, Eigen::Vector2d* a, Eigen::Vector2d* b) const;
+  Eigen::Vector2d FigurePosition(const Figure& f, double t) const {
+    return f.start + f.velocity * (t - f.t_begin);
+  }
+
+  const std::vector<Figure>& figures() const { return figures_; }
+  const std::vector<Panel>& panels() const { return panels_; }
+  const std::vector<OcclusionEvent>& occlusion_events() const { return occlusions_; }
+  double duration() const { return duration_; }
+
+ private:
+  void SimulateMotion(Rng& rng);
+  void ScheduleHeight(Rng& rng);
+  void PlaceOcclusions(Rng& rng);
+  void PlaceDistractors(Rng& rng);
+  void PlaceClutter(Rng& rng);
+  size_t Index(double t, double* frac) const;
+
+  const Scene& scene_;
+  double duration_;
+  bool follow_;
+  static constexpr double kDt = 0.01;
+  std::vector<PersonState> person_;  // every kDt
+  std::vector<Pose2> robot_;
+  struct HeightEvent {
+    double t0, duration, amplitude;
+  };
+  std::vector<HeightEvent> height_events_;
+  double height_phase_ = 0;
+  std::vector<Figure> figures_;
+  std::vector<Panel> panels_;
+  std::vector<OcclusionEvent> occlusions_;
+};
+
+// Robot-frame coordinates of a world point at the given robot pose (z passes through).
+Eigen::Vector3d WorldToRobot(const Pose2& robot, const Eigen::Vector3d& p_world);
+
+}  // namespace camsonar

@@ -1,0 +1,19 @@
+include(GoogleTest)
+
+add_library(camsonar_test_util INTERFACE)
+target_include_directories(camsonar_test_util INTERFACE ${PROJECT_SOURCE_DIR})
+
+function(camsonar_test name)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE ${ARGN} camsonar_test_util GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE CAMSONAR_DATA_DIR="${CAMSONAR_DATA_DIR}"
+                                             CAMSONAR_BINARY="$<TARGET_FILE:camsonar>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+camsonar_test(camera_model_test camsonar_vision opencv_calib3d)
+camsonar_test(sonar_model_test camsonar_sonar)
+camsonar_test(run_format_test camsonar_io)
+camsonar_test(simulator_test camsonar_sim)
+camsonar_test(cli_test camsonar_io)
+add_dependencies(cli_test camsonar)

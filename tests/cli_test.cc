@@ -1,0 +1,74 @@
+// The CLI as a user meets it: help, exit status and messages on bad input, no partial output.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "tests/test_util.h"
+
+namespace camsonar {
+namespace {
+
+using testing::TempDir;
+
+struct Result {
+  int status;
+  std::string output;
+};
+
+Result RunCli(const std::string& args) {
+  const std::string cmd = std::string(CAMSONAR_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST(Cli, HelpExplainsEachCommand) {
+  const Result top = RunCli("--help");
+  EXPECT_EQ(top.status, 0);
+  for (const char* c : {"simulate", "info", "demo", "contact-sheet"})
+    EXPECT_NE(top.output.find(c), std::string::npos);
+  const Result sim = RunCli("simulate --help");
+  EXPECT_EQ(sim.status, 0);
+  for (const char* f : {"--scene", "--duration_s", "--seed", "--out", "--measurements_only",
+                        "--sweep", "--robot"}) {
+    EXPECT_NE(sim.output.find(f), std::string::npos) << f;
+  }
+  EXPECT_EQ(RunCli("").status, 2);
+  EXPECT_EQ(RunCli("frobnicate").status, 2);
+}
+
+TEST(Cli, BadRunExitsTwoNamingFileAndLine) {
+  TempDir dir;
+  ASSERT_EQ(
+      RunCli("simulate --scene=indoor --duration_s=1 --seed=2 --out=" + dir.File("run")).status, 0);
+  EXPECT_EQ(RunCli("info --run=" + dir.File("run")).status, 0);
+  {
+    std::ofstream f(dir.File("run/sonar.csv"), std::ios::app);
+    f << "0.0,0.01,0.01,0.01,0.01\n";  // time going backwards
+  }
+  const Result r = RunCli("info --run=" + dir.File("run"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("sonar.csv:7:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("goes backwards"), std::string::npos) << r.output;
+}
+
+TEST(Cli, FailedSimulationLeavesNothingBehind) {
+  TempDir dir;
+  const Result r =
+      RunCli("simulate --scene=" + dir.File("no-such-scene.yaml") + " --out=" + dir.File("out"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("no-such-scene.yaml"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+  EXPECT_EQ(RunCli("simulate --robot=fly --out=" + dir.File("out")).status, 2);
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+}  // namespace
+}  // namespace camsonar

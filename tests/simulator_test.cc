@@ -1,0 +1,288 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <opencv2/videoio.hpp>
+
+#include "io/input_error.h"
+#include "io/run.h"
+#include "sim/simulate.h"
+#include "sim/sonar_sim.h"
+#include "sim/world.h"
+#include "tests/test_util.h"
+
+namespace camsonar {
+namespace {
+
+using testing::ReadText;
+using testing::TempDir;
+using testing::WriteText;
+
+Scene SceneNamed(const std::string& name) {
+  return LoadScene(std::string(CAMSONAR_DATA_DIR) + "/scenes/" + name + ".yaml");
+}
+
+TEST(Simulator, SameSeedGivesByteIdenticalCsv) {
+  const Scene scene = SceneNamed("indoor");
+  TempDir dir;
+  SimulateOptions o;
+  o.duration_s = 3;
+  o.seed = 7;
+  Simulate(scene, o, dir.File("a"));
+  Simulate(scene, o, dir.File("b"));
+  for (const char* f : {"frames.csv", "sonar.csv", "truth.csv", "run.yaml"}) {
+    EXPECT_EQ(ReadText(dir.File("a/") + f), ReadText(dir.File("b/") + f)) << f;
+    EXPECT_FALSE(ReadText(dir.File("a/") + f).empty()) << f;
+  }
+  o.seed = 8;
+  Simulate(scene, o, dir.File("c"));
+  EXPECT_NE(ReadText(dir.File("a/truth.csv")), ReadText(dir.File("c/truth.csv")));
+  EXPECT_NE(ReadText(dir.File("a/sonar.csv")), ReadText(dir.File("c/sonar.csv")));
+
+  o.mode = SimulationMode::kMeasurementsOnly;
+  o.truth_motion = TruthMotion::kRandomWalk;
+  o.duration_s = 20;
+  Simulate(scene, o, dir.File("m1"));
+  Simulate(scene, o, dir.File("m2"));
+  EXPECT_EQ(ReadText(dir.File("m1/measurements.csv")), ReadText(dir.File("m2/measurements.csv")));
+  EXPECT_EQ(ReadText(dir.File("m1/truth.csv")), ReadText(dir.File("m2/truth.csv")));
+}
+
+TEST(Simulator, BothScenesWriteRunsTheReaderRoundTrips) {
+  for (const char* name : {"indoor", "outdoor"}) {
+    const Scene scene = SceneNamed(name);
+    TempDir dir;
+    SimulateOptions o;
+    o.duration_s = 4;
+    o.seed = 3;
+    o.follow_robot = std::string(name) == "outdoor";
+    const SimulationSummary s = Simulate(scene, o, dir.File("run"));
+    const camsonar::Run run =
+        LoadRun(dir.File("run"));  // validates the video's frame count and size too
+    EXPECT_EQ(static_cast<int>(run.frames.size()), s.frames);
+    EXPECT_NEAR(s.frames, 4 * 25, 1);
+    EXPECT_NEAR(s.sonar_readings, 4 * 5, 1);
+    EXPECT_TRUE(run.has_truth);
+    EXPECT_EQ(run.truth.size(), run.frames.size() + run.sonar.size());
+    cv::VideoCapture cap(dir.File("run/frames.avi"));
+    cv::Mat frame;
+    ASSERT_TRUE(cap.read(frame));
+    EXPECT_EQ(frame.cols, 640);
+    EXPECT_EQ(frame.rows, 480);
+    // Rewriting what was read gives the same files.
+    WriteSonarCsv(run.sonar, dir.File("sonar2.csv"));
+    WriteTruthCsv(run.truth, dir.File("truth2.csv"));
+    WriteFramesCsv(run.frames, dir.File("frames2.csv"));
+    EXPECT_EQ(ReadText(dir.File("sonar2.csv")), ReadText(dir.File("run/sonar.csv")));
+    EXPECT_EQ(ReadText(dir.File("truth2.csv")), ReadText(dir.File("run/truth.csv")));
+    EXPECT_EQ(ReadText(dir.File("frames2.csv")), ReadText(dir.File("run/frames.csv")));
+  }
+}
+
+TEST(Simulator, PersonWalksWithinTheSpecifiedEnvelope) {
+  const Scene scene = SceneNamed("indoor");
+  for (bool follow : {false, true}) {
+    const World world(scene, 180, 11, follow);
+    double zmin = 1e9, zmax = -1e9, max_robot_travel = 0;
+    for (double t = 0; t < 180; t += 0.1) {
+      const Eigen::Vector3d p = world.PodInRobot(t);
+      const double range = std::hypot(p.x(), p.y());
+      EXPECT_GE(range, scene.range_min_m - 1e-6) << t;
+      EXPECT_LE(range, scene.range_max_m + 1e-6) << t;
+      const PersonState s = world.Person(t);
+      EXPECT_GE(s.speed, scene.speed_min_mps - 1e-9);
+      EXPECT_LE(s.speed, scene.speed_max_mps + 1e-9);
+      zmin = std::min(zmin, p.z());
+      zmax = std::max(zmax, p.z());
+      const Pose2 r = world.Robot(t);
+      max_robot_travel = std::max(max_robot_travel, std::hypot(r.x, r.y));
+    }
+    EXPECT_GT(zmax - zmin, 0.25) << "the pod's height must vary (crouching, raising)";
+    if (follow) {
+      EXPECT_GT(max_robot_travel, 1.0);
+    } else {
+      EXPECT_EQ(max_robot_travel, 0.0);
+    }
+  }
+}
+
+TEST(Simulator, RenderedRunHasOcclusionsDistractorsAndLeavingTheView) {
+  const Scene scene = SceneNamed("indoor");
+  TempDir dir;
+  SimulateOptions o;
+  o.duration_s = 60;
+  o.seed = 1;
+  o.write_video = false;  // truth needs the rendering, not the encoding
+  Simulate(scene, o, dir.File("run"));
+  const auto truth = ReadTruthCsv(dir.File("run/truth.csv"));
+  int hidden = 0, partial = 0, out_of_view = 0, clear = 0;
+  for (const TruthSample& s : truth) {
+    const bool in_view =
+        std::isfinite(s.box.u) && s.box.u >= 0 && s.box.u < 640 && s.box.v >= 0 && s.box.v < 480;
+    if (!in_view) {
+      ++out_of_view;
+    } else if (s.visible < 0.05) {
+      ++hidden;
+    } else if (s.visible < 0.7) {
+      ++partial;
+    } else {
+      ++clear;
+    }
+  }
+  EXPECT_GT(hidden, 25);  // at least one full occlusion of 1 s
+  EXPECT_GT(partial, 25);
+  EXPECT_GT(out_of_view, 5);
+  EXPECT_GT(clear, static_cast<int>(truth.size()) / 3);
+  const World world(scene, 60, 1, false);
+  int like_target = 0;
+  for (const Figure& f : world.figures()) like_target += f.dressed_like_target;
+  EXPECT_GT(world.figures().size(), 4u);
+  EXPECT_GT(like_target, 0);
+  EXPECT_GT(world.occlusion_events().size(), 1u);
+}
+
+TEST(Simulator, MeasurementsOnlyNoiseAndMotionAreAsStated) {
+  const Scene scene = SceneNamed("indoor");
+  TempDir dir;
+  SimulateOptions o;
+  o.mode = SimulationMode::kMeasurementsOnly;
+  o.truth_motion = TruthMotion::kRandomWalk;
+  o.duration_s = 600;
+  o.seed = 5;
+  Simulate(scene, o, dir.File("m"));
+  const camsonar::Run run = LoadRun(dir.File("m"));
+  ASSERT_TRUE(run.has_measurements);
+  // Random-walk increments: sum of squares over sum of dt estimates q.
+  double ss = 0, st = 0;
+  for (size_t k = 1; k < run.truth.size(); ++k) {
+    ss += (run.truth[k].position - run.truth[k - 1].position).squaredNorm() / 3.0;
+    st += run.truth[k].t - run.truth[k - 1].t;
+  }
+  EXPECT_NEAR(ss / st, scene.random_walk_q, 0.05 * scene.random_walk_q);
+  // Measurement residuals against the truth at the same time have the stated spread.
+  std::map<double, Eigen::Vector3d> truth_at;
+  for (const auto& s : run.truth) truth_at[s.t] = s.position;
+  double cam_ss = 0, sonar_ss = 0;
+  int cam_n = 0, sonar_n = 0;
+  for (const Measurement& m : run.measurements) {
+    const Eigen::Vector3d& x = truth_at.at(m.t);
+    if (m.sensor == Sensor::kCamera) {
+      Eigen::Vector2d uv;
+      ASSERT_TRUE(ProjectToPixel(run.config.camera, x, &uv));
+      cam_ss += (m.z - uv).squaredNorm() / 2;
+      ++cam_n;
+      EXPECT_DOUBLE_EQ(m.covariance(0, 0), 9.0);
+    } else {
+      const Eigen::Vector2d h = SonarMeasurementModel<double>(x - run.config.sonar.Origin());
+      sonar_ss += (m.z - h).squaredNorm() / 2;
+      ++sonar_n;
+    }
+  }
+  ASSERT_GT(cam_n, 1000);
+  ASSERT_GT(sonar_n, 1000);
+  EXPECT_NEAR(std::sqrt(cam_ss / cam_n), 3.0, 0.1);
+  EXPECT_NEAR(std::sqrt(sonar_ss / sonar_n), 0.05, 0.002);
+}
+
+TEST(Simulator, ConstantVelocityTruthHasStatedAccelerationNoise) {
+  Scene scene = SceneNamed("indoor");
+  TempDir dir;
+  SimulateOptions o;
+  o.mode = SimulationMode::kMeasurementsOnly;
+  o.truth_motion = TruthMotion::kConstantVelocity;
+  scene.constant_velocity_q = 0.05;
+  o.duration_s = 300;
+  o.seed = 2;
+  Simulate(scene, o, dir.File("m"));
+  const auto truth = ReadTruthCsv(dir.File("m/truth.csv"));
+  // Velocity over 1 s windows changes by N(0, q * 1 s) per axis (to first order).
+  double ss = 0;
+  int n = 0;
+  for (size_t k = 60; k + 60 < truth.size(); k += 60) {
+    auto vel = [&](size_t i) {
+      return (truth[i + 3].position - truth[i].position) / (truth[i + 3].t - truth[i].t);
+    };
+    const double dt = truth[k + 30].t - truth[k].t;
+    ss += (vel(k + 30) - vel(k)).squaredNorm() / (3 * dt);
+    ++n;
+  }
+  EXPECT_NEAR(ss / n, scene.constant_velocity_q, 0.3 * scene.constant_velocity_q);
+}
+
+TEST(SonarSimulation, GeometryDelayDropoutAndMultipath) {
+  Scene scene = SceneNamed("indoor");
+  scene.trigger_jitter_s = scene.tof_noise_s = 0;
+  scene.dropout_prob = scene.multipath_prob = 0;
+  scene.angle_delay_m_per_rad2 = 0;
+  const RunConfig c = RunConfigForScene(scene, Eigen::Vector3d(3, 0, 0));
+  Rng rng(1, 1);
+  const Eigen::Vector3d pod(3.0, 0.5, 0.1);
+  SonarReading r = SimulateSonarReading(scene, c.sonar, 0, pod, M_PI, rng);
+  const auto emitters = EmitterPositions(c.sonar, pod, M_PI);
+  for (int i = 0; i < kNumReceivers; ++i) {
+    double first = 1e9;
+    for (const auto& e : emitters) first = std::min(first, (e - c.sonar.receivers[i]).norm());
+    EXPECT_NEAR(r.tof_s[i], first / c.sonar.speed_of_sound_mps, 1e-12);
+  }
+  scene.angle_delay_m_per_rad2 = 0.2;
+  SonarReading d = SimulateSonarReading(scene, c.sonar, 0, pod, M_PI, rng);
+  for (int i = 0; i < kNumReceivers; ++i) {
+    const Eigen::Vector3d rel = pod - c.sonar.receivers[i];
+    const double angle = std::atan2(rel.y(), rel.x());
+    EXPECT_NEAR((d.tof_s[i] - r.tof_s[i]) * c.sonar.speed_of_sound_mps, 0.2 * angle * angle, 1e-9);
+  }
+  // Outside the beam: no echo.
+  const SonarReading side =
+      SimulateSonarReading(scene, c.sonar, 0, Eigen::Vector3d(0.5, 3.0, 0), M_PI, rng);
+  for (double tof : side.tof_s) EXPECT_TRUE(std::isnan(tof));
+  // Multipath echoes only ever arrive late.
+  scene.multipath_prob = 1.0;
+  const SonarReading late = SimulateSonarReading(scene, c.sonar, 0, pod, M_PI, rng);
+  for (int i = 0; i < kNumReceivers; ++i) {
+    EXPECT_GE((late.tof_s[i] - d.tof_s[i]) * c.sonar.speed_of_sound_mps,
+              scene.multipath_extra_m[0] - 1e-9);
+  }
+}
+
+TEST(SonarSimulation, SweepCoversTheGridAndRoundTrips) {
+  const Scene scene = SceneNamed("indoor");
+  TempDir dir;
+  SimulateOptions o;
+  o.mode = SimulationMode::kSweep;
+  o.sweep_step = 0.5;
+  o.sweep_repeats = 2;
+  const SimulationSummary s = Simulate(scene, o, dir.File("sweep"));
+  // x 0.6..8.0 step 0.5: 15 values; y -3..3: 13 values; 2 repeats.
+  EXPECT_EQ(s.sweep_samples, 15 * 13 * 2);
+  const auto sweep = ReadSweepCsv(dir.File("sweep/sweep.csv"));
+  ASSERT_EQ(static_cast<int>(sweep.size()), s.sweep_samples);
+  int echoes = 0;
+  for (const auto& x : sweep)
+    for (double tof : x.reading.tof_s) echoes += !std::isnan(tof);
+  EXPECT_GT(echoes, static_cast<int>(sweep.size()) * 2);
+  EXPECT_NO_THROW(ReadRunConfig(dir.File("sweep/run.yaml")));
+  WriteText(dir.File("bad.csv"), "t,x_u,y_u,tof_1,tof_2,tof_3,tof_4\n0,1,0,0.003,0.003,0.003,7\n");
+  EXPECT_THROW(ReadSweepCsv(dir.File("bad.csv")), InputError);
+}
+
+TEST(SceneFile, BadScenesAreRejectedWithTheFieldNamed) {
+  TempDir dir;
+  WriteText(dir.File("a.yaml"), "%YAML:1.0\n---\noutdoor: 0\n");
+  EXPECT_THROW(LoadScene(dir.File("a.yaml")), InputError);
+  WriteText(dir.File("b.yaml"), "%YAML:1.0\n---\nname: x\nperson:\n  height_m: tall\n");
+  try {
+    LoadScene(dir.File("b.yaml"));
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("person.height_m"), std::string::npos) << e.what();
+  }
+  WriteText(dir.File("c.yaml"),
+            "%YAML:1.0\n---\nname: x\nsonar:\n  receivers_y: [0.3, 0.1, -0.1, -0.3]\n");
+  EXPECT_THROW(LoadScene(dir.File("c.yaml")), InputError);
+  EXPECT_THROW(LoadScene(dir.File("missing.yaml")), InputError);
+  WriteText(dir.File("d.yaml"), "%YAML:1.0\n---\nname: minimal\n");
+  EXPECT_EQ(LoadScene(dir.File("d.yaml")).name, "minimal");  // everything else has defaults
+}
+
+}  // namespace
+}  // namespace camsonar
