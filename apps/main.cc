@@ -136,6 +136,7 @@ int CmdDemo() {
     std::printf("no --run given: simulating the default run (scene %s, seed %lu, %.0f s) into %s\n",
                 FLAGS_scene.c_str(), static_cast<unsigned long>(FLAGS_seed), FLAGS_duration_s,
                 dir.c_str());
+    std::fflush(stdout);
     const camsonar::Scene scene = camsonar::LoadScene(ScenePath(FLAGS_scene));
     const camsonar::SimulationSummary s =
         camsonar::Simulate(scene, SimulateOptionsFromFlags(g_command_line), dir);

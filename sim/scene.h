@@ -39,7 +39,7 @@ struct Scene {
   std::array<double, 2> multipath_extra_m{0.3, 2.5};
 
   // Robot following (--robot=follow): the paper's proportional controller.
-  double follow_distance_m = 2.5;
+  double follow_distance_m = 3.0;
   double follow_k_linear = 0.8;
   double follow_k_angular = 1.5;
   double follow_max_linear_mps = 1.2;

@@ -194,11 +194,13 @@ void World::PlaceOcclusions(Rng& rng) {
     const Pose2 rc = Robot(ev.t_centre);
     const Eigen::Vector2d oc(rc.x, rc.y);
     const double range = (Person(ev.t_centre).pod_world.head<2>() - oc).norm();
+    // Between the two, and never so close to the camera that it fills the view.
+    constexpr double kMinOccluderDistanceM = 1.8;
+    if (range < kMinOccluderDistanceM / 0.8) continue;
     Panel panel;
     panel.moving = true;
     panel.scripted_occluder = true;
-    // Between the two, never so close to the camera that it fills the view.
-    panel.ratio = std::clamp(rng.Uniform(0.55, 0.85), std::min(0.9, 1.5 / range), 0.9);
+    panel.ratio = std::clamp(rng.Uniform(0.55, 0.85), kMinOccluderDistanceM / range, 0.85);
     panel.half_width = 0.5 * rng.Uniform(1.0, 1.6);
     // Fully hidden while the target's silhouette, scaled to the occluder's depth, lies inside
     // the occluder: |slide| <= half_width - target half-width * ratio.
