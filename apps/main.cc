@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "apps/contact_sheet.h"
+#include "apps/sonar_commands.h"
 #include "io/input_error.h"
 #include "io/run.h"
 #include "io/run_summary.h"
@@ -36,8 +37,11 @@ DEFINE_string(
     "(drawn from that model with the scene's noise level).");
 DEFINE_bool(sweep, false, "Write a sonar calibration sweep (sweep.csv) instead of a run.");
 DEFINE_double(sweep_step, 0.25, "Sweep grid step in metres.");
-DEFINE_int32(sweep_repeats, 1, "Readings per sweep grid point.");
+DEFINE_int32(sweep_repeats, 2, "Readings per sweep grid point.");
 DEFINE_int32(frames, 12, "Number of frames on a contact sheet.");
+DEFINE_string(sweep_dir, "",
+              "Sweep directory written by camsonar simulate --sweep (run.yaml, sweep.csv).");
+DEFINE_string(sonar_model, "", "Sonar GPR model file (default: data/sonar/default_model.yaml).");
 
 namespace {
 
@@ -129,6 +133,26 @@ int CmdContactSheet() {
   return 0;
 }
 
+std::string SonarModelPath() {
+  return FLAGS_sonar_model.empty() ? DataDir() + "/sonar/default_model.yaml" : FLAGS_sonar_model;
+}
+
+int CmdTrainSonar() {
+  RequireFlag(FLAGS_sweep_dir, "sweep");
+  RequireFlag(FLAGS_out, "out");
+  camsonar::TrainSonar(FLAGS_sweep_dir, FLAGS_out);
+  return 0;
+}
+
+int CmdEvalSonar() {
+  RequireFlag(FLAGS_run, "run");
+  RequireFlag(FLAGS_out, "out");
+  const camsonar::SonarEvalSummary s = camsonar::EvalSonar(FLAGS_run, SonarModelPath(), FLAGS_out);
+  std::fputs(s.table.c_str(), stdout);
+  std::printf("wrote %s/metrics.json and the measurement logs\n", FLAGS_out.c_str());
+  return 0;
+}
+
 int CmdDemo() {
   std::string dir = FLAGS_run;
   if (dir.empty()) {
@@ -173,6 +197,21 @@ const std::map<std::string, Command>& Commands() {
         "camsonar contact-sheet --run=DIR --out=FILE.png [--frames=12]",
         {"run", "out", "frames"},
         CmdContactSheet}},
+      {"train-sonar",
+       {"train the per-receiver GPR sonar models from a calibration sweep",
+        "camsonar train-sonar --sweep_dir=DIR --out=FILE.yaml\n"
+        "DIR is what camsonar simulate --sweep writes (run.yaml, sweep.csv), or a real sweep in "
+        "the\n"
+        "same format. The model file holds hyperparameters and training data (docs/sonar.md).",
+        {"sweep_dir", "out"},
+        CmdTrainSonar}},
+      {"eval-sonar",
+       {"run the GPR localiser and trilateration on a run with truth; write metrics.json",
+        "camsonar eval-sonar --run=DIR --out=DIR [--sonar_model=FILE]\n"
+        "Writes metrics.json (per-axis error, RMSE, NEES, dropped outliers, localisations per\n"
+        "second) and measurements_gpr.csv / measurements_trilateration.csv (measurement logs).",
+        {"run", "out", "sonar_model"},
+        CmdEvalSonar}},
       {"demo",
        {"the main job: simulate the default run when none is given, validate it, summarise it",
         "camsonar demo [--run=DIR] [--out=DIR] [--scene=indoor --seed=1 --duration_s=60]",

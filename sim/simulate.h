@@ -22,9 +22,9 @@ struct SimulateOptions {
   TruthMotion truth_motion = TruthMotion::kScene;  // --measurements_only only
   bool write_video = true;                         // false renders (for truth) but skips encoding
   // Sweep grid over (x_U, y_U).
-  double sweep_x_min = 0.6, sweep_x_max = 8.0, sweep_y_min = -3.0, sweep_y_max = 3.0;
+  double sweep_x_min = 0.6, sweep_x_max = 8.0, sweep_y_min = -6.0, sweep_y_max = 6.0;
   double sweep_step = 0.25;
-  int sweep_repeats = 1;
+  int sweep_repeats = 2;
   std::string command_line;  // recorded in run.yaml's description
   std::function<void(double done_s, double total_s)> progress;
 };

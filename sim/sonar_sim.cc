@@ -2,9 +2,6 @@
 
 #include <cmath>
 
-#include "io/csv.h"
-#include "io/input_error.h"
-
 namespace camsonar {
 
 double AngleDependentDelayM(const Scene& scene, double angle_rad) {
@@ -58,52 +55,15 @@ std::vector<SweepSample> SimulateSweep(const Scene& scene, const SonarArray& arr
         SweepSample s;
         s.x_u = x_min + ix * step;
         s.y_u = y_min + iy * step;
-        // A pod held at a random height within the person's range, facing anywhere ahead.
+        // A pod held at a random height within the person's range, its wearer facing any way.
         const double z = std::clamp(rng.Uniform(-0.35, 0.25), -0.9 * s.x_u, 0.9 * s.x_u);
         const Eigen::Vector3d pod = o + Eigen::Vector3d(std::sqrt(s.x_u * s.x_u - z * z), s.y_u, z);
-        const double heading = M_PI + rng.Uniform(-1.2, 1.2);
+        const double heading = rng.Uniform(-M_PI, M_PI);
         s.reading = SimulateSonarReading(scene, array, t, pod, heading, rng);
         t += 1.0 / scene.sonar_rate_hz;
         out.push_back(s);
       }
     }
-  }
-  return out;
-}
-
-namespace {
-const std::vector<std::string> kSweepHeader = {"t",     "x_u",   "y_u",  "tof_1",
-                                               "tof_2", "tof_3", "tof_4"};
-}
-
-void WriteSweepCsv(const std::vector<SweepSample>& sweep, const std::string& path) {
-  CsvWriter w(path, kSweepHeader);
-  for (const SweepSample& s : sweep) {
-    w.Field(s.reading.t, 6).Field(s.x_u, 6).Field(s.y_u, 6);
-    for (double tof : s.reading.tof_s) w.Field(tof, 9);
-    w.EndRow();
-  }
-  w.Close();
-}
-
-std::vector<SweepSample> ReadSweepCsv(const std::string& path) {
-  std::vector<SweepSample> out;
-  for (const CsvRow& row : ReadCsv(path, kSweepHeader)) {
-    SweepSample s;
-    s.reading.t = ParseCsvNumber(path, row, 0, kSweepHeader);
-    s.x_u = ParseCsvNumber(path, row, 1, kSweepHeader);
-    s.y_u = ParseCsvNumber(path, row, 2, kSweepHeader);
-    if (!(s.x_u > 0)) throw InputError(path, row.line, "column 2 (x_u): must be positive");
-    for (int i = 0; i < kNumReceivers; ++i) {
-      const double tof = ParseCsvNumber(path, row, 3 + i, kSweepHeader, true);
-      if (!std::isnan(tof) && !(tof > 0 && tof <= kMaxTofS)) {
-        throw InputError(path, row.line,
-                         "column " + std::to_string(4 + i) + " (" + kSweepHeader[3 + i] +
-                             "): out of physical range (0, " + std::to_string(kMaxTofS) + "] s");
-      }
-      s.reading.tof_s[i] = tof;
-    }
-    out.push_back(s);
   }
   return out;
 }

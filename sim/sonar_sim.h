@@ -4,6 +4,7 @@
 #pragma once
 
 #include "io/run.h"
+#include "io/sweep.h"
 #include "sim/random.h"
 #include "sim/scene.h"
 
@@ -17,18 +18,10 @@ SonarReading SimulateSonarReading(const Scene& scene, const SonarArray& array, d
 // receiver's axis: the paper's degradation as the target moves across the beam.
 double AngleDependentDelayM(const Scene& scene, double angle_rad);
 
-struct SweepSample {
-  double x_u = 0, y_u = 0;  // eq. (sonar_measure) coordinates of the pod
-  SonarReading reading;
-};
-
 // A calibration sweep: `repeats` readings at each point of a grid over (x_U, y_U), each with a
 // random pod height and heading, the training data of the per-receiver GPR models.
 std::vector<SweepSample> SimulateSweep(const Scene& scene, const SonarArray& array, uint64_t seed,
                                        double x_min, double x_max, double y_min, double y_max,
                                        double step, int repeats);
-
-void WriteSweepCsv(const std::vector<SweepSample>& sweep, const std::string& path);
-std::vector<SweepSample> ReadSweepCsv(const std::string& path);
 
 }  // namespace camsonar

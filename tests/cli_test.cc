@@ -70,5 +70,36 @@ TEST(Cli, FailedSimulationLeavesNothingBehind) {
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
 }
 
+TEST(Cli, TrainAndEvaluateSonar) {
+  TempDir dir;
+  ASSERT_EQ(RunCli("simulate --sweep --sweep_step=0.5 --seed=4 --out=" + dir.File("sweep")).status,
+            0);
+  const Result train =
+      RunCli("train-sonar --sweep_dir=" + dir.File("sweep") + " --out=" + dir.File("m.yaml"));
+  ASSERT_EQ(train.status, 0) << train.output;
+  ASSERT_EQ(
+      RunCli("simulate --measurements_only --duration_s=20 --seed=4 --out=" + dir.File("m")).status,
+      0);
+  // A measurements-only run has no sonar readings to localise: a clear error.
+  const Result none = RunCli("eval-sonar --run=" + dir.File("m") + " --out=" + dir.File("e"));
+  EXPECT_EQ(none.status, 2);
+  EXPECT_NE(none.output.find("sonar.csv"), std::string::npos) << none.output;
+  ASSERT_EQ(RunCli("simulate --duration_s=10 --seed=4 --out=" + dir.File("run")).status, 0);
+  const Result eval = RunCli("eval-sonar --run=" + dir.File("run") +
+                             " --sonar_model=" + dir.File("m.yaml") + " --out=" + dir.File("e"));
+  ASSERT_EQ(eval.status, 0) << eval.output;
+  const std::string metrics = testing::ReadText(dir.File("e/metrics.json"));
+  for (const char* key : {"\"gpr\"", "\"trilateration\"", "mean_abs_error_m", "rmse_m", "nees_mean",
+                          "dropped_outliers", "localisations_per_s"}) {
+    EXPECT_NE(metrics.find(key), std::string::npos) << key;
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir.File("e/measurements_gpr.csv")));
+  const Result bad_model =
+      RunCli("eval-sonar --run=" + dir.File("run") + " --sonar_model=" + dir.File("run/truth.csv") +
+             " --out=" + dir.File("e2"));
+  EXPECT_EQ(bad_model.status, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir.File("e2")));
+}
+
 }  // namespace
 }  // namespace camsonar

@@ -252,8 +252,8 @@ TEST(SonarSimulation, SweepCoversTheGridAndRoundTrips) {
   o.sweep_step = 0.5;
   o.sweep_repeats = 2;
   const SimulationSummary s = Simulate(scene, o, dir.File("sweep"));
-  // x 0.6..8.0 step 0.5: 15 values; y -3..3: 13 values; 2 repeats.
-  EXPECT_EQ(s.sweep_samples, 15 * 13 * 2);
+  // x 0.6..8.0 step 0.5: 15 values; y -6..6: 25 values; 2 repeats.
+  EXPECT_EQ(s.sweep_samples, 15 * 25 * 2);
   const auto sweep = ReadSweepCsv(dir.File("sweep/sweep.csv"));
   ASSERT_EQ(static_cast<int>(sweep.size()), s.sweep_samples);
   int echoes = 0;

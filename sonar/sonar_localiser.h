@@ -1,0 +1,88 @@
+// Sonar localisation (eq. GPR): the (x_U, y_U) of highest posterior probability given the
+// receivers' readings, under a uniform prior over the working region:
+//   maximise prod_i N(U_i; mu_i(x, y), sigma_i^2(x, y)),
+// generalised to the error the receivers of one reading share (the model's common variance):
+// the readings' covariance is diag(sigma_i^2 - common) + common * 1 1^T.
+// A coarse grid finds the basin, Gauss-Newton (Levenberg-Marquardt damped) refines it, and
+// Q_U is the inverse Gauss-Newton Hessian of the negative log posterior at the optimum:
+//   Q_U = (J^T S^-1 J)^-1, J the rows grad mu_i, S the readings' covariance (with no common
+//   part: Q_U = (sum_i grad mu_i grad mu_i^T / sigma_i^2)^-1),
+// the Laplace approximation in which each receiver's GP predictive variance (latent variance
+// plus noise) weighs how much its range constrains the position.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "io/run.h"
+#include "sonar/range_model.h"
+
+namespace camsonar {
+
+struct SonarFix {
+  double t = 0;
+  Eigen::Vector2d z = Eigen::Vector2d::Zero();  // (x_U, y_U), metres
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();
+  int used = 0;     // receivers that contributed
+  int dropped = 0;  // echoes rejected as outliers
+};
+
+struct SonarLocaliserOptions {
+  double coarse_step_m = 0.25;
+  int max_iterations = 15;
+  // The fit is implausible when its chi-square exceeds this quantile of its distribution ...
+  double outlier_quantile = 0.999;
+  // ... and an echo left out must then be late by this many sigma: multipath only adds path.
+  double late_sigma = 3.0;
+  // After dropping outliers, a fit on two echoes cannot be checked against anything (two
+  // circles always meet): by default such a reading gives no fix.
+  bool accept_unverified_pairs = false;
+};
+
+struct SonarLocaliserStats {
+  long readings = 0;
+  long fixes = 0;
+  long too_few_echoes = 0;  // fewer than two usable echoes: nothing emitted
+  long dropped_outliers = 0;
+  long rejected = 0;        // no well-conditioned optimum
+  long unverified = 0;      // inconsistent, or only an uncheckable pair left: nothing emitted
+  long outside_region = 0;  // optimum on the edge of the working region: nothing emitted
+};
+
+class SonarLocaliser {
+ public:
+  SonarLocaliser(const RangeModel& model, double speed_of_sound_mps,
+                 const SonarLocaliserOptions& options = {});
+
+  // A fix from one reading, or nothing when fewer than two usable echoes remain. Never emits a
+  // NaN or a covariance that is not positive definite.
+  std::optional<SonarFix> Localise(const SonarReading& reading,
+                                   SonarLocaliserStats* stats = nullptr) const;
+
+ private:
+  struct Fit {
+    Eigen::Vector2d p = Eigen::Vector2d::Zero();
+    double chi2 = 0;
+    Eigen::Matrix2d information = Eigen::Matrix2d::Zero();
+    std::array<double, kNumReceivers> standardised{};  // (measured - predicted) / sigma_i, all i
+  };
+  // Chi-square, J^T S^-1 J and J^T S^-1 r at p over the receivers in `mask`, where
+  // S = diag(independent variances) + common * 1 1^T (Sherman-Morrison, so no 4x4 solve).
+  double Evaluate(const std::array<double, kNumReceivers>& range, unsigned mask,
+                  const Eigen::Vector2d& p, Eigen::Matrix2d* jtj, Eigen::Vector2d* jtr,
+                  std::array<double, kNumReceivers>* standardised) const;
+  Fit Solve(const std::array<double, kNumReceivers>& range, unsigned mask) const;
+
+  const RangeModel& model_;
+  double speed_of_sound_;
+  SonarLocaliserOptions options_;
+  // Model predictions at the coarse grid's points, per receiver: the grid search reads tables.
+  std::vector<Eigen::Vector2d> grid_;
+  std::array<std::vector<double>, kNumReceivers> grid_mean_, grid_inv_var_, grid_log_sd_;
+  std::array<double, kNumReceivers + 1> chi2_limit_{};  // by degrees of freedom
+};
+
+// The shared measurement-log entry for a fix (sensor: sonar).
+Measurement ToMeasurement(const SonarFix& fix);
+
+}  // namespace camsonar

@@ -1,0 +1,11 @@
+# Google Benchmark programs: targets are measured here, never in timed unit tests.
+find_package(benchmark REQUIRED)
+
+function(camsonar_bench name)
+  add_executable(${name} ${name}.cc)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE CAMSONAR_DATA_DIR="${CAMSONAR_DATA_DIR}")
+  target_link_libraries(${name} PRIVATE ${ARGN} benchmark::benchmark)
+endfunction()
+
+camsonar_bench(sonar_bench camsonar_sonar_localiser camsonar_sim)
