@@ -23,6 +23,8 @@ set(CAMSONAR_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_subdirectory(vision)
 add_subdirectory(sonar)
 add_subdirectory(io)
+add_subdirectory(problems)
+add_subdirectory(estimator)
 add_subdirectory(sim)
 add_subdirectory(apps)
 

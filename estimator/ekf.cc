@@ -1,0 +1,112 @@
+#include "estimator/ekf.h"
+
+#include <algorithm>
+
+namespace camsonar {
+
+Ekf::Ekf(const SensorSuite& sensors, const EstimatorOptions& options)
+    : sensors_(sensors), options_(options), gate_(GateThreshold(options)) {}
+
+bool Ekf::Update(const Measurement& m, StateVector* x, StateMatrix* P) const {
+  // eq. (correction), with the Joseph form for the covariance.
+  Eigen::Vector2d h;
+  Eigen::Matrix<double, 2, 3> H3;
+  if (!sensors_.For(m.sensor).Predict(x->head<3>(), &h, &H3)) return false;
+  const int d = static_cast<int>(x->size());
+  Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, 6> H =
+      Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, 6>::Zero(2, d);
+  H.leftCols<3>() = H3;
+  const Eigen::Vector2d y = m.z - h;
+  const Eigen::Matrix<double, Eigen::Dynamic, 2, 0, 6, 2> PHt = (*P) * H.transpose();
+  const Eigen::Matrix2d S = H * PHt + m.covariance;
+  const Eigen::Matrix2d Sinv = S.inverse();
+  if (!(y.dot(Sinv * y) <= gate_)) return false;
+  const Eigen::Matrix<double, Eigen::Dynamic, 2, 0, 6, 2> K = PHt * Sinv;
+  *x += K * y;
+  StateMatrix IKH = StateMatrix::Identity(d, d) - K * H;
+  *P = IKH * (*P) * IKH.transpose() + K * m.covariance * K.transpose();
+  *P = 0.5 * (*P + P->transpose());
+  return true;
+}
+
+void Ekf::Apply(Step* step, const StateVector& x0, const StateMatrix& P0, double t0) {
+  // eq. (prediction): x_k = F x_{k-1}, P_k = F P F^T + R (t_k - t_{k-1}).
+  const double dt = step->t - t0;
+  if (dt > 0) {
+    const StateMatrix F = options_.motion.Transition(dt);
+    step->x_pred = F * x0;
+    step->P_pred = F * P0 * F.transpose() + options_.motion.ProcessNoise(dt);
+  } else {
+    step->x_pred = x0;
+    step->P_pred = P0;
+  }
+  step->x = step->x_pred;
+  step->P = step->P_pred;
+  step->gated = 0;
+  step->fused.assign(step->measurements.size(), 0);
+  for (size_t i = 0; i < step->measurements.size(); ++i) {
+    step->fused[i] = Update(step->measurements[i], &step->x, &step->P);
+    step->gated += !step->fused[i];
+  }
+}
+
+void Ekf::Add(const Measurement& m) {
+  if (!IsFinite(m)) {
+    ++counts_.rejected;
+    return;
+  }
+  if (!sensors_.enabled(m.sensor)) {
+    ++counts_.disabled;
+    return;
+  }
+  if (steps_.empty()) {
+    Step s;
+    s.t = m.t;
+    s.measurements.push_back(m);
+    Apply(&s, InitialState(options_), InitialCovariance(options_), m.t);
+    steps_.push_back(std::move(s));
+    return;
+  }
+  const double newest = steps_.back().t;
+  if (m.t < newest - options_.history_s || m.t < steps_.front().t) {
+    ++counts_.late_dropped;
+    return;
+  }
+  // The first step at or after m.t; everything from there on is re-applied.
+  auto it = std::lower_bound(steps_.begin(), steps_.end(), m.t,
+                             [](const Step& s, double t) { return s.t < t; });
+  size_t k = static_cast<size_t>(it - steps_.begin());
+  if (k < steps_.size() && steps_[k].t == m.t) {
+    steps_[k].measurements.push_back(m);
+  } else {
+    Step s;
+    s.t = m.t;
+    s.measurements.push_back(m);
+    steps_.insert(steps_.begin() + k, std::move(s));
+  }
+  for (size_t j = k; j < steps_.size(); ++j) {
+    if (j == 0) {
+      Apply(&steps_[0], InitialState(options_), InitialCovariance(options_), steps_[0].t);
+    } else {
+      Apply(&steps_[j], steps_[j - 1].x, steps_[j - 1].P, steps_[j - 1].t);
+    }
+  }
+}
+
+std::vector<StateEstimate> Ekf::Filtered() const {
+  std::vector<StateEstimate> out;
+  out.reserve(steps_.size());
+  for (const Step& s : steps_) out.push_back({s.t, s.x, s.P});
+  return out;
+}
+
+EstimatorCounts Ekf::counts() const {
+  EstimatorCounts c = counts_;
+  for (const Step& s : steps_) {
+    c.gated += s.gated;
+    c.fused += static_cast<long>(s.measurements.size()) - s.gated;
+  }
+  return c;
+}
+
+}  // namespace camsonar

@@ -1,0 +1,49 @@
+// The paper's sequential EKF (eqs. prediction, correction): each measurement, camera or sonar,
+// is fused when it arrives, in timestamp order. A measurement that arrives late (taken before
+// the newest fused one) is fused at its own time by rewinding to the state before it and
+// re-applying what followed, as long as it is within the history; older ones are dropped and
+// counted. Joseph-form covariance update, chi-square gating, symmetric positive-definite
+// covariance, no NaN.
+#pragma once
+
+#include <vector>
+
+#include "estimator/estimate.h"
+#include "problems/sensor_models.h"
+
+namespace camsonar {
+
+class Ekf {
+ public:
+  Ekf(const SensorSuite& sensors, const EstimatorOptions& options);
+
+  // Feed measurements in arrival order.
+  void Add(const Measurement& m);
+
+  // One entry per distinct measurement time: the filtered estimate after all measurements at
+  // that time, and the prediction before them (what RTS needs).
+  struct Step {
+    double t = 0;
+    StateVector x_pred, x;
+    StateMatrix P_pred, P;
+    std::vector<Measurement> measurements;  // fused or gated here, in the order applied
+    std::vector<char> fused;                // per measurement: passed the gate and was fused
+    int gated = 0;
+  };
+  const std::vector<Step>& steps() const { return steps_; }
+  std::vector<StateEstimate> Filtered() const;
+  EstimatorCounts counts() const;
+  const EstimatorOptions& options() const { return options_; }
+
+ private:
+  void Apply(Step* step, const StateVector& x0, const StateMatrix& P0, double t0);
+  bool Update(const Measurement& m, StateVector* x, StateMatrix* P) const;
+
+  const SensorSuite& sensors_;
+  EstimatorOptions options_;
+  double gate_;
+  std::vector<Step> steps_;
+  EstimatorCounts counts_;  // late, rejected and disabled; fused and gated come from steps_
+};
+
+}  // namespace camsonar

@@ -1,0 +1,130 @@
+#include "estimator/fixed_lag_smoother.h"
+
+#include <algorithm>
+#include <chrono>
+
+namespace camsonar {
+
+TrajectorySolveOptions FixedLagSmoother::FastSolveOptions() {
+  TrajectorySolveOptions o;
+  o.max_iterations = 5;  // warm-started from the previous window: one or two steps suffice
+  o.function_tolerance = 1e-12;
+  o.sparse = true;
+  return o;
+}
+
+FixedLagSmoother::FixedLagSmoother(const SensorSuite& sensors, const EstimatorOptions& options,
+                                   double lag_s, const TrajectorySolveOptions& solve)
+    : sensors_(sensors),
+      options_(options),
+      lag_(lag_s),
+      solve_(solve),
+      gate_(GateThreshold(options)) {
+  prior_ = GaussianPrior::FromCovariance(InitialState(options), InitialCovariance(options));
+}
+
+void FixedLagSmoother::Emit(std::vector<StateEstimate>* into,
+                            const std::function<void(const StateEstimate&)>& sink,
+                            const StateEstimate& e) {
+  if (sink) {
+    sink(e);
+  } else {
+    into->push_back(e);
+  }
+}
+
+void FixedLagSmoother::Add(const Measurement& m) {
+  const auto start = std::chrono::steady_clock::now();
+  if (!IsFinite(m)) {
+    ++counts_.rejected;
+    return;
+  }
+  if (!sensors_.enabled(m.sensor)) {
+    ++counts_.disabled;
+    return;
+  }
+  const MotionSpec& motion = options_.motion;
+  size_t k;
+  if (window_.empty()) {
+    window_.push_back({m.t, InitialState(options_), {}});
+    k = 0;
+  } else if (m.t < window_.front().t || m.t < window_.back().t - options_.history_s) {
+    ++counts_.late_dropped;  // its neighbours are already marginalised
+    return;
+  } else {
+    auto it = std::lower_bound(window_.begin(), window_.end(), m.t,
+                               [](const TrajectoryState& s, double t) { return s.t < t; });
+    k = static_cast<size_t>(it - window_.begin());
+    if (k == window_.size() || window_[k].t != m.t) {
+      // A new state, started from its predecessor's prediction.
+      const TrajectoryState& before = window_[k - 1];
+      TrajectoryState s{m.t, motion.Transition(m.t - before.t) * before.x, {}};
+      window_.insert(window_.begin() + k, std::move(s));
+    }
+  }
+  // Gate against the state's marginal given the window so far.
+  {
+    const ChainInformation info = LineariseTrajectory(window_, prior_, motion, sensors_);
+    const std::vector<StateMatrix> cov = MarginalCovariances(info);
+    Eigen::Vector2d h;
+    Eigen::Matrix<double, 2, 3> H;
+    bool ok = sensors_.For(m.sensor).Predict(window_[k].x.head<3>(), &h, &H);
+    if (ok) {
+      const Eigen::Matrix2d S = H * cov[k].topLeftCorner<3, 3>() * H.transpose() + m.covariance;
+      const Eigen::Vector2d y = m.z - h;
+      ok = y.dot(S.inverse() * y) <= gate_;
+    }
+    if (ok) {
+      window_[k].measurements.push_back(m);
+      ++counts_.fused;
+    } else {
+      ++counts_.gated;
+    }
+  }
+  SolveTrajectory(&window_, prior_, motion, sensors_, solve_);
+  {
+    const ChainInformation info = LineariseTrajectory(window_, prior_, motion, sensors_);
+    const std::vector<StateMatrix> D = FilteringInformation(info);
+    // The newest state's marginal is its forward Schur complement: nothing lies beyond it.
+    Emit(&head_, on_head, {window_.back().t, window_.back().x, StateMatrix(D.back().inverse())});
+  }
+  while (window_.size() > 1 && window_.front().t < window_.back().t - lag_) Marginalise();
+  max_window_ = std::max(max_window_, window_.size());
+  if (record_times_) {
+    step_seconds_.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+}
+
+void FixedLagSmoother::Marginalise() {
+  const MotionSpec& motion = options_.motion;
+  {  // the leaving state's estimate, with its marginal given the whole window
+    const ChainInformation info = LineariseTrajectory(window_, prior_, motion, sensors_);
+    const std::vector<StateMatrix> cov = MarginalCovariances(info);
+    Emit(&lagged_, on_lagged, {window_[0].t, window_[0].x, cov[0]});
+  }
+  // The factors that touch state 0 (its prior, its measurements, the motion to state 1),
+  // linearised at the current estimate, and the Schur complement onto state 1:
+  //   H' = H11 - H10 H00^-1 H01,  g' = g1 - H10 H00^-1 g0,  prior mean x1 - H'^-1 g'.
+  std::vector<TrajectoryState> pair = {window_[0], {window_[1].t, window_[1].x, {}}};
+  const ChainInformation info = LineariseTrajectory(pair, prior_, motion, sensors_);
+  const StateMatrix H00inv = info.diag[0].inverse();
+  const StateMatrix& H01 = info.upper[0];
+  StateMatrix Hm = info.diag[1] - H01.transpose() * H00inv * H01;
+  Hm = 0.5 * (Hm + Hm.transpose());
+  const StateVector gm = info.gradient[1] - H01.transpose() * (H00inv * info.gradient[0]);
+  prior_.mean = window_[1].x - Hm.inverse() * gm;
+  prior_.sqrt_information = Eigen::MatrixXd(Eigen::MatrixXd(Hm).llt().matrixU());
+  window_.erase(window_.begin());
+}
+
+void FixedLagSmoother::Finish() {
+  if (window_.empty()) return;
+  const ChainInformation info = LineariseTrajectory(window_, prior_, options_.motion, sensors_);
+  const std::vector<StateMatrix> cov = MarginalCovariances(info);
+  for (size_t k = 0; k < window_.size(); ++k)
+    Emit(&lagged_, on_lagged, {window_[k].t, window_[k].x, cov[k]});
+  window_.clear();
+}
+
+}  // namespace camsonar

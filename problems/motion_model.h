@@ -1,0 +1,45 @@
+// Motion models (eq. prediction): random walk, or constant velocity (white-noise acceleration),
+// with process noise growing with the time step, R_k = R (t_k - t_{k-1}).
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <string>
+
+namespace camsonar {
+
+// State vectors and matrices of at most 6 entries per side: no heap allocation in the filter.
+using StateVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
+using StateMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+
+enum class MotionModel { kRandomWalk, kConstantVelocity };
+
+struct MotionSpec {
+  MotionModel model = MotionModel::kRandomWalk;
+  double q = 0.25;  // random walk: m^2/s per axis; constant velocity: m^2/s^3 per axis
+
+  int dim() const { return model == MotionModel::kRandomWalk ? 3 : 6; }
+  StateMatrix Transition(double dt) const {
+    StateMatrix F = StateMatrix::Identity(dim(), dim());
+    if (model == MotionModel::kConstantVelocity)
+      F.topRightCorner<3, 3>().diagonal().setConstant(dt);
+    return F;
+  }
+  StateMatrix ProcessNoise(double dt) const {
+    if (model == MotionModel::kRandomWalk) return q * dt * StateMatrix::Identity(3, 3);
+    StateMatrix Q = StateMatrix::Zero(6, 6);
+    const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+    Q.topLeftCorner<3, 3>() = q * dt * dt * dt / 3.0 * I;
+    Q.topRightCorner<3, 3>() = q * dt * dt / 2.0 * I;
+    Q.bottomLeftCorner<3, 3>() = q * dt * dt / 2.0 * I;
+    Q.bottomRightCorner<3, 3>() = q * dt * I;
+    return Q;
+  }
+};
+
+inline const char* MotionName(MotionModel m) {
+  return m == MotionModel::kRandomWalk ? "random_walk" : "constant_velocity";
+}
+
+}  // namespace camsonar

@@ -1,0 +1,129 @@
+// The measurement models of eq. (camera_measure) and eq. (sonar_measure), seen from the
+// estimators: the same templated functions give the EKF its prediction and Jacobian H and give
+// Ceres its residual, whitened by the measurement's square-root information.
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <memory>
+
+#include "io/measurement_log.h"
+#include "io/run.h"
+#include "problems/whitening.h"
+#include "sonar/sonar_model.h"
+#include "vision/camera_model.h"
+
+namespace camsonar {
+
+class SensorModel {
+ public:
+  virtual ~SensorModel() = default;
+  // h(p) and dh/dp for a robot-frame pod position; false where the model is undefined (behind
+  // the camera).
+  virtual bool Predict(const Eigen::Vector3d& p, Eigen::Vector2d* z,
+                       Eigen::Matrix<double, 2, 3>* H) const = 0;
+  // A Ceres cost for `m` on a state block of `state_dim` (3: position; 6: position, velocity),
+  // whitened by m's covariance. Ownership passes to the caller (or the Ceres problem).
+  virtual ceres::CostFunction* Residual(const Measurement& m, int state_dim) const = 0;
+};
+
+// Residual functor shared by all sensors: r = U (z - h(x[0:3])), U from the covariance.
+template <typename Model, int kStateDim>
+struct WhitenedMeasurementResidual {
+  WhitenedMeasurementResidual(const Model& model, const Measurement& m)
+      : model(model), z(m.z), sqrt_information(SqrtInformation<2>(m.covariance)) {}
+  template <typename T>
+  bool operator()(const T* const x, T* residual) const {
+    const Eigen::Matrix<T, 3, 1> p(x[0], x[1], x[2]);
+    Eigen::Matrix<T, 2, 1> h;
+    if (!model.Evaluate(p, &h)) return false;
+    Eigen::Map<Eigen::Matrix<T, 2, 1>> r(residual);
+    r = sqrt_information.cast<T>() * (z.cast<T>() - h);
+    return true;
+  }
+  static ceres::CostFunction* Create(const Model& model, const Measurement& m) {
+    return new ceres::AutoDiffCostFunction<WhitenedMeasurementResidual, 2, kStateDim>(
+        new WhitenedMeasurementResidual(model, m));
+  }
+  Model model;
+  Eigen::Vector2d z;
+  Eigen::Matrix2d sqrt_information;
+};
+
+// eq. (camera_measure) as a templated callable.
+struct CameraProjection {
+  CameraModel camera;
+  template <typename T>
+  bool Evaluate(const Eigen::Matrix<T, 3, 1>& p, Eigen::Matrix<T, 2, 1>* uv) const {
+    return ProjectToPixel(camera, p, uv);
+  }
+};
+
+// eq. (sonar_measure), measured from the receiver line's centre.
+struct SonarProjection {
+  Eigen::Vector3d origin;
+  template <typename T>
+  bool Evaluate(const Eigen::Matrix<T, 3, 1>& p, Eigen::Matrix<T, 2, 1>* z) const {
+    *z = SonarMeasurementModel<T>(p - origin.cast<T>());
+    return true;
+  }
+};
+
+// z = A p + b: for closed-form tests of the estimators on a linear-Gaussian model.
+struct LinearProjection {
+  Eigen::Matrix<double, 2, 3> A;
+  Eigen::Vector2d b;
+  template <typename T>
+  bool Evaluate(const Eigen::Matrix<T, 3, 1>& p, Eigen::Matrix<T, 2, 1>* z) const {
+    *z = A.cast<T>() * p + b.cast<T>();
+    return true;
+  }
+};
+
+// A SensorModel from any of the callables above: Jacobians through dual numbers.
+template <typename Model>
+class ModelSensor : public SensorModel {
+ public:
+  explicit ModelSensor(const Model& model) : model_(model) {}
+  bool Predict(const Eigen::Vector3d& p, Eigen::Vector2d* z,
+               Eigen::Matrix<double, 2, 3>* H) const override {
+    using Jet = ceres::Jet<double, 3>;
+    Eigen::Matrix<Jet, 3, 1> pj;
+    for (int i = 0; i < 3; ++i) pj(i) = Jet(p(i), i);
+    Eigen::Matrix<Jet, 2, 1> out;
+    if (!model_.Evaluate(pj, &out)) return false;
+    for (int r = 0; r < 2; ++r) {
+      (*z)(r) = out(r).a;
+      if (H) H->row(r) = out(r).v.transpose();
+    }
+    return z->allFinite();
+  }
+  ceres::CostFunction* Residual(const Measurement& m, int state_dim) const override {
+    if (state_dim == 3) return WhitenedMeasurementResidual<Model, 3>::Create(model_, m);
+    return WhitenedMeasurementResidual<Model, 6>::Create(model_, m);
+  }
+  const Model& model() const { return model_; }
+
+ private:
+  Model model_;
+};
+
+// The two sensors of a run, switchable for ablation (--sensors).
+class SensorSuite {
+ public:
+  SensorSuite(std::unique_ptr<SensorModel> camera, std::unique_ptr<SensorModel> sonar)
+      : camera_(std::move(camera)), sonar_(std::move(sonar)) {}
+  static SensorSuite FromRun(const RunConfig& config);
+  const SensorModel& For(Sensor s) const { return s == Sensor::kCamera ? *camera_ : *sonar_; }
+  bool enabled(Sensor s) const { return s == Sensor::kCamera ? camera_enabled_ : sonar_enabled_; }
+  void Enable(bool camera, bool sonar) {
+    camera_enabled_ = camera;
+    sonar_enabled_ = sonar;
+  }
+
+ private:
+  std::unique_ptr<SensorModel> camera_, sonar_;
+  bool camera_enabled_ = true, sonar_enabled_ = true;
+};
+
+}  // namespace camsonar

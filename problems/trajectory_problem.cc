@@ -1,0 +1,150 @@
+#include "problems/trajectory_problem.h"
+
+#include <memory>
+
+#include "problems/motion_residuals.h"
+
+namespace camsonar {
+
+GaussianPrior GaussianPrior::FromCovariance(const StateVector& mean,
+                                            const StateMatrix& covariance) {
+  GaussianPrior p;
+  p.mean = mean;
+  const Eigen::MatrixXd info = Eigen::MatrixXd(covariance).inverse();
+  p.sqrt_information = Eigen::MatrixXd(info.llt().matrixU());
+  return p;
+}
+
+TrajectorySolveSummary SolveTrajectory(std::vector<TrajectoryState>* states,
+                                       const GaussianPrior& prior, const MotionSpec& motion,
+                                       const SensorSuite& sensors,
+                                       const TrajectorySolveOptions& options) {
+  TrajectorySolveSummary out;
+  if (states->empty()) return out;
+  std::unique_ptr<ceres::LossFunction> loss;
+  if (options.loss == RobustLoss::kHuber)
+    loss = std::make_unique<ceres::HuberLoss>(options.loss_scale);
+  if (options.loss == RobustLoss::kCauchy)
+    loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale);
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  const int d = motion.dim();
+  std::vector<TrajectoryState>& s = *states;
+  problem.AddResidualBlock(CreatePriorResidual(prior.mean, prior.sqrt_information), nullptr,
+                           s[0].x.data());
+  for (size_t k = 0; k < s.size(); ++k) {
+    problem.AddParameterBlock(s[k].x.data(), d);
+    if (k > 0) {
+      problem.AddResidualBlock(CreateMotionResidual(motion, s[k].t - s[k - 1].t), nullptr,
+                               s[k - 1].x.data(), s[k].x.data());
+    }
+    for (const Measurement& m : s[k].measurements) {
+      problem.AddResidualBlock(sensors.For(m.sensor).Residual(m, d), loss.get(), s[k].x.data());
+    }
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type =
+      options.sparse ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = options.max_iterations;
+  so.function_tolerance = options.function_tolerance;
+  so.gradient_tolerance = 1e-12;
+  so.parameter_tolerance = 1e-10;
+  // Warm-started near the optimum: start as Gauss-Newton, let the trust region shrink if needed.
+  so.initial_trust_region_radius = 1e8;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  out.iterations = static_cast<int>(summary.iterations.size());
+  out.converged = summary.termination_type == ceres::CONVERGENCE;
+  out.final_cost = summary.final_cost;
+  return out;
+}
+
+ChainInformation LineariseTrajectory(const std::vector<TrajectoryState>& s,
+                                     const GaussianPrior& prior, const MotionSpec& motion,
+                                     const SensorSuite& sensors) {
+  const int d = motion.dim();
+  const size_t n = s.size();
+  ChainInformation info;
+  info.diag.assign(n, StateMatrix::Zero(d, d));
+  info.upper.assign(n > 0 ? n - 1 : 0, StateMatrix::Zero(d, d));
+  info.gradient.assign(n, StateVector::Zero(d));
+  info.forward_motion.assign(n, StateMatrix::Zero(d, d));
+  if (n == 0) return info;
+  {  // prior: J = U, r = U (x - mean)
+    const StateMatrix& U = prior.sqrt_information;
+    info.diag[0] += U.transpose() * U;
+    info.gradient[0] += U.transpose() * (U * (s[0].x - prior.mean));
+  }
+  for (size_t k = 0; k < n; ++k) {
+    for (const Measurement& m : s[k].measurements) {
+      // r = W (z - h(p)), J = -W H on the position part.
+      Eigen::Vector2d h;
+      Eigen::Matrix<double, 2, 3> H;
+      if (!sensors.For(m.sensor).Predict(s[k].x.head<3>(), &h, &H)) continue;
+      const Eigen::Matrix2d Rinv = m.covariance.inverse();
+      info.diag[k].topLeftCorner<3, 3>() += H.transpose() * Rinv * H;
+      info.gradient[k].head<3>() -= H.transpose() * Rinv * (m.z - h);
+    }
+    if (k + 1 < n) {
+      // r = W (x_{k+1} - F x_k): J_k = -W F, J_{k+1} = W.
+      const double dt = s[k + 1].t - s[k].t;
+      const StateMatrix F = motion.Transition(dt);
+      const StateMatrix Qinv = motion.ProcessNoise(dt).inverse();
+      const StateVector e = s[k + 1].x - F * s[k].x;
+      info.forward_motion[k] = F.transpose() * Qinv * F;
+      info.diag[k] += info.forward_motion[k];
+      info.diag[k + 1] += Qinv;
+      info.upper[k] -= F.transpose() * Qinv;
+      info.gradient[k] -= F.transpose() * (Qinv * e);
+      info.gradient[k + 1] += Qinv * e;
+    }
+  }
+  return info;
+}
+
+namespace {
+// Forward Schur complements of the whole chain: what is left of H_kk after eliminating every
+// state before k (the future factor (k, k+1) still included).
+std::vector<StateMatrix> ForwardElimination(const ChainInformation& info) {
+  const size_t n = info.diag.size();
+  std::vector<StateMatrix> D(n);
+  for (size_t k = 0; k < n; ++k) {
+    D[k] = info.diag[k];
+    if (k > 0) D[k] -= info.upper[k - 1].transpose() * D[k - 1].inverse() * info.upper[k - 1];
+    D[k] = 0.5 * (D[k] + D[k].transpose());
+  }
+  return D;
+}
+}  // namespace
+
+std::vector<StateMatrix> FilteringInformation(const ChainInformation& info) {
+  std::vector<StateMatrix> D = ForwardElimination(info);
+  for (size_t k = 0; k < D.size(); ++k) D[k] -= info.forward_motion[k];
+  return D;
+}
+
+std::vector<StateMatrix> MarginalCovariances(const ChainInformation& info) {
+  const size_t n = info.diag.size();
+  if (n == 0) return {};
+  // Marginal information of k: H_kk minus what eliminating the left part (forward Schur D) and
+  // the right part (backward Schur E) takes away: M_k = D_k + E_k - H_kk.
+  const std::vector<StateMatrix> D = ForwardElimination(info);
+  std::vector<StateMatrix> E(n);
+  for (size_t j = n; j-- > 0;) {
+    E[j] = info.diag[j];
+    if (j + 1 < n) E[j] -= info.upper[j] * E[j + 1].inverse() * info.upper[j].transpose();
+  }
+  std::vector<StateMatrix> cov(n);
+  for (size_t k = 0; k < n; ++k) {
+    const StateMatrix M = D[k] + E[k] - info.diag[k];
+    cov[k] = M.inverse();
+    cov[k] = 0.5 * (cov[k] + cov[k].transpose());
+  }
+  return cov;
+}
+
+}  // namespace camsonar

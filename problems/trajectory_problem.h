@@ -1,0 +1,70 @@
+// A trajectory as a Ceres problem: one state per measurement time, a motion factor between
+// neighbours, the measurements fused at each state, and a Gaussian prior on the first state.
+// The fixed-lag smoother solves a window of it, the batch smoother all of it. The same factors,
+// linearised, give the block-tridiagonal information matrix from which marginal covariances,
+// Schur-complement marginalisation and the Cramer-Rao bounds are computed.
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <vector>
+
+#include "io/measurement_log.h"
+#include "problems/motion_model.h"
+#include "problems/sensor_models.h"
+
+namespace camsonar {
+
+struct TrajectoryState {
+  double t = 0;
+  StateVector x;                          // position (and velocity)
+  std::vector<Measurement> measurements;  // fused at this state (gated ones left out)
+};
+
+// r = U (x_0 - mean) on the first state.
+struct GaussianPrior {
+  StateVector mean;
+  StateMatrix sqrt_information;
+  static GaussianPrior FromCovariance(const StateVector& mean, const StateMatrix& covariance);
+};
+
+enum class RobustLoss { kNone, kHuber, kCauchy };
+
+struct TrajectorySolveOptions {
+  RobustLoss loss = RobustLoss::kNone;
+  double loss_scale = 2.0;  // in whitened units (sigmas)
+  int max_iterations = 20;
+  double function_tolerance = 1e-10;
+  bool sparse = true;  // SuiteSparse Cholesky; dense for small windows
+};
+
+struct TrajectorySolveSummary {
+  int iterations = 0;
+  bool converged = false;
+  double final_cost = 0;
+};
+
+// Refines the states' x in place, from their current values.
+TrajectorySolveSummary SolveTrajectory(std::vector<TrajectoryState>* states,
+                                       const GaussianPrior& prior, const MotionSpec& motion,
+                                       const SensorSuite& sensors,
+                                       const TrajectorySolveOptions& options);
+
+// The Gauss-Newton information H = J^T J of all factors at the states' x, by blocks:
+// diag[k] = H_kk, upper[k] = H_{k,k+1}; gradient[k] = (J^T r)_k.
+struct ChainInformation {
+  std::vector<StateMatrix> diag, upper;
+  std::vector<StateVector> gradient;
+  std::vector<StateMatrix> forward_motion;  // the part of diag[k] from the factor (k, k+1)
+};
+ChainInformation LineariseTrajectory(const std::vector<TrajectoryState>& states,
+                                     const GaussianPrior& prior, const MotionSpec& motion,
+                                     const SensorSuite& sensors);
+
+// Diagonal blocks of H^-1: each state's marginal covariance given everything in the chain.
+std::vector<StateMatrix> MarginalCovariances(const ChainInformation& info);
+// Forward Schur complements D_k: the information of state k given the factors up to k (the
+// filtering information); D_k^-1 is the filtered covariance.
+std::vector<StateMatrix> FilteringInformation(const ChainInformation& info);
+
+}  // namespace camsonar

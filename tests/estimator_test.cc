@@ -1,0 +1,287 @@
+// The estimators against closed forms on a linear-Gaussian model: with linear sensors and a
+// linear motion model, the EKF is the Kalman filter, RTS and batch are the exact smoother, and
+// marginalisation in the fixed-lag smoother loses nothing, so every output can be checked
+// against a dense solve of the joint Gaussian.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <climits>
+#include <cstdint>
+#include <map>
+
+#include "estimator/batch_smoother.h"
+#include "estimator/crlb.h"
+#include "estimator/ekf.h"
+#include "estimator/fixed_lag_smoother.h"
+#include "estimator/rts.h"
+#include "sim/random.h"
+
+namespace camsonar {
+namespace {
+
+SensorSuite LinearSensors() {
+  LinearProjection a{(Eigen::Matrix<double, 2, 3>() << 1, 0, 0.2, 0, 1, 0).finished(),
+                     Eigen::Vector2d(0.5, -1)};
+  LinearProjection b{(Eigen::Matrix<double, 2, 3>() << 0.3, 0, 1, 0, 0.5, 0.4).finished(),
+                     Eigen::Vector2d::Zero()};
+  return SensorSuite(std::make_unique<ModelSensor<LinearProjection>>(a),
+                     std::make_unique<ModelSensor<LinearProjection>>(b));
+}
+
+struct Scenario {
+  EstimatorOptions options;
+  std::vector<Measurement> log;  // in time order
+};
+
+// Random-walk (or constant-velocity) truth with both sensors at irregular times, some shared.
+Scenario MakeScenario(MotionModel model, int n, uint64_t seed) {
+  Scenario s;
+  s.options.motion = {model, model == MotionModel::kRandomWalk ? 0.3 : 0.2};
+  s.options.initial_position = Eigen::Vector3d(1, 2, 0.5);
+  s.options.gate_probability = 0;  // no gating in the closed-form comparisons
+  const SensorSuite sensors = LinearSensors();
+  Rng rng(seed, 1);
+  Eigen::Vector3d x = s.options.initial_position;
+  double t = 0;
+  for (int k = 0; k < n; ++k) {
+    const double dt = (k % 5 == 4) ? 0.0 : rng.Uniform(0.02, 0.3);
+    t += dt;
+    for (int i = 0; i < 3; ++i) x(i) += std::sqrt(0.3 * dt) * rng.Normal();
+    Measurement m;
+    m.t = m.arrival_t = t;
+    m.sensor = (k % 3 == 0) ? Sensor::kSonar : Sensor::kCamera;
+    Eigen::Vector2d h;
+    sensors.For(m.sensor).Predict(x, &h, nullptr);
+    m.covariance << 0.04 + 0.01 * (k % 4), 0.01, 0.01, 0.05;
+    m.z = h + Eigen::Vector2d(rng.Normal(0, 0.2), rng.Normal(0, 0.2));
+    s.log.push_back(m);
+  }
+  return s;
+}
+
+// The joint Gaussian over the states (one per distinct time) given the first `count` measurements
+// of the log with t <= until, solved densely: its mean and the diagonal covariance blocks.
+struct Dense {
+  std::vector<double> t;
+  Eigen::VectorXd mean;
+  Eigen::MatrixXd cov;
+};
+Dense DenseSolve(const Scenario& s, const SensorSuite& sensors, double until,
+                 size_t count = SIZE_MAX) {
+  std::map<double, std::vector<Measurement>> by_time;
+  for (size_t i = 0; i < s.log.size() && i < count; ++i)
+    if (s.log[i].t <= until + 1e-12) by_time[s.log[i].t].push_back(s.log[i]);
+  Dense d;
+  for (auto& kv : by_time) d.t.push_back(kv.first);
+  const int D = s.options.motion.dim(), n = static_cast<int>(d.t.size());
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(D * n, D * n);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(D * n);
+  const Eigen::MatrixXd P0inv = Eigen::MatrixXd(InitialCovariance(s.options)).inverse();
+  H.topLeftCorner(D, D) += P0inv;
+  b.head(D) += P0inv * Eigen::VectorXd(InitialState(s.options));
+  int k = 0;
+  for (auto& [t, ms] : by_time) {
+    for (const Measurement& m : ms) {
+      Eigen::Vector2d h0;
+      Eigen::Matrix<double, 2, 3> A;
+      sensors.For(m.sensor).Predict(Eigen::Vector3d::Zero(), &h0, &A);  // z = A p + h0
+      Eigen::MatrixXd Hk = Eigen::MatrixXd::Zero(2, D);
+      Hk.leftCols(3) = A;
+      const Eigen::Matrix2d Ri = m.covariance.inverse();
+      H.block(D * k, D * k, D, D) += Hk.transpose() * Ri * Hk;
+      b.segment(D * k, D) += Hk.transpose() * Ri * (m.z - h0);
+    }
+    if (k > 0) {
+      const double dt = t - d.t[k - 1];
+      const Eigen::MatrixXd F = s.options.motion.Transition(dt);
+      const Eigen::MatrixXd Qi = Eigen::MatrixXd(s.options.motion.ProcessNoise(dt)).inverse();
+      // (x_k - F x_{k-1})^T Qi (x_k - F x_{k-1})
+      H.block(D * (k - 1), D * (k - 1), D, D) += F.transpose() * Qi * F;
+      H.block(D * k, D * k, D, D) += Qi;
+      H.block(D * (k - 1), D * k, D, D) -= F.transpose() * Qi;
+      H.block(D * k, D * (k - 1), D, D) -= Qi * F;
+    }
+    ++k;
+  }
+  d.cov = H.inverse();
+  d.mean = d.cov * b;
+  return d;
+}
+
+void ExpectState(const StateEstimate& e, const Dense& d, int k, double tol,
+                 const std::string& what) {
+  const int D = static_cast<int>(e.x.size());
+  ASSERT_NEAR(e.t, d.t[k], 1e-12) << what;
+  for (int i = 0; i < D; ++i) {
+    EXPECT_NEAR(e.x(i), d.mean(D * k + i), tol) << what << " state " << k << " entry " << i;
+    for (int j = 0; j < D; ++j)
+      EXPECT_NEAR(e.P(i, j), d.cov(D * k + i, D * k + j), tol) << what << " cov " << k;
+  }
+}
+
+class LinearGaussian : public ::testing::TestWithParam<MotionModel> {};
+
+TEST_P(LinearGaussian, EkfIsTheKalmanFilter) {
+  const Scenario s = MakeScenario(GetParam(), 40, 3);
+  const SensorSuite sensors = LinearSensors();
+  Ekf ekf(sensors, s.options);
+  for (const Measurement& m : s.log) ekf.Add(m);
+  const auto filtered = ekf.Filtered();
+  ASSERT_EQ(filtered.size(), 32u);  // 40 measurements, 8 sharing a time
+  for (size_t k = 0; k < filtered.size(); ++k) {
+    const Dense d = DenseSolve(s, sensors, filtered[k].t);
+    ExpectState(filtered[k], d, static_cast<int>(k), 1e-8, "ekf");
+  }
+}
+
+TEST_P(LinearGaussian, RtsAndBatchAreTheSmoother) {
+  const Scenario s = MakeScenario(GetParam(), 40, 4);
+  const SensorSuite sensors = LinearSensors();
+  Ekf ekf(sensors, s.options);
+  for (const Measurement& m : s.log) ekf.Add(m);
+  const Dense d = DenseSolve(s, sensors, 1e9);
+  const auto rts = RtsSmooth(ekf.steps(), s.options.motion);
+  std::vector<StateEstimate> start = ekf.Filtered();  // batch from the filter, not the answer
+  const BatchResult batch = BatchSmooth(ekf.steps(), start, sensors, s.options);
+  for (size_t k = 0; k < rts.size(); ++k) {
+    ExpectState(rts[k], d, static_cast<int>(k), 1e-8, "rts");
+    ExpectState(batch.estimates[k], d, static_cast<int>(k), 1e-6, "batch");
+  }
+}
+
+TEST_P(LinearGaussian, FixedLagLongerThanTheRunIsTheBatch) {
+  const Scenario s = MakeScenario(GetParam(), 40, 5);
+  const SensorSuite sensors = LinearSensors();
+  FixedLagSmoother fl(sensors, s.options, 1e6);
+  for (const Measurement& m : s.log) fl.Add(m);
+  fl.Finish();
+  const Dense d = DenseSolve(s, sensors, 1e9);
+  ASSERT_EQ(fl.lagged().size(), d.t.size());
+  for (size_t k = 0; k < d.t.size(); ++k)
+    ExpectState(fl.lagged()[k], d, static_cast<int>(k), 1e-6, "fixed-lag");
+}
+
+TEST_P(LinearGaussian, MarginalisationIsExact) {
+  // Each state leaves the window with the posterior given everything up to the head at that
+  // moment, and each head estimate is the filter: the Schur-complement prior loses nothing.
+  const Scenario s = MakeScenario(GetParam(), 60, 6);
+  const SensorSuite sensors = LinearSensors();
+  const double lag = 0.6;
+  FixedLagSmoother fl(sensors, s.options, lag);
+  std::vector<double> head_time_at_leave;
+  double head_t = 0;
+  size_t added = 0;  // measurements given to the smoother so far
+  fl.on_lagged = [&](const StateEstimate& e) {
+    const Dense d = DenseSolve(s, sensors, head_t, added);
+    const int k = static_cast<int>(std::find(d.t.begin(), d.t.end(), e.t) - d.t.begin());
+    ExpectState(e, d, k, 1e-6, "lagged");
+    head_time_at_leave.push_back(head_t);
+  };
+  fl.on_head = [&](const StateEstimate& e) {
+    head_t = e.t;
+    const Dense d = DenseSolve(s, sensors, e.t, added);
+    ExpectState(e, d, static_cast<int>(d.t.size()) - 1, 1e-6, "head");
+  };
+  for (const Measurement& m : s.log) {
+    ++added;
+    fl.Add(m);
+  }
+  EXPECT_GT(head_time_at_leave.size(), 20u);
+  EXPECT_LE(fl.max_window_size(), 12u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Motion, LinearGaussian,
+                         ::testing::Values(MotionModel::kRandomWalk,
+                                           MotionModel::kConstantVelocity));
+
+TEST(Estimators, OutOfOrderArrivalGivesTheInOrderEstimate) {
+  const Scenario s = MakeScenario(MotionModel::kRandomWalk, 50, 7);
+  const SensorSuite sensors = LinearSensors();
+  std::vector<Measurement> shuffled = s.log;
+  // Delay every third measurement's arrival by up to 0.5 s.
+  for (size_t k = 0; k < shuffled.size(); ++k)
+    shuffled[k].arrival_t = shuffled[k].t + (k % 3 == 1 ? 0.45 : 0.0);
+  std::stable_sort(
+      shuffled.begin(), shuffled.end(),
+      [](const Measurement& a, const Measurement& b) { return a.arrival_t < b.arrival_t; });
+  ASSERT_NE(shuffled[1].t, s.log[1].t);
+  Ekf in_order(sensors, s.options), late(sensors, s.options);
+  FixedLagSmoother fl_in(sensors, s.options, 1e6), fl_late(sensors, s.options, 1e6);
+  for (const Measurement& m : s.log) {
+    in_order.Add(m);
+    fl_in.Add(m);
+  }
+  for (const Measurement& m : shuffled) {
+    late.Add(m);
+    fl_late.Add(m);
+  }
+  fl_in.Finish();
+  fl_late.Finish();
+  const auto a = in_order.Filtered(), b = late.Filtered();
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t k = 0; k < a.size(); ++k) {
+    EXPECT_NEAR((a[k].x - b[k].x).norm(), 0, 1e-9);
+    EXPECT_NEAR((a[k].P - b[k].P).norm(), 0, 1e-9);
+  }
+  ASSERT_EQ(fl_in.lagged().size(), fl_late.lagged().size());
+  for (size_t k = 0; k < fl_in.lagged().size(); ++k)
+    EXPECT_NEAR((fl_in.lagged()[k].x - fl_late.lagged()[k].x).norm(), 0, 1e-6);
+  EXPECT_EQ(late.counts().late_dropped, 0);
+  // Beyond the history: dropped and counted.
+  EstimatorOptions short_history = s.options;
+  short_history.history_s = 0.1;
+  Ekf strict(sensors, short_history);
+  for (const Measurement& m : shuffled) strict.Add(m);
+  EXPECT_GT(strict.counts().late_dropped, 5);
+}
+
+TEST(Estimators, GatingRejectsInjectedOutliersAndNanIsNotFused) {
+  Scenario s = MakeScenario(MotionModel::kRandomWalk, 200, 8);
+  s.options.gate_probability = 0.9999;
+  const SensorSuite sensors = LinearSensors();
+  int injected = 0;
+  for (size_t k = 20; k < s.log.size(); k += 25) {
+    s.log[k].z += Eigen::Vector2d(6.0, -5.0);  // 20+ sigma
+    ++injected;
+  }
+  Measurement bad = s.log[50];
+  bad.z(0) = std::nan("");
+  s.log.insert(s.log.begin() + 51, bad);
+  Measurement inf = s.log[60];
+  inf.covariance(1, 1) = std::numeric_limits<double>::infinity();
+  s.log.insert(s.log.begin() + 61, inf);
+  Ekf ekf(sensors, s.options);
+  FixedLagSmoother fl(sensors, s.options, 1.0);
+  for (const Measurement& m : s.log) {
+    ekf.Add(m);
+    fl.Add(m);
+  }
+  EXPECT_EQ(ekf.counts().gated, injected);
+  EXPECT_EQ(ekf.counts().rejected, 2);
+  EXPECT_EQ(fl.counts().gated, injected);
+  EXPECT_EQ(fl.counts().rejected, 2);
+  for (const auto& e : ekf.Filtered()) {
+    EXPECT_TRUE(e.x.allFinite());
+    EXPECT_GT(Eigen::MatrixXd(e.P).llt().info() == Eigen::Success, 0);
+  }
+}
+
+TEST(Estimators, CramerRaoBoundsOfALinearModelAreTheKalmanCovariances) {
+  const Scenario s = MakeScenario(MotionModel::kRandomWalk, 40, 9);
+  const SensorSuite sensors = LinearSensors();
+  Ekf ekf(sensors, s.options);
+  for (const Measurement& m : s.log) ekf.Add(m);
+  const auto rts = RtsSmooth(ekf.steps(), s.options.motion);
+  // For a linear model the bound does not depend on the truth.
+  const CramerRaoBounds b = ComputeCramerRaoBounds(
+      s.log, [](double) { return StateVector(Eigen::Vector3d(0.3, 0.1, -2)); }, sensors, s.options);
+  ASSERT_EQ(b.t.size(), ekf.steps().size());
+  for (size_t k = 0; k < b.t.size(); ++k) {
+    EXPECT_NEAR((b.filtering[k] - ekf.steps()[k].P).norm(), 0, 1e-9);
+    EXPECT_NEAR((b.smoothing[k] - rts[k].P).norm(), 0, 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace camsonar
