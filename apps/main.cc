@@ -8,11 +8,14 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "apps/contact_sheet.h"
 #include "apps/sonar_commands.h"
+#include "apps/track_command.h"
 #include "io/input_error.h"
 #include "io/run.h"
 #include "io/run_summary.h"
@@ -41,6 +44,20 @@ DEFINE_int32(sweep_repeats, 2, "Readings per sweep grid point.");
 DEFINE_int32(frames, 12, "Number of frames on a contact sheet.");
 DEFINE_string(sweep_dir, "",
               "Sweep directory written by camsonar simulate --sweep (run.yaml, sweep.csv).");
+DEFINE_string(measurements, "", "A measurement log (docs/run-format.md), instead of --run.");
+DEFINE_string(truth, "", "truth.csv to evaluate against, with --measurements.");
+DEFINE_string(config, "",
+              "run.yaml giving the sensors, with --measurements (default: beside the log).");
+DEFINE_string(estimators, "ekf,rts,fixed_lag,batch",
+              "Estimators to run: any of ekf, rts, fixed_lag, batch.");
+DEFINE_string(sensors, "camera,sonar",
+              "Sensors to fuse: camera, sonar, or both (the paper's C, U, C+U).");
+DEFINE_string(motion, "random_walk", "Motion model: random_walk or constant_velocity.");
+DEFINE_double(q, -1,
+              "Process noise per axis: m^2/s (random walk) or m^2/s^3 (constant velocity); <= 0 "
+              "for the default.");
+DEFINE_double(lag_s, 2.0, "Window of the fixed-lag smoother, seconds.");
+DEFINE_double(gate, 0.9999, "Chi-square gate probability for each measurement (0 disables).");
 DEFINE_string(sonar_model, "", "Sonar GPR model file (default: data/sonar/default_model.yaml).");
 
 namespace {
@@ -153,6 +170,59 @@ int CmdEvalSonar() {
   return 0;
 }
 
+std::set<std::string> SplitList(const std::string& s, const std::set<std::string>& allowed,
+                                const char* flag) {
+  std::set<std::string> out;
+  std::string item;
+  std::stringstream in(s);
+  while (std::getline(in, item, ',')) {
+    if (!allowed.count(item))
+      throw std::invalid_argument(std::string("--") + flag + ": unknown '" + item + "'");
+    out.insert(item);
+  }
+  if (out.empty()) throw std::invalid_argument(std::string("--") + flag + " is empty");
+  return out;
+}
+
+camsonar::TrackOptions TrackOptionsFromFlags() {
+  camsonar::TrackOptions o;
+  o.run_dir = FLAGS_run;
+  o.measurements = FLAGS_measurements;
+  o.truth = FLAGS_truth;
+  o.config = FLAGS_config;
+  o.out_dir = FLAGS_out;
+  o.sonar_model = SonarModelPath();
+  o.estimators = SplitList(FLAGS_estimators, {"ekf", "rts", "fixed_lag", "batch"}, "estimators");
+  const auto sensors = SplitList(FLAGS_sensors, {"camera", "sonar"}, "sensors");
+  o.camera = sensors.count("camera");
+  o.sonar = sensors.count("sonar");
+  if (FLAGS_motion == "random_walk") {
+    o.motion = camsonar::MotionModel::kRandomWalk;
+  } else if (FLAGS_motion == "constant_velocity") {
+    o.motion = camsonar::MotionModel::kConstantVelocity;
+  } else {
+    throw std::invalid_argument("--motion must be random_walk or constant_velocity");
+  }
+  o.q = FLAGS_q;
+  if (!(FLAGS_lag_s > 0)) throw std::invalid_argument("--lag_s must be positive");
+  o.lag_s = FLAGS_lag_s;
+  if (!(FLAGS_gate >= 0 && FLAGS_gate < 1)) throw std::invalid_argument("--gate must be in [0, 1)");
+  o.gate_probability = FLAGS_gate;
+  if (FLAGS_run.empty() == FLAGS_measurements.empty())
+    throw std::invalid_argument("give exactly one of --run and --measurements");
+  return o;
+}
+
+int CmdTrack() {
+  RequireFlag(FLAGS_out, "out");
+  const camsonar::TrackResult r = camsonar::Track(TrackOptionsFromFlags());
+  std::fputs(r.table.c_str(), stdout);
+  std::printf(
+      "wrote %s: <estimator>.csv/.tum, metrics.json, positions.png, errors.png, measurements.csv\n",
+      FLAGS_out.c_str());
+  return 0;
+}
+
 int CmdDemo() {
   std::string dir = FLAGS_run;
   if (dir.empty()) {
@@ -212,6 +282,19 @@ const std::map<std::string, Command>& Commands() {
         "second) and measurements_gpr.csv / measurements_trilateration.csv (measurement logs).",
         {"run", "out", "sonar_model"},
         CmdEvalSonar}},
+      {"track",
+       {"fuse one measurement log with every estimator; trajectories, metrics and plots",
+        "camsonar track --run=DIR --out=DIR [--estimators=ekf,rts,fixed_lag,batch]\n"
+        "               [--sensors=camera,sonar] [--motion=random_walk|constant_velocity] "
+        "[--lag_s=2]\n"
+        "camsonar track --measurements=FILE [--truth=FILE] [--config=run.yaml] --out=DIR ...\n"
+        "Writes <estimator>.csv (t, x, y, z, var_x, var_y, var_z) and .tum, metrics.json "
+        "(per-axis\n"
+        "mean absolute error, RMSE, NEES, ratio to the Cramer-Rao bound, gated and late counts,\n"
+        "time), positions.png and errors.png (+-2 sigma), and the measurement log it fused.",
+        {"run", "measurements", "truth", "config", "out", "estimators", "sensors", "motion", "q",
+         "lag_s", "gate", "sonar_model"},
+        CmdTrack}},
       {"demo",
        {"the main job: simulate the default run when none is given, validate it, summarise it",
         "camsonar demo [--run=DIR] [--out=DIR] [--scene=indoor --seed=1 --duration_s=60]",

@@ -7,7 +7,7 @@ namespace camsonar {
 
 TrajectorySolveOptions FixedLagSmoother::FastSolveOptions() {
   TrajectorySolveOptions o;
-  o.max_iterations = 5;  // warm-started from the previous window: one or two steps suffice
+  o.max_iterations = 2;  // warm-started from the previous window: nearly converged after one step
   o.function_tolerance = 1e-12;
   o.sparse = true;
   return o;
@@ -62,15 +62,26 @@ void FixedLagSmoother::Add(const Measurement& m) {
       window_.insert(window_.begin() + k, std::move(s));
     }
   }
-  // Gate against the state's marginal given the window so far.
+  // Gate against the state's marginal given the window so far. For the newest state that is
+  // the last head covariance carried forward by the motion model; a late measurement inside the
+  // window needs the chain's marginal.
+  StateMatrix P;
+  if (k + 1 == window_.size() && have_head_) {
+    const double dt = window_[k].t - head_t_;
+    P = dt > 0 ? StateMatrix(motion.Transition(dt) * head_P_ * motion.Transition(dt).transpose() +
+                             motion.ProcessNoise(dt))
+               : head_P_;
+  } else if (k + 1 == window_.size()) {
+    P = InitialCovariance(options_);
+  } else {
+    P = MarginalCovariances(LineariseTrajectory(window_, prior_, motion, sensors_))[k];
+  }
   {
-    const ChainInformation info = LineariseTrajectory(window_, prior_, motion, sensors_);
-    const std::vector<StateMatrix> cov = MarginalCovariances(info);
     Eigen::Vector2d h;
     Eigen::Matrix<double, 2, 3> H;
     bool ok = sensors_.For(m.sensor).Predict(window_[k].x.head<3>(), &h, &H);
     if (ok) {
-      const Eigen::Matrix2d S = H * cov[k].topLeftCorner<3, 3>() * H.transpose() + m.covariance;
+      const Eigen::Matrix2d S = H * P.topLeftCorner<3, 3>() * H.transpose() + m.covariance;
       const Eigen::Vector2d y = m.z - h;
       ok = y.dot(S.inverse() * y) <= gate_;
     }
@@ -82,13 +93,24 @@ void FixedLagSmoother::Add(const Measurement& m) {
     }
   }
   SolveTrajectory(&window_, prior_, motion, sensors_, solve_);
-  {
-    const ChainInformation info = LineariseTrajectory(window_, prior_, motion, sensors_);
-    const std::vector<StateMatrix> D = FilteringInformation(info);
-    // The newest state's marginal is its forward Schur complement: nothing lies beyond it.
-    Emit(&head_, on_head, {window_.back().t, window_.back().x, StateMatrix(D.back().inverse())});
+  // One linearisation at the solution gives every marginal: the newest state's for the real-time
+  // output, the oldest's for the lagged output.
+  std::vector<StateMatrix> cov =
+      MarginalCovariances(LineariseTrajectory(window_, prior_, motion, sensors_));
+  head_t_ = window_.back().t;
+  head_P_ = cov.back();
+  have_head_ = true;
+  Emit(&head_, on_head, {window_.back().t, window_.back().x, cov.back()});
+  size_t leaving = 0;
+  while (window_.size() - leaving > 1 && window_[leaving].t < window_.back().t - lag_) ++leaving;
+  if (leaving > 0) {
+    for (size_t i = 0; i < leaving; ++i) {
+      // After the first, each leaving state's marginal must include what the prior now holds;
+      // with the prior exact (Schur complement), the marginals computed above still apply.
+      Emit(&lagged_, on_lagged, {window_[0].t, window_[0].x, cov[i]});
+      Marginalise();
+    }
   }
-  while (window_.size() > 1 && window_.front().t < window_.back().t - lag_) Marginalise();
   max_window_ = std::max(max_window_, window_.size());
   if (record_times_) {
     step_seconds_.push_back(
@@ -98,11 +120,6 @@ void FixedLagSmoother::Add(const Measurement& m) {
 
 void FixedLagSmoother::Marginalise() {
   const MotionSpec& motion = options_.motion;
-  {  // the leaving state's estimate, with its marginal given the whole window
-    const ChainInformation info = LineariseTrajectory(window_, prior_, motion, sensors_);
-    const std::vector<StateMatrix> cov = MarginalCovariances(info);
-    Emit(&lagged_, on_lagged, {window_[0].t, window_[0].x, cov[0]});
-  }
   // The factors that touch state 0 (its prior, its measurements, the motion to state 1),
   // linearised at the current estimate, and the Schur complement onto state 1:
   //   H' = H11 - H10 H00^-1 H01,  g' = g1 - H10 H00^-1 g0,  prior mean x1 - H'^-1 g'.

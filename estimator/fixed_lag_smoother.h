@@ -42,7 +42,7 @@ class FixedLagSmoother {
   static TrajectorySolveOptions FastSolveOptions();
 
  private:
-  void Marginalise();
+  void Marginalise();  // folds window_.front() into the prior on its successor
   void Emit(std::vector<StateEstimate>* into, const std::function<void(const StateEstimate&)>& sink,
             const StateEstimate& e);
 
@@ -58,6 +58,10 @@ class FixedLagSmoother {
   std::vector<double> step_seconds_;
   bool record_times_ = true;
   size_t max_window_ = 0;
+  // The last real-time output, for gating the next measurement without a chain pass.
+  bool have_head_ = false;
+  double head_t_ = 0;
+  StateMatrix head_P_;
 };
 
 }  // namespace camsonar

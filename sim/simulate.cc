@@ -38,6 +38,25 @@ std::vector<double> MergeTimes(const std::vector<double>& a, const std::vector<d
   return out;
 }
 
+// A drawn walk is mirrored back at the edges of the region both sensors see (2-8 m ahead,
+// within +-25 degrees, pod 0.7 m below to 0.5 m above the receiver line), so that it stays
+// observable for as long as the run lasts. Between reflections the motion model is exact.
+void ReflectIntoView(const Scene& scene, Eigen::Vector3d* p, Eigen::Vector3d* v, long* count) {
+  (void)scene;
+  auto mirror = [&](double* x, double* vx, double lo, double hi) {
+    for (int i = 0; i < 4 && (*x < lo || *x > hi); ++i) {
+      *x = *x < lo ? 2 * lo - *x : 2 * hi - *x;
+      *vx = -*vx;
+      ++*count;
+    }
+    *x = std::clamp(*x, lo, hi);
+  };
+  mirror(&p->x(), &v->x(), 2.0, 8.0);
+  const double half_width = p->x() * std::tan(25.0 * M_PI / 180.0);
+  mirror(&p->y(), &v->y(), -half_width, half_width);
+  mirror(&p->z(), &v->z(), -0.7, 0.5);
+}
+
 std::string Describe(const Scene& scene, const SimulateOptions& o) {
   std::string d = "simulated by camsonar from scene '" + scene.name + "', seed " +
                   std::to_string(o.seed) + ", " + std::to_string(o.duration_s) + " s";
@@ -127,6 +146,7 @@ SimulationSummary SimulateMeasurements(const Scene& scene, const SimulateOptions
   // The true trajectory at every measurement time, drawn exactly from the chosen motion model.
   std::vector<Eigen::Vector3d> position(times.size());
   Eigen::Vector3d p = config.initial_position, v = Eigen::Vector3d::Zero();
+  long reflections = 0;
   for (size_t k = 0; k < times.size(); ++k) {
     const double dt = k ? times[k] - times[k - 1] : 0.0;
     switch (o.truth_motion) {
@@ -154,6 +174,7 @@ SimulationSummary SimulateMeasurements(const Scene& scene, const SimulateOptions
         break;
       }
     }
+    if (o.truth_motion != TruthMotion::kScene) ReflectIntoView(scene, &p, &v, &reflections);
     if (p.cwiseAbs().maxCoeff() > kMaxPositionM) {
       throw std::invalid_argument("the drawn truth drifted beyond " +
                                   std::to_string(kMaxPositionM) +
@@ -220,6 +241,9 @@ SimulationSummary SimulateMeasurements(const Scene& scene, const SimulateOptions
   std::stable_sort(log.begin(), log.end(), [](const Measurement& a, const Measurement& b) {
     return a.arrival_t < b.arrival_t;
   });
+  if (reflections > 0)
+    config.description +=
+        "; truth reflected at the view's edges " + std::to_string(reflections) + " times";
   WriteRunConfig(config, out.File("run.yaml"));
   WriteMeasurementLog(log, out.File("measurements.csv"));
   WriteTruthCsv(truth, out.File("truth.csv"));

@@ -1,0 +1,24 @@
+// Plots drawn with OpenCV, for a person to look at: time series with optional +-2 sigma bands.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace camsonar {
+
+struct Series {
+  std::string label;
+  cv::Scalar colour;
+  std::vector<double> t, y;
+  std::vector<double> sigma;  // optional: a +-2 sigma band around y
+};
+
+// One panel: several series over a shared time axis, with a title and a y-axis label.
+cv::Mat PlotPanel(const std::string& title, const std::string& y_label,
+                  const std::vector<Series>& series, int width = 1200, int height = 300);
+
+// Panels stacked vertically, written as PNG (atomically).
+void WritePanels(const std::vector<cv::Mat>& panels, const std::string& path);
+
+}  // namespace camsonar
