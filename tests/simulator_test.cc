@@ -190,23 +190,27 @@ TEST(Simulator, ConstantVelocityTruthHasStatedAccelerationNoise) {
   SimulateOptions o;
   o.mode = SimulationMode::kMeasurementsOnly;
   o.truth_motion = TruthMotion::kConstantVelocity;
-  scene.constant_velocity_q = 0.05;
-  o.duration_s = 300;
+  scene.constant_velocity_q = 0.01;
+  o.duration_s = 600;
   o.seed = 2;
   Simulate(scene, o, dir.File("m"));
   const auto truth = ReadTruthCsv(dir.File("m/truth.csv"));
-  // Velocity over 1 s windows changes by N(0, q * 1 s) per axis (to first order).
-  double ss = 0;
-  int n = 0;
-  for (size_t k = 60; k + 60 < truth.size(); k += 60) {
-    auto vel = [&](size_t i) {
-      return (truth[i + 3].position - truth[i].position) / (truth[i + 3].t - truth[i].t);
-    };
+  // Velocity over 1 s changes by N(0, q * 1 s) per axis (to first order). A reflection at the
+  // view's edge flips a velocity, so the spread is taken robustly along x, where the view is
+  // deepest (6 m): the median of the squared changes is 0.455 q (chi-square, one degree of
+  // freedom).
+  std::vector<double> sq;
+  auto vel = [&](size_t i) {
+    return (truth[i + 3].position - truth[i].position) / (truth[i + 3].t - truth[i].t);
+  };
+  for (size_t k = 0; k + 40 < truth.size(); k += 30) {
     const double dt = truth[k + 30].t - truth[k].t;
-    ss += (vel(k + 30) - vel(k)).squaredNorm() / (3 * dt);
-    ++n;
+    const Eigen::Vector3d dv = vel(k + 30) - vel(k);
+    sq.push_back(dv.x() * dv.x() / dt);
   }
-  EXPECT_NEAR(ss / n, scene.constant_velocity_q, 0.3 * scene.constant_velocity_q);
+  std::nth_element(sq.begin(), sq.begin() + sq.size() / 2, sq.end());
+  EXPECT_NEAR(sq[sq.size() / 2] / 0.455, scene.constant_velocity_q,
+              0.3 * scene.constant_velocity_q);
 }
 
 TEST(SonarSimulation, GeometryDelayDropoutAndMultipath) {
