@@ -226,19 +226,28 @@ int CmdTrack() {
 int CmdDemo() {
   std::string dir = FLAGS_run;
   if (dir.empty()) {
-    dir = FLAGS_out.empty() ? "out/default-run" : FLAGS_out;
-    std::printf("no --run given: simulating the default run (scene %s, seed %lu, %.0f s) into %s\n",
-                FLAGS_scene.c_str(), static_cast<unsigned long>(FLAGS_seed), FLAGS_duration_s,
-                dir.c_str());
+    // Until the vision front end lands, the default run is a measurement log simulated from the
+    // models (the scene's walking person, camera sigma 3 px, sonar sigma 0.05 m).
+    dir = "out/default-run";
+    std::printf(
+        "no --run given: simulating the default run (scene %s, seed %lu, %.0f s, measurements from "
+        "the "
+        "models) into %s\n",
+        FLAGS_scene.c_str(), static_cast<unsigned long>(FLAGS_seed), FLAGS_duration_s, dir.c_str());
     std::fflush(stdout);
     const camsonar::Scene scene = camsonar::LoadScene(ScenePath(FLAGS_scene));
-    const camsonar::SimulationSummary s =
-        camsonar::Simulate(scene, SimulateOptionsFromFlags(g_command_line), dir);
-    std::printf("simulated %d frames and %d sonar readings in %.1f s\n", s.frames, s.sonar_readings,
-                s.seconds);
+    FLAGS_measurements_only = true;
+    camsonar::Simulate(scene, SimulateOptionsFromFlags(g_command_line), dir);
   }
-  const camsonar::Run run = camsonar::LoadRun(dir);
-  std::fputs(camsonar::FormatRunSummary(run, camsonar::SummariseRun(run)).c_str(), stdout);
+  camsonar::TrackOptions o;
+  o.run_dir = dir;
+  o.out_dir = FLAGS_out.empty() ? "out/default-track" : FLAGS_out;
+  o.sonar_model = SonarModelPath();
+  o.lag_s = FLAGS_lag_s;
+  const camsonar::TrackResult r = camsonar::Track(o);
+  std::printf("tracked %s with every estimator (camera + sonar):\n", dir.c_str());
+  std::fputs(r.table.c_str(), stdout);
+  std::printf("trajectories, metrics.json and plots in %s\n", o.out_dir.c_str());
   return 0;
 }
 
@@ -296,9 +305,11 @@ const std::map<std::string, Command>& Commands() {
          "lag_s", "gate", "sonar_model"},
         CmdTrack}},
       {"demo",
-       {"the main job: simulate the default run when none is given, validate it, summarise it",
-        "camsonar demo [--run=DIR] [--out=DIR] [--scene=indoor --seed=1 --duration_s=60]",
-        {"run", "out", "scene", "seed", "duration_s", "robot"},
+       {"the main job: simulate the default run when none is given, track it with every estimator",
+        "camsonar demo [--run=DIR] [--out=DIR] [--scene=indoor --seed=1 --duration_s=60]\n"
+        "Prints each estimator's per-axis error beside the paper's Table 1; writes what track "
+        "writes.",
+        {"run", "out", "scene", "seed", "duration_s", "robot", "lag_s"},
         CmdDemo}},
   };
   return commands;

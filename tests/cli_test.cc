@@ -101,5 +101,48 @@ TEST(Cli, TrainAndEvaluateSonar) {
   EXPECT_FALSE(std::filesystem::exists(dir.File("e2")));
 }
 
+TEST(Cli, TrackWritesEveryEstimatorAndRefusesWhatItCannotDo) {
+  TempDir dir;
+  ASSERT_EQ(
+      RunCli("simulate --measurements_only --duration_s=15 --seed=3 --out=" + dir.File("m")).status,
+      0);
+  const Result r = RunCli("track --run=" + dir.File("m") + " --out=" + dir.File("t"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("Table 1"), std::string::npos);
+  for (const char* f :
+       {"ekf.csv", "rts.csv", "batch.csv", "fixed_lag.csv", "fixed_lag_head.csv", "ekf.tum",
+        "metrics.json", "positions.png", "errors.png", "measurements.csv"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir.File("t/") + f)) << f;
+  }
+  const std::string metrics = testing::ReadText(dir.File("t/metrics.json"));
+  for (const char* key : {"mean_abs_error_m", "rmse_m", "nees_mean", "crlb_ratio", "gated",
+                          "late_dropped", "time_s"}) {
+    EXPECT_NE(metrics.find(key), std::string::npos) << key;
+  }
+  // The same from the log and truth files, one sensor, one estimator.
+  const Result m = RunCli("track --measurements=" + dir.File("m/measurements.csv") +
+                          " --truth=" + dir.File("m/truth.csv") +
+                          " --sensors=sonar --estimators=ekf --out=" + dir.File("t2"));
+  ASSERT_EQ(m.status, 0) << m.output;
+  EXPECT_TRUE(std::filesystem::exists(dir.File("t2/ekf.csv")));
+  EXPECT_FALSE(std::filesystem::exists(dir.File("t2/batch.csv")));
+  EXPECT_EQ(
+      RunCli("track --run=" + dir.File("m") + " --estimators=ekf,kalman --out=" + dir.File("t3"))
+          .status,
+      2);
+  EXPECT_EQ(
+      RunCli("track --run=" + dir.File("m") + " --motion=teleport --out=" + dir.File("t3")).status,
+      2);
+  // A rendered run has no camera measurements until the vision front end exists: said, not faked.
+  ASSERT_EQ(RunCli("simulate --duration_s=3 --seed=3 --out=" + dir.File("r")).status, 0);
+  const Result cam = RunCli("track --run=" + dir.File("r") + " --out=" + dir.File("t3"));
+  EXPECT_EQ(cam.status, 2);
+  EXPECT_NE(cam.output.find("vision front end"), std::string::npos) << cam.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.File("t3")));
+  EXPECT_EQ(
+      RunCli("track --run=" + dir.File("r") + " --sensors=sonar --out=" + dir.File("t4")).status,
+      0);
+}
+
 }  // namespace
 }  // namespace camsonar

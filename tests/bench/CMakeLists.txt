@@ -9,3 +9,4 @@ function(camsonar_bench name)
 endfunction()
 
 camsonar_bench(sonar_bench camsonar_sonar_localiser camsonar_sim)
+camsonar_bench(estimator_bench camsonar_estimator camsonar_sim)
