@@ -117,14 +117,27 @@ void WriteTrack(const EstimatorRun& r, const std::string& dir) {
   }
 }
 
-std::vector<Measurement> LocaliseSonar(const camsonar::Run& run, const std::string& model_file) {
+std::vector<Measurement> LocaliseSonar(const camsonar::Run& run, const std::string& model_file,
+                                       SonarLocaliserStats* stats) {
   const SonarGprModel model = SonarGprModel::Load(model_file);
   model.CheckGeometry(run.config.sonar, run.dir + "/run.yaml");
   const SonarLocaliser loc(model, run.config.sonar.speed_of_sound_mps);
   std::vector<Measurement> out;
   for (const SonarReading& r : run.sonar)
-    if (const auto fix = loc.Localise(r)) out.push_back(ToMeasurement(*fix));
+    if (const auto fix = loc.Localise(r, stats)) out.push_back(ToMeasurement(*fix));
   return out;
+}
+
+TrajectorySolveOptions SolveOptions(const TrackOptions& o, TrajectorySolveOptions base) {
+  if (o.loss == "huber") {
+    base.loss = RobustLoss::kHuber;
+  } else if (o.loss == "cauchy") {
+    base.loss = RobustLoss::kCauchy;
+  } else if (o.loss != "none") {
+    throw std::invalid_argument("--loss must be none, huber or cauchy");
+  }
+  base.loss_scale = o.loss_scale;
+  return base;
 }
 
 }  // namespace
@@ -135,6 +148,8 @@ TrackResult Track(const TrackOptions& o) {
   std::vector<Measurement> log;
   std::vector<TruthSample> truth_samples;
   std::string front_end = "measurement log";
+  SonarLocaliserStats sonar_stats;
+  bool ran_sonar = false;
   if (!o.run_dir.empty()) {
     const camsonar::Run run = LoadRun(o.run_dir);
     config = run.config;
@@ -148,7 +163,8 @@ TrackResult Track(const TrackOptions& o) {
             "this run has frames but no measurements.csv, and the vision front end is not built "
             "yet: track its sonar alone with --sensors=sonar, or give a measurement log");
       }
-      log = LocaliseSonar(run, o.sonar_model);
+      log = LocaliseSonar(run, o.sonar_model, &sonar_stats);
+      ran_sonar = true;
       front_end = "sonar GPR localiser";
     }
   } else {
@@ -189,12 +205,13 @@ TrackResult Track(const TrackOptions& o) {
   }
   if (want("batch")) {
     t0 = Clock::now();
-    BatchResult b = BatchSmooth(ekf.steps(), rts, sensors, eo);
+    BatchResult b = BatchSmooth(ekf.steps(), rts, sensors, eo, SolveOptions(o, {}));
     runs.push_back({"batch", std::move(b.estimates), ekf.counts(), Since(t0), true});
   }
   if (want("fixed_lag")) {
     t0 = Clock::now();
-    FixedLagSmoother fl(sensors, eo, o.lag_s);
+    FixedLagSmoother fl(sensors, eo, o.lag_s,
+                        SolveOptions(o, FixedLagSmoother::FastSolveOptions()));
     for (const Measurement& m : log) fl.Add(m);
     fl.Finish();
     const double s = Since(t0);
@@ -229,6 +246,16 @@ TrackResult Track(const TrackOptions& o) {
       .Number("truth_samples", truth_samples.size());
   json.String("sensors", std::string(o.camera ? "camera" : "") + (o.camera && o.sonar ? "," : "") +
                              (o.sonar ? "sonar" : ""));
+  json.String("loss", o.loss);
+  if (ran_sonar) {
+    json.Begin("sonar_front_end")
+        .Number("readings", sonar_stats.readings)
+        .Number("fixes", sonar_stats.fixes)
+        .Number("dropped_outliers", sonar_stats.dropped_outliers)
+        .Number("too_few_echoes", sonar_stats.too_few_echoes)
+        .Number("unverified", sonar_stats.unverified)
+        .End();
+  }
   json.Begin("estimators");
   std::string table;
   char buf[256];

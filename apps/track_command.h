@@ -5,6 +5,7 @@
 #include <string>
 
 #include "problems/motion_model.h"
+#include "problems/trajectory_problem.h"
 
 namespace camsonar {
 
@@ -22,6 +23,9 @@ struct TrackOptions {
   double lag_s = 2.0;
   double gate_probability = 0.9999;
   double history_s = 2.0;
+  std::string loss =
+      "none";  // robust loss on the smoothers' measurement residuals: none, huber, cauchy
+  double loss_scale = 2.0;  // in sigmas
   bool plots = true;
 };
 
