@@ -16,6 +16,7 @@
 #include "apps/contact_sheet.h"
 #include "apps/sonar_commands.h"
 #include "apps/track_command.h"
+#include "apps/tracker_eval.h"
 #include "io/input_error.h"
 #include "io/run.h"
 #include "io/run_summary.h"
@@ -60,6 +61,14 @@ DEFINE_double(lag_s, 2.0, "Window of the fixed-lag smoother, seconds.");
 DEFINE_string(loss, "none",
               "Robust loss on the smoothers' measurement residuals: none, huber or cauchy.");
 DEFINE_double(gate, 0.9999, "Chi-square gate probability for each measurement (0 disables).");
+DEFINE_string(sequence, "",
+              "A run with truth.csv, or an OTB sequence (img/0001.jpg..., groundtruth_rect.txt).");
+DEFINE_string(tracker_options, "",
+              "YAML file of tracker options (vision/kcf_tracker.h); empty: defaults.");
+DEFINE_double(prior_sigma_px, 10,
+              "eval-tracker on our runs: give the tracker a prior from the truth with this spread "
+              "(0: none).");
+DEFINE_int32(max_frames, 0, "Evaluate at most this many frames (0: all).");
 DEFINE_string(sonar_model, "", "Sonar GPR model file (default: data/sonar/default_model.yaml).");
 
 namespace {
@@ -194,6 +203,7 @@ camsonar::TrackOptions TrackOptionsFromFlags() {
   o.config = FLAGS_config;
   o.out_dir = FLAGS_out;
   o.sonar_model = SonarModelPath();
+  o.tracker_options = FLAGS_tracker_options;
   o.estimators = SplitList(FLAGS_estimators, {"ekf", "rts", "fixed_lag", "batch"}, "estimators");
   const auto sensors = SplitList(FLAGS_sensors, {"camera", "sonar"}, "sensors");
   o.camera = sensors.count("camera");
@@ -226,29 +236,42 @@ int CmdTrack() {
   return 0;
 }
 
+int CmdEvalTracker() {
+  RequireFlag(FLAGS_sequence, "sequence");
+  RequireFlag(FLAGS_out, "out");
+  camsonar::TrackerEvalOptions o;
+  o.sequence = FLAGS_sequence;
+  o.out_dir = FLAGS_out;
+  o.tracker_options = FLAGS_tracker_options;
+  o.prior_sigma_px = FLAGS_prior_sigma_px;
+  o.max_frames = FLAGS_max_frames;
+  std::fputs(camsonar::EvalTracker(o).c_str(), stdout);
+  std::printf("wrote %s/metrics.json\n", FLAGS_out.c_str());
+  return 0;
+}
+
 int CmdDemo() {
   std::string dir = FLAGS_run;
   if (dir.empty()) {
-    // Until the vision front end lands, the default run is a measurement log simulated from the
-    // models (the scene's walking person, camera sigma 3 px, sonar sigma 0.05 m).
     dir = "out/default-run";
     std::printf(
-        "no --run given: simulating the default run (scene %s, seed %lu, %.0f s, measurements from "
-        "the "
-        "models) into %s\n",
+        "no --run given: simulating the default run (scene %s, seed %lu, %.0f s, rendered) into "
+        "%s\n",
         FLAGS_scene.c_str(), static_cast<unsigned long>(FLAGS_seed), FLAGS_duration_s, dir.c_str());
     std::fflush(stdout);
     const camsonar::Scene scene = camsonar::LoadScene(ScenePath(FLAGS_scene));
-    FLAGS_measurements_only = true;
     camsonar::Simulate(scene, SimulateOptionsFromFlags(g_command_line), dir);
   }
   camsonar::TrackOptions o;
   o.run_dir = dir;
   o.out_dir = FLAGS_out.empty() ? "out/default-track" : FLAGS_out;
   o.sonar_model = SonarModelPath();
+  o.tracker_options = FLAGS_tracker_options;
   o.lag_s = FLAGS_lag_s;
+  std::printf("tracking %s: vision tracker and sonar localiser, then every estimator\n",
+              dir.c_str());
+  std::fflush(stdout);
   const camsonar::TrackResult r = camsonar::Track(o);
-  std::printf("tracked %s with every estimator (camera + sonar):\n", dir.c_str());
   std::fputs(r.table.c_str(), stdout);
   std::printf("trajectories, metrics.json and plots in %s\n", o.out_dir.c_str());
   return 0;
@@ -307,12 +330,23 @@ const std::map<std::string, Command>& Commands() {
         {"run", "measurements", "truth", "config", "out", "estimators", "sensors", "motion", "q",
          "lag_s", "gate", "loss", "sonar_model"},
         CmdTrack}},
+      {"eval-tracker",
+       {"our tracker beside OpenCV's KCF, CSRT and MOSSE on the same frames; metrics.json",
+        "camsonar eval-tracker --sequence=DIR --out=DIR [--tracker_options=FILE] "
+        "[--prior_sigma_px=10]\n"
+        "DIR is one of our runs (truth.csv) or an OTB sequence. Metrics per tracker: "
+        "precision_20px,\n"
+        "success_auc, fps (update calls only), lost_frames, reacquire_s, and the lost flag's "
+        "recall on\n"
+        "fully hidden frames and its rate on clear ones.",
+        {"sequence", "out", "tracker_options", "prior_sigma_px", "max_frames"},
+        CmdEvalTracker}},
       {"demo",
        {"the main job: simulate the default run when none is given, track it with every estimator",
         "camsonar demo [--run=DIR] [--out=DIR] [--scene=indoor --seed=1 --duration_s=60]\n"
         "Prints each estimator's per-axis error beside the paper's Table 1; writes what track "
         "writes.",
-        {"run", "out", "scene", "seed", "duration_s", "robot", "lag_s"},
+        {"run", "out", "scene", "seed", "duration_s", "robot", "lag_s", "tracker_options"},
         CmdDemo}},
   };
   return commands;

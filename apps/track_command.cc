@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 
+#include "apps/front_end.h"
 #include "apps/plot.h"
 #include "estimator/batch_smoother.h"
 #include "estimator/crlb.h"
@@ -117,17 +118,6 @@ void WriteTrack(const EstimatorRun& r, const std::string& dir) {
   }
 }
 
-std::vector<Measurement> LocaliseSonar(const camsonar::Run& run, const std::string& model_file,
-                                       SonarLocaliserStats* stats) {
-  const SonarGprModel model = SonarGprModel::Load(model_file);
-  model.CheckGeometry(run.config.sonar, run.dir + "/run.yaml");
-  const SonarLocaliser loc(model, run.config.sonar.speed_of_sound_mps);
-  std::vector<Measurement> out;
-  for (const SonarReading& r : run.sonar)
-    if (const auto fix = loc.Localise(r, stats)) out.push_back(ToMeasurement(*fix));
-  return out;
-}
-
 TrajectorySolveOptions SolveOptions(const TrackOptions& o, TrajectorySolveOptions base) {
   if (o.loss == "huber") {
     base.loss = RobustLoss::kHuber;
@@ -149,7 +139,8 @@ TrackResult Track(const TrackOptions& o) {
   std::vector<TruthSample> truth_samples;
   std::string front_end = "measurement log";
   SonarLocaliserStats sonar_stats;
-  bool ran_sonar = false;
+  FrontEndStats fe_stats;
+  bool ran_sonar = false, ran_camera = false;
   if (!o.run_dir.empty()) {
     const camsonar::Run run = LoadRun(o.run_dir);
     config = run.config;
@@ -157,15 +148,14 @@ TrackResult Track(const TrackOptions& o) {
     if (run.has_measurements) {
       log = run.measurements;
     } else {
-      if (o.camera) {
-        throw InputError(
-            o.run_dir, 0,
-            "this run has frames but no measurements.csv, and the vision front end is not built "
-            "yet: track its sonar alone with --sensors=sonar, or give a measurement log");
-      }
-      log = LocaliseSonar(run, o.sonar_model, &sonar_stats);
-      ran_sonar = true;
-      front_end = "sonar GPR localiser";
+      const TrackerOptions to =
+          o.tracker_options.empty() ? TrackerOptions() : TrackerOptions::Load(o.tracker_options);
+      log = RunFrontEnds(run, o.sonar_model, to, o.camera, o.sonar, &fe_stats);
+      sonar_stats = fe_stats.sonar;
+      ran_sonar = o.sonar;
+      ran_camera = o.camera;
+      front_end = std::string(o.camera ? "vision tracker" : "") +
+                  (o.camera && o.sonar ? " + " : "") + (o.sonar ? "sonar GPR localiser" : "");
     }
   } else {
     if (o.measurements.empty())
@@ -254,6 +244,16 @@ TrackResult Track(const TrackOptions& o) {
         .Number("dropped_outliers", sonar_stats.dropped_outliers)
         .Number("too_few_echoes", sonar_stats.too_few_echoes)
         .Number("unverified", sonar_stats.unverified)
+        .End();
+  }
+  if (ran_camera) {
+    json.Begin("vision_front_end")
+        .Number("frames", fe_stats.frames)
+        .Number("camera_measurements", fe_stats.camera_measurements)
+        .Number("lost_frames", fe_stats.lost_frames)
+        .Number("redetections", fe_stats.redetections)
+        .Number("fps",
+                fe_stats.tracker_seconds > 0 ? fe_stats.frames / fe_stats.tracker_seconds : 0)
         .End();
   }
   json.Begin("estimators");

@@ -133,12 +133,13 @@ TEST(Cli, TrackWritesEveryEstimatorAndRefusesWhatItCannotDo) {
   EXPECT_EQ(
       RunCli("track --run=" + dir.File("m") + " --motion=teleport --out=" + dir.File("t3")).status,
       2);
-  // A rendered run has no camera measurements until the vision front end exists: said, not faked.
+  // A rendered run goes through the front ends: the tracker on the frames, GPR on the sonar.
   ASSERT_EQ(RunCli("simulate --duration_s=3 --seed=3 --out=" + dir.File("r")).status, 0);
   const Result cam = RunCli("track --run=" + dir.File("r") + " --out=" + dir.File("t3"));
-  EXPECT_EQ(cam.status, 2);
-  EXPECT_NE(cam.output.find("vision front end"), std::string::npos) << cam.output;
-  EXPECT_FALSE(std::filesystem::exists(dir.File("t3")));
+  EXPECT_EQ(cam.status, 0) << cam.output;
+  EXPECT_NE(testing::ReadText(dir.File("t3/metrics.json")).find("vision_front_end"),
+            std::string::npos);
+  EXPECT_NE(testing::ReadText(dir.File("t3/measurements.csv")).find("camera"), std::string::npos);
   EXPECT_EQ(
       RunCli("track --run=" + dir.File("r") + " --sensors=sonar --out=" + dir.File("t4")).status,
       0);

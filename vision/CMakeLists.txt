@@ -1,3 +1,30 @@
+# The Color Names table is extracted from the installed OpenCV contrib library at build time and
+# its SHA-256 verified; the repository carries no copy of it.
+get_target_property(CAMSONAR_OPENCV_TRACKING_LIB opencv_tracking IMPORTED_LOCATION_RELEASE)
+if(NOT CAMSONAR_OPENCV_TRACKING_LIB)
+  get_target_property(CAMSONAR_OPENCV_TRACKING_LIB opencv_tracking LOCATION)
+endif()
+get_filename_component(CAMSONAR_OPENCV_TRACKING_LIB "${CAMSONAR_OPENCV_TRACKING_LIB}" REALPATH)
+set(CAMSONAR_CN_TABLE "${CMAKE_BINARY_DIR}/generated/color_names_w2crs.bin")
+set(CAMSONAR_CN_SHA256 "e6a0a45f68cf5880d018f9e2f82dff180e992296d335b0fa8eb253b9db403ec0")
+add_executable(extract_color_names tools/extract_color_names.cc)
+add_custom_command(
+  OUTPUT "${CAMSONAR_CN_TABLE}"
+  COMMAND ${CMAKE_COMMAND} -E make_directory "${CMAKE_BINARY_DIR}/generated"
+  COMMAND extract_color_names "${CAMSONAR_OPENCV_TRACKING_LIB}" "${CAMSONAR_CN_TABLE}"
+  COMMAND ${CMAKE_COMMAND} -DTABLE=${CAMSONAR_CN_TABLE} -DEXPECTED=${CAMSONAR_CN_SHA256} -P
+          "${PROJECT_SOURCE_DIR}/cmake/VerifyColorNames.cmake"
+  DEPENDS extract_color_names "${CAMSONAR_OPENCV_TRACKING_LIB}" "${PROJECT_SOURCE_DIR}/cmake/VerifyColorNames.cmake"
+  COMMENT "Extracting the Color Names table from ${CAMSONAR_OPENCV_TRACKING_LIB}")
+add_custom_target(color_names_table DEPENDS "${CAMSONAR_CN_TABLE}")
+
 add_library(camsonar_vision camera_model.cc)
 target_include_directories(camsonar_vision PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(camsonar_vision PUBLIC Eigen3::Eigen Ceres::ceres)
+
+# The tracker front end: features, KCF with PCE, DSST scale, re-detection.
+add_library(camsonar_tracker features.cc kcf_tracker.cc)
+add_dependencies(camsonar_tracker color_names_table)
+target_include_directories(camsonar_tracker PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(camsonar_tracker PRIVATE CAMSONAR_CN_TABLE="${CAMSONAR_CN_TABLE}")
+target_link_libraries(camsonar_tracker PUBLIC camsonar_vision camsonar_io opencv_core opencv_imgproc)

@@ -1,0 +1,129 @@
+#include "apps/front_end.h"
+
+#include <chrono>
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "estimator/ekf.h"
+#include "io/input_error.h"
+#include "problems/sensor_models.h"
+#include "sonar/sonar_gpr_model.h"
+
+namespace camsonar {
+namespace {
+
+// eq. (scale_3d): the person's projected height at x over the initial height, and its standard
+// deviation with P propagated through it (numerically).
+void PredictScale(const CameraModel& cam, const Eigen::Vector3d& x, const Eigen::Matrix3d& P,
+                  double height, double initial_h, double* s, double* sigma) {
+  auto scale_at = [&](const Eigen::Vector3d& p) {
+    const auto box = BoxFromPodPosition(cam, p, height);
+    return box ? box->h / initial_h : std::nan("");
+  };
+  *s = scale_at(x);
+  Eigen::RowVector3d J;
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    d(i) = 1e-4;
+    J(i) = (scale_at(x + d) - scale_at(x - d)) / 2e-4;
+  }
+  *sigma = std::sqrt(std::max(0.0, (J * P * J.transpose())(0, 0)));
+}
+
+}  // namespace
+
+std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::string& sonar_model,
+                                      const TrackerOptions& tracker_options, bool use_camera,
+                                      bool use_sonar, FrontEndStats* stats) {
+  const RunConfig& c = run.config;
+  std::vector<Measurement> sonar;
+  if (use_sonar) {
+    const SonarGprModel model = SonarGprModel::Load(sonar_model);
+    model.CheckGeometry(c.sonar, run.dir + "/run.yaml");
+    const SonarLocaliser loc(model, c.sonar.speed_of_sound_mps);
+    for (const SonarReading& r : run.sonar)
+      if (const auto fix = loc.Localise(r, &stats->sonar)) sonar.push_back(ToMeasurement(*fix));
+  }
+  if (!use_camera) return sonar;
+
+  // The paper's EKF, random walk, supplies each frame's prior.
+  const SensorSuite sensors = SensorSuite::FromRun(c);
+  EstimatorOptions eo;
+  eo.initial_position = c.initial_position;
+  Ekf ekf(sensors, eo);
+  const auto init_box =
+      BoxFromPodPosition(c.camera, c.initial_position, c.person_height_m);  // eq. (initial)
+  if (!init_box)
+    throw InputError(run.dir + "/run.yaml", 0,
+                     "person.initial_position does not project into the camera");
+  KcfTracker tracker(tracker_options, c.camera);
+  cv::VideoCapture cap;
+  if (c.frame_source == FrameSource::kVideo) {
+    cap.open(run.dir + "/" + c.video_file, cv::CAP_ANY);
+    if (!cap.isOpened()) throw InputError(run.dir + "/" + c.video_file, 0, "cannot open video");
+  }
+  std::vector<Measurement> log;
+  size_t next_sonar = 0;
+  for (size_t i = 0; i < run.frames.size(); ++i) {
+    const double t = run.frames[i].t;
+    while (next_sonar < sonar.size() && sonar[next_sonar].t <= t) {
+      ekf.Add(sonar[next_sonar]);
+      log.push_back(sonar[next_sonar++]);
+    }
+    cv::Mat frame;
+    if (cap.isOpened()) {
+      cap.read(frame);
+    } else {
+      frame = cv::imread(FrameImagePath(run, run.frames[i].index), cv::IMREAD_COLOR);
+    }
+    if (frame.empty()) throw InputError(run.dir, 0, "cannot read frame " + std::to_string(i));
+    ++stats->frames;
+    const auto t0 = std::chrono::steady_clock::now();
+    if (i == 0) {
+      tracker.Init(frame, *init_box);
+      stats->pce.push_back(1.0);
+      continue;
+    }
+    // The prior: the EKF's prediction at this frame, projected.
+    TrackerPrior prior;
+    if (!ekf.steps().empty()) {
+      const Ekf::Step& last = ekf.steps().back();
+      const double dt = std::max(0.0, t - last.t);
+      const Eigen::Vector3d x = last.x.head<3>();
+      const Eigen::Matrix3d P =
+          last.P.topLeftCorner<3, 3>() + eo.motion.q * dt * Eigen::Matrix3d::Identity();
+      Eigen::Vector2d uv;
+      Eigen::Matrix<double, 2, 3> H;
+      if (sensors.For(Sensor::kCamera).Predict(x, &uv, &H)) {
+        prior.valid = true;
+        prior.uv = uv;
+        prior.covariance = H * P * H.transpose();
+        PredictScale(c.camera, x, P, c.person_height_m, init_box->h, &prior.scale,
+                     &prior.scale_sigma);
+        if (!std::isfinite(prior.scale)) prior.scale_sigma = 0;
+      }
+    }
+    const TrackerOutput out = tracker.Update(frame, prior.valid ? &prior : nullptr);
+    stats->tracker_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats->pce.push_back(out.pce);
+    stats->redetections += out.redetected;
+    if (out.lost) {
+      ++stats->lost_frames;
+      continue;
+    }
+    Measurement m;
+    m.t = m.arrival_t = t;
+    m.sensor = Sensor::kCamera;
+    m.z = out.z;
+    m.covariance = out.Q;
+    ekf.Add(m);
+    log.push_back(m);
+    ++stats->camera_measurements;
+  }
+  while (next_sonar < sonar.size()) log.push_back(sonar[next_sonar++]);
+  return log;
+}
+
+}  // namespace camsonar

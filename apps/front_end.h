@@ -1,0 +1,27 @@
+// The front ends over a run with frames: the sonar localiser on every reading and the vision
+// tracker on every frame, the tracker given each frame's prior from the paper's EKF running on
+// what the front ends have produced so far. Their output is the one measurement log every
+// estimator then reads.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "io/run.h"
+#include "sonar/sonar_localiser.h"
+#include "vision/kcf_tracker.h"
+
+namespace camsonar {
+
+struct FrontEndStats {
+  long frames = 0, camera_measurements = 0, lost_frames = 0, redetections = 0;
+  SonarLocaliserStats sonar;
+  double tracker_seconds = 0;
+  std::vector<double> pce;  // per frame
+};
+
+std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::string& sonar_model,
+                                      const TrackerOptions& tracker_options, bool use_camera,
+                                      bool use_sonar, FrontEndStats* stats);
+
+}  // namespace camsonar

@@ -1,0 +1,152 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "vision/features.h"
+#include "vision/kcf_tracker.h"
+
+namespace camsonar {
+namespace {
+
+TEST(ColorNames, TableIsTheVerifiedW2crs) {
+  // The build verified the SHA-256 of the extracted bytes; here, the values the tracker reads.
+  const float* t = ColorNamesTable();
+  EXPECT_FLOAT_EQ(t[0], 0.45975f);
+  EXPECT_FLOAT_EQ(t[1], 0.014802f);
+  EXPECT_FLOAT_EQ(t[2], 0.044289f);
+  EXPECT_FLOAT_EQ(t[3], -0.028193f);
+  EXPECT_FLOAT_EQ(t[32767 * 10 + 0], 0.0087778f);
+  EXPECT_FLOAT_EQ(t[32767 * 10 + 1], -0.015645f);
+  EXPECT_EQ(ColorNamesRow(255, 255, 255), 32767);
+  EXPECT_EQ(ColorNamesRow(8, 16, 24), 1 + 32 * 2 + 1024 * 3);
+  // Each row is a distribution over the 11 colour names less one: its 10 values are finite.
+  for (int r = 0; r < 32768; r += 97)
+    for (int c = 0; c < 10; ++c) EXPECT_TRUE(std::isfinite(t[r * 10 + c]));
+}
+
+TEST(ColorNames, CellMeansOfAUniformPatch) {
+  const cv::Mat patch(8, 8, CV_8UC3, cv::Scalar(40, 90, 200));  // BGR
+  const auto cn = ComputeColorNames(patch, 4);
+  ASSERT_EQ(cn.size(), 2u);
+  const float* row = ColorNamesTable() + ColorNamesRow(200, 90, 40) * 10;
+  for (int d = 0; d < 2; ++d) EXPECT_NEAR(cn[d].at<float>(1, 1), row[d], 1e-6);
+}
+
+TEST(Fhog, HandComputedCellOfAHorizontalRamp) {
+  // Intensity rising 10 per pixel along x: every gradient is (20, 0), angle 0, so all of a
+  // cell's 16 pixels put magnitude 20 into signed bin 0: h = 320. All cells alike, so each of
+  // the four 2x2-block normalisers is 1 / sqrt(4 * 320^2) = 1/640, h * n = 0.5, truncated to
+  // 0.2; signed and unsigned bin 0 are 0.5 * 4 * 0.2 = 0.4, the texture features 0.2357 * 0.2.
+  cv::Mat patch(16, 16, CV_8UC3);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x)
+      patch.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(static_cast<uchar>(40 + 10 * x), 40 + 10 * x, 40 + 10 * x);
+  const auto f = ComputeFhog(patch, 4);
+  ASSERT_EQ(f.size(), 31u);
+  const int cy = 1, cx = 1;  // interior cell: no border pixels
+  EXPECT_NEAR(f[0].at<float>(cy, cx), 0.4f, 1e-5);
+  EXPECT_NEAR(f[18].at<float>(cy, cx), 0.4f, 1e-5);
+  for (int o = 1; o < 18; ++o) EXPECT_NEAR(f[o].at<float>(cy, cx), 0.0f, 1e-6) << o;
+  for (int o = 19; o < 27; ++o) EXPECT_NEAR(f[o].at<float>(cy, cx), 0.0f, 1e-6) << o;
+  for (int i = 27; i < 31; ++i) EXPECT_NEAR(f[i].at<float>(cy, cx), 0.2357f * 0.2f, 1e-5);
+}
+
+// A textured target on a smooth background, movable with sub-pixel precision.
+cv::Mat Scene(double cx, double cy, double scale = 1.0, bool occluded = false) {
+  cv::Mat img(240, 320, CV_8UC3);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x)
+      img.at<cv::Vec3b>(y, x) = cv::Vec3b(80 + x / 8, 90, 100 + y / 8);
+  cv::Mat target(static_cast<int>(80 * scale), static_cast<int>(40 * scale), CV_8UC3);
+  for (int y = 0; y < target.rows; ++y)
+    for (int x = 0; x < target.cols; ++x) {
+      const double u = x / scale, v = y / scale;
+      target.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(static_cast<uchar>(120 + 100 * std::sin(u / 3.0)),
+                    static_cast<uchar>(60 + 120 * ((static_cast<int>(v / 10)) % 2)), 200);
+    }
+  const cv::Mat M =
+      (cv::Mat_<double>(2, 3) << 1, 0, cx - target.cols / 2.0, 0, 1, cy - target.rows / 2.0);
+  cv::Mat mask(target.size(), CV_8U, cv::Scalar(255)), warped_mask;
+  cv::Mat warped;
+  cv::warpAffine(target, warped, M, img.size(), cv::INTER_LINEAR);
+  cv::warpAffine(mask, warped_mask, M, img.size(), cv::INTER_LINEAR);
+  warped.copyTo(img, warped_mask);
+  if (occluded)
+    cv::rectangle(img, cv::Rect(static_cast<int>(cx) - 60, static_cast<int>(cy) - 70, 120, 140),
+                  cv::Scalar(90, 90, 90), cv::FILLED);
+  return img;
+}
+
+TEST(KcfTracker, FindsAShiftedPatternToSubPixelAccuracy) {
+  CameraModel cam;
+  KcfTracker t(TrackerOptions(), cam);
+  t.Init(Scene(160, 120), {160, 120, 40, 80});
+  // One frame's peak is pulled toward the window's centre by the cosine window; a few frames on
+  // the shifted pattern settle on it.
+  TrackerOutput out;
+  for (int i = 0; i < 4; ++i) out = t.Update(Scene(163.4, 118.3));
+  EXPECT_FALSE(out.lost);
+  EXPECT_NEAR(out.z.x(), 163.4, 0.7);  // sub-pixel: cells are 6.25 px here
+  EXPECT_NEAR(out.z.y(), 118.3, 0.7);
+  EXPECT_GT(out.pce, 0.2);
+}
+
+TEST(KcfTracker, ResizedPatternGivesTheRightScale) {
+  CameraModel cam;
+  KcfTracker t(TrackerOptions(), cam);
+  t.Init(Scene(160, 120), {160, 120, 40, 80});
+  TrackerOutput out;
+  for (double s : {1.02, 1.04, 1.06, 1.08}) out = t.Update(Scene(160, 120, s));
+  EXPECT_FALSE(out.lost);
+  EXPECT_NEAR(out.s2d, 1.08, 0.03);
+  EXPECT_GT(out.sigma2d, 0);
+}
+
+TEST(KcfTracker, OccludedFramesAreLostAndDoNotUpdateTheModel) {
+  CameraModel cam;
+  KcfTracker t(TrackerOptions(), cam);
+  t.Init(Scene(160, 120), {160, 120, 40, 80});
+  for (int i = 0; i < 10; ++i) {
+    const TrackerOutput o = t.Update(Scene(160, 120, 1.0, true));
+    EXPECT_TRUE(o.lost) << i;
+    EXPECT_LT(o.pce, 0.2);
+  }
+  // Had the model learnt the occluder, it would not find the target again at once.
+  TrackerOutput back;
+  for (int i = 0; i < 4; ++i) back = t.Update(Scene(162, 121));
+  EXPECT_FALSE(back.lost);
+  EXPECT_NEAR(back.z.x(), 162, 1.0);
+  EXPECT_NEAR(back.z.y(), 121, 1.0);
+}
+
+TEST(KcfTracker, PriorGateRefusesAFarDistractor) {
+  CameraModel cam;
+  KcfTracker t(TrackerOptions(), cam);
+  t.Init(Scene(100, 120), {100, 120, 40, 80});
+  // The same pattern appears 30 px right, but the prior says the person is still at 100.
+  TrackerPrior prior;
+  prior.valid = true;
+  prior.uv = Eigen::Vector2d(100, 120);
+  prior.covariance = 16 * Eigen::Matrix2d::Identity();
+  const TrackerOutput o = t.Update(Scene(130, 120), &prior);
+  EXPECT_TRUE(o.lost || std::abs(o.z.x() - 100) < 15);
+}
+
+TEST(Pce, SinglePeakIsOneAndFlatIsOneOverN) {
+  // eqs. (PCE, Ey) on response maps, as the tracker computes them.
+  cv::Mat r = cv::Mat::zeros(16, 16, CV_32F);
+  r.at<float>(3, 4) = 2.5f;
+  double peak;
+  cv::minMaxLoc(r, nullptr, &peak);
+  EXPECT_DOUBLE_EQ(peak * peak / cv::norm(r, cv::NORM_L2SQR), 1.0);
+  r.setTo(0.7f);
+  cv::minMaxLoc(r, nullptr, &peak);
+  EXPECT_NEAR(peak * peak / cv::norm(r, cv::NORM_L2SQR), 1.0 / 256, 1e-9);
+}
+
+}  // namespace
+}  // namespace camsonar

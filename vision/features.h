@@ -1,0 +1,29 @@
+// Tracker features on a cell grid: Felzenszwalb HOG (31 channels: 18 signed and 9 unsigned
+// orientations and 4 texture energies) and Color Names (van de Weijer's w2crs table, reduced).
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace camsonar {
+
+constexpr int kFhogChannels = 31;
+constexpr int kColorNameDims = 10;
+
+// Felzenszwalb HOG of a CV_8UC3 patch whose sides are multiples of `cell`: one CV_32F map per
+// channel, (rows / cell) x (cols / cell). Gradients by centred differences, per pixel the colour
+// channel of largest magnitude; orientation interpolated linearly between the two nearest of 18
+// signed bins; each cell normalised by its four 2x2-cell blocks, truncated at 0.2.
+std::vector<cv::Mat> ComputeFhog(const cv::Mat& bgr, int cell);
+
+// The 32768 x 10 w2crs table, extracted from the installed OpenCV contrib library at build time
+// (checksum verified there) and loaded on first use. Throws std::runtime_error if missing.
+const float* ColorNamesTable();
+inline int ColorNamesRow(int r, int g, int b) { return (r >> 3) + 32 * (g >> 3) + 1024 * (b >> 3); }
+
+// Per cell, the mean over its pixels of each Color Names dimension projected by `projection`
+// (10 x D, CV_32F; empty: the first D = 2 columns, as the paper).
+std::vector<cv::Mat> ComputeColorNames(const cv::Mat& bgr, int cell,
+                                       const cv::Mat& projection = cv::Mat());
+
+}  // namespace camsonar

@@ -1,0 +1,402 @@
+#include "vision/kcf_tracker.h"
+
+#include <Eigen/LU>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "io/input_error.h"
+#include "vision/features.h"
+
+namespace camsonar {
+namespace {
+
+// The window of `size` centred exactly (sub-pixel) at `centre`, borders replicated.
+cv::Mat SubWindow(const cv::Mat& frame, const cv::Point2d& centre, cv::Size size) {
+  size.width = std::max(size.width, 1);
+  size.height = std::max(size.height, 1);
+  const cv::Point2f c(static_cast<float>(std::clamp(centre.x, -1e4, 1e4)),
+                      static_cast<float>(std::clamp(centre.y, -1e4, 1e4)));
+  cv::Mat out;
+  cv::getRectSubPix(frame, size, c, out);
+  return out;
+}
+
+cv::Mat ComplexDivide(const cv::Mat& a, const cv::Mat& b, double lambda) {
+  cv::Mat out(a.size(), CV_32FC2);
+  for (int i = 0; i < a.rows; ++i) {
+    const cv::Vec2f* pa = a.ptr<cv::Vec2f>(i);
+    const cv::Vec2f* pb = b.ptr<cv::Vec2f>(i);
+    cv::Vec2f* po = out.ptr<cv::Vec2f>(i);
+    for (int j = 0; j < a.cols; ++j) {
+      const float br = pb[j][0] + static_cast<float>(lambda), bi = pb[j][1];
+      const float d = br * br + bi * bi;
+      po[j] = cv::Vec2f((pa[j][0] * br + pa[j][1] * bi) / d, (pa[j][1] * br - pa[j][0] * bi) / d);
+    }
+  }
+  return out;
+}
+
+// Sub-cell peak position along one axis from three samples: a parabola through their logarithms
+// (exact for the Gaussian-shaped peak the regression target asks for), or through the values
+// themselves when a neighbour is not positive.
+double Parabola(double left, double centre, double right) {
+  if (left > 0 && centre > 0 && right > 0) {
+    left = std::log(left);
+    right = std::log(right);
+    centre = std::log(centre);
+  }
+  const double d = left - 2 * centre + right;
+  return std::abs(d) < 1e-12 ? 0.0 : std::clamp(0.5 * (left - right) / d, -0.5, 0.5);
+}
+
+}  // namespace
+
+TrackerOptions TrackerOptions::Load(const std::string& path) {
+  TrackerOptions o;
+  if (!std::filesystem::exists(path)) throw InputError(path, 0, "missing tracker options file");
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
+      throw InputError(path, 0, "cannot open");
+  } catch (const cv::Exception& e) {
+    throw InputError(path, 0, "not valid YAML: " + e.msg);
+  }
+  auto num = [&](const char* key, double lo, double hi, double* v) {
+    const cv::FileNode n = fs[key];
+    if (n.empty()) return;
+    if (!n.isReal() && !n.isInt())
+      throw InputError(path, 0, std::string("field '") + key + "': not a number");
+    const double x = static_cast<double>(n);
+    if (!(x >= lo && x <= hi))
+      throw InputError(path, 0, std::string("field '") + key + "': out of range");
+    *v = x;
+  };
+  auto integer = [&](const char* key, int lo, int hi, int* v) {
+    double x = *v;
+    num(key, lo, hi, &x);
+    *v = static_cast<int>(x);
+  };
+  integer("cell", 1, 16, &o.cell);
+  num("padding", 0, 5, &o.padding);
+  num("lambda", 0, 1, &o.lambda);
+  num("kernel_sigma", 0.01, 10, &o.kernel_sigma);
+  num("output_sigma_factor", 0.01, 1, &o.output_sigma_factor);
+  num("interp", 0, 1, &o.interp);
+  integer("template_max_cells", 8, 128, &o.template_max_cells);
+  double cn = o.color_names;
+  num("color_names", 0, 1, &cn);
+  o.color_names = cn != 0;
+  num("pce_threshold", 0, 1, &o.pce_threshold);
+  integer("num_scales", 1, 65, &o.num_scales);
+  num("scale_step", 1.0, 1.5, &o.scale_step);
+  num("scale_sigma_factor", 0.01, 10, &o.scale_sigma_factor);
+  num("scale_lambda", 0, 1, &o.scale_lambda);
+  num("scale_interp", 0, 1, &o.scale_interp);
+  integer("scale_model_max_area", 64, 4096, &o.scale_model_max_area);
+  num("prior_gate", 0, 1e6, &o.prior_gate);
+  integer("redetect_grid", 1, 9, &o.redetect_grid);
+  num("q_c", 1e-9, 1, &o.q_c);
+  return o;
+}
+
+std::string TrackerOptions::ToString() const {
+  std::ostringstream s;
+  s << "cell " << cell << ", padding " << padding << ", lambda " << lambda << ", kernel_sigma "
+    << kernel_sigma << ", output_sigma_factor " << output_sigma_factor << ", interp " << interp
+    << ", template_max_cells " << template_max_cells << ", color_names " << color_names
+    << ", pce_threshold " << pce_threshold << ", scales " << num_scales << " x " << scale_step
+    << ", prior_gate " << prior_gate << ", q_c " << q_c;
+  return s.str();
+}
+
+KcfTracker::KcfTracker(const TrackerOptions& options, const CameraModel& camera)
+    : o_(options), camera_(camera) {}
+
+std::vector<cv::Mat> KcfTracker::Features(const cv::Mat& frame, const cv::Point2d& centre,
+                                          double scale) const {
+  const cv::Size crop(static_cast<int>(std::round(window_.width * scale)),
+                      static_cast<int>(std::round(window_.height * scale)));
+  cv::Mat patch = SubWindow(frame, centre, crop), resized;
+  cv::resize(patch, resized, template_px_, 0, 0, cv::INTER_LINEAR);
+  std::vector<cv::Mat> f = ComputeFhog(resized, o_.cell);
+  if (o_.color_names) {
+    for (cv::Mat& c : ComputeColorNames(resized, o_.cell)) f.push_back(c);
+  }
+  for (cv::Mat& c : f) c = c.mul(hann_);
+  return f;
+}
+
+cv::Mat KcfTracker::KernelCorrelation(const std::vector<cv::Mat>& xf,
+                                      const std::vector<cv::Mat>& yf, double xx, double yy) const {
+  // Gaussian kernel over all channels, in the Fourier domain (KCF).
+  cv::Mat sum = cv::Mat::zeros(cells_, CV_32FC2), prod;
+  for (size_t c = 0; c < xf.size(); ++c) {
+    cv::mulSpectrums(xf[c], yf[c], prod, 0, true);
+    sum += prod;
+  }
+  cv::Mat xy;
+  cv::idft(sum, xy, cv::DFT_SCALE | cv::DFT_REAL_OUTPUT);
+  const double n = static_cast<double>(cells_.area()) * xf.size();
+  cv::Mat d = (xx + yy - 2 * xy) / n;
+  cv::max(d, 0, d);
+  cv::Mat k;
+  cv::exp(-d / (o_.kernel_sigma * o_.kernel_sigma), k);
+  return k;
+}
+
+void KcfTracker::Train(const cv::Mat& frame, const cv::Point2d& centre, double rate) {
+  std::vector<cv::Mat> x = Features(frame, centre, scale_);
+  std::vector<cv::Mat> xf(x.size());
+  double xx = 0;
+  for (size_t c = 0; c < x.size(); ++c) {
+    xx += cv::norm(x[c], cv::NORM_L2SQR);
+    cv::dft(x[c], xf[c], cv::DFT_COMPLEX_OUTPUT);
+  }
+  cv::Mat k = KernelCorrelation(xf, xf, xx, xx), kf;
+  cv::dft(k, kf, cv::DFT_COMPLEX_OUTPUT);
+  const cv::Mat alphaf = ComplexDivide(yf_, kf, o_.lambda);  // eq. (alpha)
+  if (rate >= 1.0 || model_xf_.empty()) {
+    model_xf_ = xf;
+    model_alphaf_ = alphaf;
+    model_xx_ = xx;
+    return;
+  }
+  for (size_t c = 0; c < xf.size(); ++c) model_xf_[c] = (1 - rate) * model_xf_[c] + rate * xf[c];
+  model_alphaf_ = (1 - rate) * model_alphaf_ + rate * alphaf;
+  // |x|^2 of the interpolated model, by Parseval.
+  double s = 0;
+  for (const cv::Mat& f : model_xf_) s += cv::norm(f, cv::NORM_L2SQR);
+  model_xx_ = s / cells_.area();
+}
+
+KcfTracker::Detection KcfTracker::Detect(const cv::Mat& frame, const cv::Point2d& centre,
+                                         cv::Mat* response) {
+  std::vector<cv::Mat> z = Features(frame, centre, scale_);
+  std::vector<cv::Mat> zf(z.size());
+  double zz = 0;
+  for (size_t c = 0; c < z.size(); ++c) {
+    zz += cv::norm(z[c], cv::NORM_L2SQR);
+    cv::dft(z[c], zf[c], cv::DFT_COMPLEX_OUTPUT);
+  }
+  cv::Mat k = KernelCorrelation(zf, model_xf_, zz, model_xx_), kf, prod, r;
+  cv::dft(k, kf, cv::DFT_COMPLEX_OUTPUT);
+  cv::mulSpectrums(model_alphaf_, kf, prod, 0, false);
+  cv::idft(prod, r, cv::DFT_SCALE | cv::DFT_REAL_OUTPUT);  // eq. (tracking)
+  double peak;
+  cv::Point loc;
+  cv::minMaxLoc(r, nullptr, &peak, nullptr, &loc);
+  const int W = r.cols, H = r.rows;
+  auto at = [&](int y, int x) {
+    return static_cast<double>(r.at<float>((y + H) % H, (x + W) % W));
+  };
+  double px = loc.x + Parabola(at(loc.y, loc.x - 1), peak, at(loc.y, loc.x + 1));
+  double py = loc.y + Parabola(at(loc.y - 1, loc.x), peak, at(loc.y + 1, loc.x));
+  if (px > W / 2.0) px -= W;
+  if (py > H / 2.0) py -= H;
+  // Cells to pixels: the crop (window x scale, rounded as Features rounds it) over the template.
+  const double crop_w = std::round(window_.width * scale_),
+               crop_h = std::round(window_.height * scale_);
+  Detection d;
+  d.centre = centre + cv::Point2d(px * o_.cell * crop_w / template_px_.width,
+                                  py * o_.cell * crop_h / template_px_.height);
+  d.peak = peak;
+  d.pce = peak * peak / std::max(1e-30, cv::norm(r, cv::NORM_L2SQR));  // eqs. (PCE, Ey)
+  if (response) *response = r;
+  return d;
+}
+
+cv::Mat KcfTracker::ScaleSample(const cv::Mat& frame, const cv::Point2d& centre) const {
+  const int S = o_.num_scales;
+  cv::Mat out;
+  for (int i = 0; i < S; ++i) {
+    const double s = scale_ * scale_factors_[i];
+    cv::Mat patch = SubWindow(frame, centre,
+                              cv::Size(static_cast<int>(std::round(target_.width * s)),
+                                       static_cast<int>(std::round(target_.height * s)))),
+            resized;
+    cv::resize(patch, resized, scale_model_px_, 0, 0, cv::INTER_LINEAR);
+    const std::vector<cv::Mat> f = ComputeFhog(resized, 4);
+    if (out.empty()) out.create(static_cast<int>(f.size() * f[0].total()), S, CV_32F);
+    int row = 0;
+    for (const cv::Mat& c : f)
+      for (int k = 0; k < static_cast<int>(c.total()); ++k)
+        out.at<float>(row++, i) = c.ptr<float>()[k] * scale_hann_.at<float>(0, i);
+  }
+  return out;
+}
+
+void KcfTracker::TrainScale(const cv::Mat& frame, const cv::Point2d& centre, double rate) {
+  cv::Mat xs = ScaleSample(frame, centre), xsf;
+  cv::dft(xs, xsf, cv::DFT_ROWS | cv::DFT_COMPLEX_OUTPUT);
+  cv::Mat yrep = cv::repeat(scale_yf_, xsf.rows, 1), num, mag;
+  cv::mulSpectrums(xsf, yrep, num, cv::DFT_ROWS, true);  // F conj(Y): DSST's A, conjugated
+  cv::mulSpectrums(xsf, xsf, mag, cv::DFT_ROWS, true);
+  cv::Mat den;
+  cv::reduce(mag, den, 0, cv::REDUCE_SUM);
+  if (rate >= 1.0 || scale_num_.empty()) {
+    scale_num_ = num;
+    scale_den_ = den;
+  } else {
+    scale_num_ = (1 - rate) * scale_num_ + rate * num;
+    scale_den_ = (1 - rate) * scale_den_ + rate * den;
+  }
+}
+
+double KcfTracker::DetectScale(const cv::Mat& frame, const cv::Point2d& centre,
+                               double* spread) const {
+  cv::Mat zs = ScaleSample(frame, centre), zsf, prod, sum;
+  cv::dft(zs, zsf, cv::DFT_ROWS | cv::DFT_COMPLEX_OUTPUT);
+  cv::mulSpectrums(zsf, scale_num_, prod, cv::DFT_ROWS, true);
+  cv::reduce(prod, sum, 0, cv::REDUCE_SUM);
+  const cv::Mat ratio = ComplexDivide(sum, scale_den_, o_.scale_lambda);
+  cv::Mat r;
+  cv::idft(ratio, r, cv::DFT_SCALE | cv::DFT_REAL_OUTPUT);
+  cv::Point loc;
+  double peak;
+  cv::minMaxLoc(r, nullptr, &peak, nullptr, &loc);
+  const int S = r.cols;
+  const int i = loc.x;
+  double idx = i;
+  if (i > 0 && i + 1 < S) idx += Parabola(r.at<float>(0, i - 1), peak, r.at<float>(0, i + 1));
+  // The response, clipped at zero, read as a distribution over log-scale: its spread around the
+  // peak is sigma_2D (in units of scale, relative).
+  double w = 0, m2 = 0;
+  for (int k = 0; k < S; ++k) {
+    const double v = std::max(0.0f, r.at<float>(0, k));
+    w += v;
+    m2 += v * (k - idx) * (k - idx);
+  }
+  *spread = std::log(o_.scale_step) * std::sqrt(m2 / std::max(w, 1e-12));
+  const double centre_idx = (S - 1) / 2.0;
+  return std::pow(o_.scale_step, idx - centre_idx);
+}
+
+void KcfTracker::Init(const cv::Mat& frame, const PixelBox& box) {
+  target_ = cv::Size2d(std::max(box.w, 8.0), std::max(box.h, 8.0));
+  window_ = cv::Size2d(target_.width * (1 + o_.padding), target_.height * (1 + o_.padding));
+  // The template cap: cost does not grow with the box.
+  const double cap = o_.cell * o_.template_max_cells;
+  const double shrink = std::max(1.0, std::max(window_.width, window_.height) / cap);
+  auto cells = [&](double px) {
+    return std::max(4, 2 * static_cast<int>(std::round(px / shrink / o_.cell / 2)));
+  };
+  cells_ = cv::Size(cells(window_.width), cells(window_.height));
+  template_px_ = cv::Size(cells_.width * o_.cell, cells_.height * o_.cell);
+  cv::createHanningWindow(hann_, cells_, CV_32F);
+  // Gaussian regression target, peak at the origin (circularly shifted).
+  const double sigma =
+      std::sqrt(target_.width * target_.height) * o_.output_sigma_factor / (shrink * o_.cell);
+  cv::Mat y(cells_, CV_32F);
+  for (int i = 0; i < cells_.height; ++i)
+    for (int j = 0; j < cells_.width; ++j) {
+      const int di = i <= cells_.height / 2 ? i : i - cells_.height,
+                dj = j <= cells_.width / 2 ? j : j - cells_.width;
+      y.at<float>(i, j) =
+          static_cast<float>(std::exp(-0.5 * (di * di + dj * dj) / (sigma * sigma)));
+    }
+  cv::dft(y, yf_, cv::DFT_COMPLEX_OUTPUT);
+  scale_ = 1.0;
+  centre_ = cv::Point2d(box.u, box.v);
+  model_xf_.clear();
+  Train(frame, centre_, 1.0);
+  // DSST.
+  const int S = o_.num_scales;
+  scale_factors_.resize(S);
+  for (int i = 0; i < S; ++i) scale_factors_[i] = std::pow(o_.scale_step, i - (S - 1) / 2.0);
+  scale_hann_.create(1, S, CV_32F);
+  for (int i = 0; i < S; ++i) {
+    scale_hann_.at<float>(0, i) =
+        S == 1 ? 1.0f : static_cast<float>(0.5 * (1 - std::cos(2 * M_PI * i / (S - 1))));
+  }
+  const double ss = std::sqrt(static_cast<double>(S)) * o_.scale_sigma_factor;
+  cv::Mat ys(1, S, CV_32F);
+  for (int i = 0; i < S; ++i)
+    ys.at<float>(0, i) =
+        static_cast<float>(std::exp(-0.5 * std::pow(i - (S - 1) / 2.0, 2) / (ss * ss)));
+  cv::dft(ys, scale_yf_, cv::DFT_ROWS | cv::DFT_COMPLEX_OUTPUT);
+  const double f = std::sqrt(o_.scale_model_max_area / (target_.width * target_.height));
+  scale_model_px_ = cv::Size(std::max(8, 4 * static_cast<int>(std::round(target_.width * f / 4))),
+                             std::max(8, 4 * static_cast<int>(std::round(target_.height * f / 4))));
+  scale_num_.release();
+  TrainScale(frame, centre_, 1.0);
+}
+
+TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior) {
+  const bool use_prior = prior && prior->valid;
+  const Eigen::Matrix2d gate_cov =
+      use_prior ? Eigen::Matrix2d(prior->covariance + 4.0 * Eigen::Matrix2d::Identity())
+                : Eigen::Matrix2d::Identity();
+  const Eigen::Matrix2d gate_info = gate_cov.inverse();
+  auto gated_in = [&](const cv::Point2d& c) {
+    if (!use_prior) return true;
+    const Eigen::Vector2d e(c.x - prior->uv.x(), c.y - prior->uv.y());
+    return e.dot(gate_info * e) <= o_.prior_gate;
+  };
+  TrackerOutput out;
+  Detection det = Detect(frame, centre_, &response_);
+  bool ok = det.pce >= o_.pce_threshold && gated_in(det.centre);
+  if (!ok) {
+    // Re-detection: a grid of windows around the prior's prediction (spread by its
+    // uncertainty) or, without one, around the last position.
+    const cv::Point2d around = use_prior ? cv::Point2d(prior->uv.x(), prior->uv.y()) : centre_;
+    const double sx = use_prior
+                          ? std::max(0.5 * window_.width * scale_,
+                                     2 * std::sqrt(prior->covariance(0, 0)) / o_.redetect_grid)
+                          : 0.5 * window_.width * scale_;
+    const double sy = use_prior
+                          ? std::max(0.5 * window_.height * scale_,
+                                     2 * std::sqrt(prior->covariance(1, 1)) / o_.redetect_grid)
+                          : 0.5 * window_.height * scale_;
+    const int g = o_.redetect_grid;
+    Detection best;
+    for (int i = 0; i < g; ++i) {
+      for (int j = 0; j < g; ++j) {
+        const cv::Point2d c =
+            around + cv::Point2d((j - (g - 1) / 2.0) * sx, (i - (g - 1) / 2.0) * sy);
+        cv::Mat r;
+        const Detection d = Detect(frame, c, &r);
+        if (d.pce >= o_.pce_threshold && gated_in(d.centre) && d.pce > best.pce) best = d;
+      }
+    }
+    if (best.pce > 0) {
+      det = best;
+      ok = true;
+      out.redetected = true;
+    }
+  }
+  out.pce = det.pce;
+  if (ok) {
+    centre_ = det.centre;
+    double spread = 0;
+    const double rel = DetectScale(frame, centre_, &spread);
+    out.s2d = scale_ * rel;
+    out.sigma2d = std::max(1e-6, out.s2d * spread);
+    out.sk = out.s2d;
+    if (use_prior && prior->scale_sigma > 0) {  // eq. (scale)
+      const double s3 = prior->scale, q3 = prior->scale_sigma, q2 = out.sigma2d;
+      out.sk = (out.s2d / q2 + s3 / q3) * q2 * q3 / (q2 + q3);
+    }
+    scale_ = std::clamp(out.sk, 0.2, 5.0);
+    Train(frame, centre_, o_.interp);
+    TrainScale(frame, centre_, o_.scale_interp);
+    out.lost = false;
+  } else {
+    out.lost = true;
+    out.s2d = out.sk = scale_;
+    if (use_prior) {
+      // Search where the estimate says the person is, at the size it predicts.
+      centre_ = cv::Point2d(prior->uv.x(), prior->uv.y());
+      if (prior->scale_sigma > 0) scale_ = std::clamp(prior->scale, 0.2, 5.0);
+    }
+  }
+  out.box = {centre_.x, centre_.y, target_.width * scale_, target_.height * scale_};
+  out.z = Eigen::Vector2d(centre_.x, centre_.y);
+  // eq. (Q-Ck) in normalised image coordinates, converted to px^2.
+  const double q = o_.q_c / std::max(out.pce, 1e-6);
+  out.Q << q * camera_.fx * camera_.fx, 0, 0, q * camera_.fy * camera_.fy;
+  return out;
+}
+
+}  // namespace camsonar

@@ -1,0 +1,107 @@
+// The vision front end (the paper's "Monocular Camera Sensor Tracking Model"): a KCF tracker on
+// HOG + Color Names features (eqs. squared_error, alpha, tracking), the PCE criterion (eqs. PCE,
+// Ey) that stops model updates under occlusion and drives re-detection, DSST scale estimation
+// fused with the scale predicted from the 3-D estimate (eqs. scale_3d, scale), and the camera
+// measurement with its covariance (eq. Q-Ck). It knows no estimator: an optional per-frame prior
+// (pixel position, scale, covariance) is all it is told.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "vision/camera_model.h"
+
+namespace camsonar {
+
+struct TrackerOptions {
+  int cell = 4;                      // HOG cell, pixels
+  double padding = 1.5;              // search window = target * (1 + padding)
+  double lambda = 1e-4;              // eq. (squared_error) regularisation
+  double kernel_sigma = 0.5;         // Gaussian kernel
+  double output_sigma_factor = 0.1;  // regression target's width, relative to the target
+  double interp = 0.02;              // linear-interpolation model update
+  int template_max_cells = 32;       // the window is resampled to at most this many cells a side
+  bool color_names = true;           // add 2 Color Names channels (first 2 columns, as the paper)
+  double pce_threshold = 0.2;        // below it: no update, frame reported lost (eq. PCE)
+  // DSST scale filter.
+  int num_scales = 33;
+  double scale_step = 1.02;
+  double scale_sigma_factor = 0.25;
+  double scale_lambda = 1e-2;
+  double scale_interp = 0.025;
+  int scale_model_max_area = 512;  // pixels of the resampled target for the scale features
+  // Re-detection and the prior's gate: squared Mahalanobis distance (2 dof; 13.8 = 99.9%).
+  double prior_gate = 13.8;
+  int redetect_grid = 3;  // candidate windows per side while lost
+  // eq. (Q-Ck): Q_C = diag(q_c / PCE) in normalised image coordinates, written in px^2.
+  double q_c = 0.002;
+
+  // Reads a cv::FileStorage YAML file of the fields above (any subset); InputError on bad values.
+  static TrackerOptions Load(const std::string& path);
+  std::string ToString() const;
+};
+
+// What the estimator may tell the tracker about the next frame.
+struct TrackerPrior {
+  bool valid = false;
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();              // predicted pod pixel
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();  // px^2
+  double scale = 1.0;        // s_3D, eq. (scale_3d): predicted height / initial height
+  double scale_sigma = 0.0;  // its standard deviation; 0: not used
+};
+
+struct TrackerOutput {
+  PixelBox box;                         // centre, width, height
+  double pce = 0;                       // eq. (PCE)
+  double s2d = 1, sigma2d = 0, sk = 1;  // DSST scale and spread, fused scale (eq. scale)
+  bool lost = true;                     // PCE below threshold, or rejected by the prior's gate
+  bool redetected = false;
+  Eigen::Vector2d z = Eigen::Vector2d::Zero();      // camera measurement: the box centre
+  Eigen::Matrix2d Q = Eigen::Matrix2d::Identity();  // px^2, eq. (Q-Ck)
+};
+
+class KcfTracker {
+ public:
+  KcfTracker(const TrackerOptions& options, const CameraModel& camera);
+  void Init(const cv::Mat& frame, const PixelBox& box);
+  TrackerOutput Update(const cv::Mat& frame, const TrackerPrior* prior = nullptr);
+  // The last response map (cells), for studies of the PCE.
+  const cv::Mat& response() const { return response_; }
+
+ private:
+  struct Detection {
+    cv::Point2d centre;
+    double peak = 0, pce = 0;
+  };
+  std::vector<cv::Mat> Features(const cv::Mat& frame, const cv::Point2d& centre,
+                                double scale) const;
+  cv::Mat KernelCorrelation(const std::vector<cv::Mat>& xf, const std::vector<cv::Mat>& yf,
+                            double xx, double yy) const;
+  Detection Detect(const cv::Mat& frame, const cv::Point2d& centre, cv::Mat* response);
+  void Train(const cv::Mat& frame, const cv::Point2d& centre, double rate);
+  cv::Mat ScaleSample(const cv::Mat& frame, const cv::Point2d& centre) const;
+  void TrainScale(const cv::Mat& frame, const cv::Point2d& centre, double rate);
+  double DetectScale(const cv::Mat& frame, const cv::Point2d& centre, double* spread) const;
+
+  TrackerOptions o_;
+  CameraModel camera_;
+  cv::Size2d target_;     // initial target size, px
+  cv::Size2d window_;     // search window at scale 1, px
+  cv::Size template_px_;  // resampled window, px (multiple of cell)
+  cv::Size cells_;
+  double scale_ = 1.0;  // current scale relative to the initial box
+  cv::Point2d centre_;
+  cv::Mat hann_, yf_;
+  std::vector<cv::Mat> model_xf_;
+  double model_xx_ = 0;
+  cv::Mat model_alphaf_;
+  cv::Mat response_;
+  // DSST.
+  std::vector<double> scale_factors_;
+  cv::Mat scale_hann_, scale_yf_, scale_num_, scale_den_;
+  cv::Size scale_model_px_;
+};
+
+}  // namespace camsonar
