@@ -6,6 +6,22 @@
 #include <stdexcept>
 
 namespace camsonar {
+namespace {
+
+// atan2 to about 1e-3 rad (a fifth-order minimax polynomial on [0, 1]): far finer than the
+// 20-degree orientation bins, and several times faster than std::atan2 per pixel.
+inline float FastAtan2(float y, float x) {
+  const float ax = std::abs(x), ay = std::abs(y);
+  const float lo = std::min(ax, ay), hi = std::max(ax, ay);
+  const float a = hi > 0 ? lo / hi : 0.0f;
+  const float a2 = a * a;
+  float r = ((-0.0464964749f * a2 + 0.15931422f) * a2 - 0.327622764f) * a2 * a + a;
+  if (ay > ax) r = 1.57079637f - r;
+  if (x < 0) r = 3.14159274f - r;
+  return y < 0 ? -r : r;
+}
+
+}  // namespace
 
 std::vector<cv::Mat> ComputeFhog(const cv::Mat& bgr, int cell) {
   CV_Assert(bgr.type() == CV_8UC3 && bgr.rows % cell == 0 && bgr.cols % cell == 0);
@@ -33,7 +49,7 @@ std::vector<cv::Mat> ComputeFhog(const cv::Mat& bgr, int cell) {
       }
       if (best <= 0) continue;
       const float mag = std::sqrt(best);
-      float b = std::atan2(gy, gx) * (kBins / (2.0f * static_cast<float>(M_PI)));
+      float b = FastAtan2(gy, gx) * (kBins / (2.0f * static_cast<float>(M_PI)));
       if (b < 0) b += kBins;
       const int b0 = static_cast<int>(b) % kBins, b1 = (b0 + 1) % kBins;
       const float w1 = b - std::floor(b);

@@ -12,15 +12,19 @@
 namespace camsonar {
 namespace {
 
-// The window of `size` centred exactly (sub-pixel) at `centre`, borders replicated.
-cv::Mat SubWindow(const cv::Mat& frame, const cv::Point2d& centre, cv::Size size) {
-  size.width = std::max(size.width, 1);
-  size.height = std::max(size.height, 1);
-  const cv::Point2f c(static_cast<float>(std::clamp(centre.x, -1e4, 1e4)),
-                      static_cast<float>(std::clamp(centre.y, -1e4, 1e4)));
-  cv::Mat out;
-  cv::getRectSubPix(frame, size, c, out);
-  return out;
+// The window of `crop` pixels centred (sub-pixel) at `centre`, resampled to `out` pixels,
+// borders replicated. One bilinear warp whose cost follows the output, not the crop.
+cv::Mat SampleWindow(const cv::Mat& frame, const cv::Point2d& centre, cv::Size2d crop,
+                     cv::Size out) {
+  const double sx = std::max(crop.width, 1.0) / out.width,
+               sy = std::max(crop.height, 1.0) / out.height;
+  // Inverse map: source = centre + (destination - destination centre) * scale.
+  const cv::Mat M = (cv::Mat_<double>(2, 3) << sx, 0, centre.x - sx * (out.width - 1) / 2.0, 0, sy,
+                     centre.y - sy * (out.height - 1) / 2.0);
+  cv::Mat patch;
+  cv::warpAffine(frame, patch, M, out, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                 cv::BORDER_REPLICATE);
+  return patch;
 }
 
 cv::Mat ComplexDivide(const cv::Mat& a, const cv::Mat& b, double lambda) {
@@ -116,10 +120,8 @@ KcfTracker::KcfTracker(const TrackerOptions& options, const CameraModel& camera)
 
 std::vector<cv::Mat> KcfTracker::Features(const cv::Mat& frame, const cv::Point2d& centre,
                                           double scale) const {
-  const cv::Size crop(static_cast<int>(std::round(window_.width * scale)),
-                      static_cast<int>(std::round(window_.height * scale)));
-  cv::Mat patch = SubWindow(frame, centre, crop), resized;
-  cv::resize(patch, resized, template_px_, 0, 0, cv::INTER_LINEAR);
+  const cv::Mat resized = SampleWindow(
+      frame, centre, cv::Size2d(window_.width * scale, window_.height * scale), template_px_);
   std::vector<cv::Mat> f = ComputeFhog(resized, o_.cell);
   if (o_.color_names) {
     for (cv::Mat& c : ComputeColorNames(resized, o_.cell)) f.push_back(c);
@@ -195,9 +197,8 @@ KcfTracker::Detection KcfTracker::Detect(const cv::Mat& frame, const cv::Point2d
   double py = loc.y + Parabola(at(loc.y - 1, loc.x), peak, at(loc.y + 1, loc.x));
   if (px > W / 2.0) px -= W;
   if (py > H / 2.0) py -= H;
-  // Cells to pixels: the crop (window x scale, rounded as Features rounds it) over the template.
-  const double crop_w = std::round(window_.width * scale_),
-               crop_h = std::round(window_.height * scale_);
+  // Cells to pixels: the crop (window x scale) over the template.
+  const double crop_w = window_.width * scale_, crop_h = window_.height * scale_;
   Detection d;
   d.centre = centre + cv::Point2d(px * o_.cell * crop_w / template_px_.width,
                                   py * o_.cell * crop_h / template_px_.height);
@@ -212,11 +213,8 @@ cv::Mat KcfTracker::ScaleSample(const cv::Mat& frame, const cv::Point2d& centre)
   cv::Mat out;
   for (int i = 0; i < S; ++i) {
     const double s = scale_ * scale_factors_[i];
-    cv::Mat patch = SubWindow(frame, centre,
-                              cv::Size(static_cast<int>(std::round(target_.width * s)),
-                                       static_cast<int>(std::round(target_.height * s)))),
-            resized;
-    cv::resize(patch, resized, scale_model_px_, 0, 0, cv::INTER_LINEAR);
+    const cv::Mat resized = SampleWindow(
+        frame, centre, cv::Size2d(target_.width * s, target_.height * s), scale_model_px_);
     const std::vector<cv::Mat> f = ComputeFhog(resized, 4);
     if (out.empty()) out.create(static_cast<int>(f.size() * f[0].total()), S, CV_32F);
     int row = 0;
@@ -227,10 +225,17 @@ cv::Mat KcfTracker::ScaleSample(const cv::Mat& frame, const cv::Point2d& centre)
   return out;
 }
 
-void KcfTracker::TrainScale(const cv::Mat& frame, const cv::Point2d& centre, double rate) {
-  cv::Mat xs = ScaleSample(frame, centre), xsf;
-  cv::dft(xs, xsf, cv::DFT_ROWS | cv::DFT_COMPLEX_OUTPUT);
-  cv::Mat yrep = cv::repeat(scale_yf_, xsf.rows, 1), num, mag;
+void KcfTracker::TrainScale(const cv::Mat& xsf, double peak_index, double rate) {
+  // The sample's scales are relative to the scale it was taken at; the target sits at
+  // peak_index among them, so that is where the label peaks.
+  const int S = o_.num_scales;
+  const double ss = std::sqrt(static_cast<double>(S)) * o_.scale_sigma_factor;
+  cv::Mat ys(1, S, CV_32F), ysf;
+  for (int i = 0; i < S; ++i)
+    ys.at<float>(0, i) =
+        static_cast<float>(std::exp(-0.5 * std::pow(i - peak_index, 2) / (ss * ss)));
+  cv::dft(ys, ysf, cv::DFT_ROWS | cv::DFT_COMPLEX_OUTPUT);
+  cv::Mat yrep = cv::repeat(ysf, xsf.rows, 1), num, mag;
   cv::mulSpectrums(xsf, yrep, num, cv::DFT_ROWS, true);  // F conj(Y): DSST's A, conjugated
   cv::mulSpectrums(xsf, xsf, mag, cv::DFT_ROWS, true);
   cv::Mat den;
@@ -244,10 +249,11 @@ void KcfTracker::TrainScale(const cv::Mat& frame, const cv::Point2d& centre, dou
   }
 }
 
-double KcfTracker::DetectScale(const cv::Mat& frame, const cv::Point2d& centre,
-                               double* spread) const {
+double KcfTracker::DetectScale(const cv::Mat& frame, const cv::Point2d& centre, double* spread,
+                               cv::Mat* sample_f, double* peak_index) const {
   cv::Mat zs = ScaleSample(frame, centre), zsf, prod, sum;
   cv::dft(zs, zsf, cv::DFT_ROWS | cv::DFT_COMPLEX_OUTPUT);
+  *sample_f = zsf;
   cv::mulSpectrums(zsf, scale_num_, prod, cv::DFT_ROWS, true);
   cv::reduce(prod, sum, 0, cv::REDUCE_SUM);
   const cv::Mat ratio = ComplexDivide(sum, scale_den_, o_.scale_lambda);
@@ -269,6 +275,7 @@ double KcfTracker::DetectScale(const cv::Mat& frame, const cv::Point2d& centre,
     m2 += v * (k - idx) * (k - idx);
   }
   *spread = std::log(o_.scale_step) * std::sqrt(m2 / std::max(w, 1e-12));
+  *peak_index = idx;
   const double centre_idx = (S - 1) / 2.0;
   return std::pow(o_.scale_step, idx - centre_idx);
 }
@@ -310,17 +317,13 @@ void KcfTracker::Init(const cv::Mat& frame, const PixelBox& box) {
     scale_hann_.at<float>(0, i) =
         S == 1 ? 1.0f : static_cast<float>(0.5 * (1 - std::cos(2 * M_PI * i / (S - 1))));
   }
-  const double ss = std::sqrt(static_cast<double>(S)) * o_.scale_sigma_factor;
-  cv::Mat ys(1, S, CV_32F);
-  for (int i = 0; i < S; ++i)
-    ys.at<float>(0, i) =
-        static_cast<float>(std::exp(-0.5 * std::pow(i - (S - 1) / 2.0, 2) / (ss * ss)));
-  cv::dft(ys, scale_yf_, cv::DFT_ROWS | cv::DFT_COMPLEX_OUTPUT);
   const double f = std::sqrt(o_.scale_model_max_area / (target_.width * target_.height));
   scale_model_px_ = cv::Size(std::max(8, 4 * static_cast<int>(std::round(target_.width * f / 4))),
                              std::max(8, 4 * static_cast<int>(std::round(target_.height * f / 4))));
   scale_num_.release();
-  TrainScale(frame, centre_, 1.0);
+  cv::Mat xsf;
+  cv::dft(ScaleSample(frame, centre_), xsf, cv::DFT_ROWS | cv::DFT_COMPLEX_OUTPUT);
+  TrainScale(xsf, (S - 1) / 2.0, 1.0);
 }
 
 TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior) {
@@ -370,7 +373,9 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
   if (ok) {
     centre_ = det.centre;
     double spread = 0;
-    const double rel = DetectScale(frame, centre_, &spread);
+    cv::Mat scale_sample_f;
+    double peak_index;
+    const double rel = DetectScale(frame, centre_, &spread, &scale_sample_f, &peak_index);
     out.s2d = scale_ * rel;
     out.sigma2d = std::max(1e-6, out.s2d * spread);
     out.sk = out.s2d;
@@ -380,7 +385,8 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
     }
     scale_ = std::clamp(out.sk, 0.2, 5.0);
     Train(frame, centre_, o_.interp);
-    TrainScale(frame, centre_, o_.scale_interp);
+    // The scale filter learns from the sample it just searched, labelled at the scale found.
+    TrainScale(scale_sample_f, peak_index, o_.scale_interp);
     out.lost = false;
   } else {
     out.lost = true;

@@ -82,8 +82,9 @@ class KcfTracker {
   Detection Detect(const cv::Mat& frame, const cv::Point2d& centre, cv::Mat* response);
   void Train(const cv::Mat& frame, const cv::Point2d& centre, double rate);
   cv::Mat ScaleSample(const cv::Mat& frame, const cv::Point2d& centre) const;
-  void TrainScale(const cv::Mat& frame, const cv::Point2d& centre, double rate);
-  double DetectScale(const cv::Mat& frame, const cv::Point2d& centre, double* spread) const;
+  void TrainScale(const cv::Mat& sample_f, double peak_index, double rate);
+  double DetectScale(const cv::Mat& frame, const cv::Point2d& centre, double* spread,
+                     cv::Mat* sample_f, double* peak_index) const;
 
   TrackerOptions o_;
   CameraModel camera_;
@@ -100,7 +101,7 @@ class KcfTracker {
   cv::Mat response_;
   // DSST.
   std::vector<double> scale_factors_;
-  cv::Mat scale_hann_, scale_yf_, scale_num_, scale_den_;
+  cv::Mat scale_hann_, scale_num_, scale_den_;
   cv::Size scale_model_px_;
 };
 

@@ -10,3 +10,4 @@ endfunction()
 
 camsonar_bench(sonar_bench camsonar_sonar_localiser camsonar_sim)
 camsonar_bench(estimator_bench camsonar_estimator camsonar_sim)
+camsonar_bench(tracker_bench camsonar_tracker camsonar_sim opencv_tracking)
