@@ -69,6 +69,7 @@ DEFINE_double(prior_sigma_px, 10,
               "eval-tracker on our runs: give the tracker a prior from the truth with this spread "
               "(0: none).");
 DEFINE_int32(max_frames, 0, "Evaluate at most this many frames (0: all).");
+DEFINE_bool(peers, true, "eval-tracker: also run OpenCV's KCF, CSRT and MOSSE on the same frames.");
 DEFINE_string(sonar_model, "", "Sonar GPR model file (default: data/sonar/default_model.yaml).");
 
 namespace {
@@ -245,6 +246,7 @@ int CmdEvalTracker() {
   o.tracker_options = FLAGS_tracker_options;
   o.prior_sigma_px = FLAGS_prior_sigma_px;
   o.max_frames = FLAGS_max_frames;
+  o.peers = FLAGS_peers;
   std::fputs(camsonar::EvalTracker(o).c_str(), stdout);
   std::printf("wrote %s/metrics.json\n", FLAGS_out.c_str());
   return 0;
@@ -339,7 +341,7 @@ const std::map<std::string, Command>& Commands() {
         "success_auc, fps (update calls only), lost_frames, reacquire_s, and the lost flag's "
         "recall on\n"
         "fully hidden frames and its rate on clear ones.",
-        {"sequence", "out", "tracker_options", "prior_sigma_px", "max_frames"},
+        {"sequence", "out", "tracker_options", "prior_sigma_px", "max_frames", "peers"},
         CmdEvalTracker}},
       {"demo",
        {"the main job: simulate the default run when none is given, track it with every estimator",

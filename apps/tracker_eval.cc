@@ -1,5 +1,6 @@
 #include "apps/tracker_eval.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -124,6 +125,7 @@ struct Result {
   std::string name;
   std::vector<PixelBox> boxes;
   std::vector<bool> lost;
+  std::vector<double> pce;  // ours only
   double seconds = 0;
   long updates = 0;
 };
@@ -150,10 +152,13 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
   KcfTracker ours(to, seq.camera());
   cv::Ptr<cv::Tracker> kcf = cv::TrackerKCF::create(), csrt = cv::TrackerCSRT::create();
   cv::Ptr<cv::legacy::Tracker> mosse = cv::legacy::TrackerMOSSE::create();
-  std::vector<Result> results = {{"camsonar", {}, {}, 0, 0},
-                                 {"opencv_kcf", {}, {}, 0, 0},
-                                 {"opencv_csrt", {}, {}, 0, 0},
-                                 {"opencv_mosse", {}, {}, 0, 0}};
+  std::vector<Result> results(o.peers ? 4 : 1);
+  results[0].name = "camsonar";
+  if (o.peers) {
+    results[1].name = "opencv_kcf";
+    results[2].name = "opencv_csrt";
+    results[3].name = "opencv_mosse";
+  }
   Rng rng(7, 70);
   using Clock = std::chrono::steady_clock;
   for (size_t i = 0; i < n; ++i) {
@@ -161,13 +166,16 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
     if (i < first) continue;
     if (i == first) {
       ours.Init(frame, init);
-      kcf->init(frame, init_rect);
-      csrt->init(frame, init_rect);
-      mosse->init(frame, cv::Rect2d(init_rect));
+      if (o.peers) {
+        kcf->init(frame, init_rect);
+        csrt->init(frame, init_rect);
+        mosse->init(frame, cv::Rect2d(init_rect));
+      }
       for (Result& r : results) {
         r.boxes.push_back(init);
         r.lost.push_back(false);
       }
+      results[0].pce.push_back(1.0);
       continue;
     }
     // The prior: what an estimator would predict, here the truth blurred by its uncertainty.
@@ -186,23 +194,26 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
     results[0].seconds += std::chrono::duration<double>(Clock::now() - t0).count();
     results[0].boxes.push_back(out.box);
     results[0].lost.push_back(out.lost);
-    int k = 1;
-    for (cv::Tracker* t : {kcf.get(), csrt.get()}) {
-      cv::Rect r;
+    results[0].pce.push_back(out.pce);
+    if (o.peers) {
+      int k = 1;
+      for (cv::Tracker* t : {kcf.get(), csrt.get()}) {
+        cv::Rect r;
+        t0 = Clock::now();
+        const bool ok = t->update(frame, r);
+        results[k].seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+        results[k].boxes.push_back({r.x + r.width / 2.0, r.y + r.height / 2.0,
+                                    static_cast<double>(r.width), static_cast<double>(r.height)});
+        results[k].lost.push_back(!ok);
+        ++k;
+      }
+      cv::Rect2d r2;
       t0 = Clock::now();
-      const bool ok = t->update(frame, r);
-      results[k].seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-      results[k].boxes.push_back({r.x + r.width / 2.0, r.y + r.height / 2.0,
-                                  static_cast<double>(r.width), static_cast<double>(r.height)});
-      results[k].lost.push_back(!ok);
-      ++k;
+      const bool ok = mosse->update(frame, r2);
+      results[3].seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+      results[3].boxes.push_back({r2.x + r2.width / 2, r2.y + r2.height / 2, r2.width, r2.height});
+      results[3].lost.push_back(!ok);
     }
-    cv::Rect2d r2;
-    t0 = Clock::now();
-    const bool ok = mosse->update(frame, r2);
-    results[3].seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-    results[3].boxes.push_back({r2.x + r2.width / 2, r2.y + r2.height / 2, r2.width, r2.height});
-    results[3].lost.push_back(!ok);
     for (Result& r : results) ++r.updates;
     if ((i - first) % 250 == 0) std::fprintf(stderr, "  eval-tracker: frame %zu / %zu\n", i, n);
   }
@@ -294,11 +305,60 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
                   clear ? static_cast<double>(clear_flagged) / clear : std::nan(""), reacq_mean);
     table += buf;
   }
+  // PCE by how much of the person is visible (eq. PCE): does the threshold separate them?
+  const Result& me = results[0];
+  std::vector<double>
+      by_class[3];  // clear (> 0.9), partly hidden (0.05-0.9), fully hidden (< 0.05)
+  for (size_t k = 1; k < me.boxes.size(); ++k) {
+    const Frame& f = frames[first + k];
+    const int c = (!std::isfinite(f.truth.u) || f.visible < 0.05) ? 2 : f.visible > 0.9 ? 0 : 1;
+    by_class[c].push_back(me.pce[k]);
+  }
+  const char* class_names[3] = {"clear", "partly_hidden", "fully_hidden"};
+  json.Begin("pce");
+  std::string pce_table =
+      "PCE of camsonar's response by visibility (median, 10th and 90th percentile, share below "
+      "threshold):\n";
+  for (int c = 0; c < 3; ++c) {
+    std::vector<double> v = by_class[c];
+    std::sort(v.begin(), v.end());
+    auto q = [&](double f) {
+      return v.empty() ? std::nan("") : v[static_cast<size_t>(f * (v.size() - 1))];
+    };
+    const double below =
+        v.empty() ? std::nan("")
+                  : static_cast<double>(std::lower_bound(v.begin(), v.end(), to.pce_threshold) -
+                                        v.begin()) /
+                        v.size();
+    json.Begin(class_names[c])
+        .Number("frames", v.size())
+        .Number("median", q(0.5))
+        .Number("p10", q(0.1))
+        .Number("p90", q(0.9));
+    json.Number("below_threshold", below).End();
+    std::snprintf(buf, sizeof buf,
+                  "  %-14s %5zu frames  median %.3f  p10 %.3f  p90 %.3f  below %.2f: %.3f\n",
+                  class_names[c], v.size(), q(0.5), q(0.1), q(0.9), to.pce_threshold, below);
+    pce_table += buf;
+  }
+  json.End();
   json.End();
   OutputDir out(o.out_dir);
   std::ofstream(out.File("metrics.json")) << json.str() << "\n";
+  {
+    std::ofstream f(out.File("camsonar_frames.csv"));
+    f << "t,visible,pce,lost,iou\n";
+    for (size_t k = 0; k < me.boxes.size(); ++k) {
+      const Frame& fr = frames[first + k];
+      std::snprintf(buf, sizeof buf, "%.6f,%.4f,%.5f,%d,%.4f\n", fr.t,
+                    std::isfinite(fr.truth.u) ? fr.visible : 0.0, me.pce[k],
+                    static_cast<int>(me.lost[k]),
+                    std::isfinite(fr.truth.u) ? IoU(me.boxes[k], fr.truth) : 0.0);
+      f << buf;
+    }
+  }
   out.Commit();
-  return table;
+  return table + pce_table;
 }
 
 }  // namespace camsonar

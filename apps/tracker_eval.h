@@ -12,6 +12,7 @@ struct TrackerEvalOptions {
   std::string tracker_options;  // YAML of TrackerOptions; empty: defaults
   double prior_sigma_px = 10;   // our runs: a prior from the truth with this spread (0: no prior)
   int max_frames = 0;           // 0: all
+  bool peers = true;            // also run OpenCV's KCF, CSRT and MOSSE
 };
 
 std::string EvalTracker(const TrackerEvalOptions& options);

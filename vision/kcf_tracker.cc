@@ -93,6 +93,7 @@ TrackerOptions TrackerOptions::Load(const std::string& path) {
   num("color_names", 0, 1, &cn);
   o.color_names = cn != 0;
   num("pce_threshold", 0, 1, &o.pce_threshold);
+  num("reacquire_pce", 0, 1, &o.reacquire_pce);
   integer("num_scales", 1, 65, &o.num_scales);
   num("scale_step", 1.0, 1.5, &o.scale_step);
   num("scale_sigma_factor", 0.01, 10, &o.scale_sigma_factor);
@@ -110,8 +111,8 @@ std::string TrackerOptions::ToString() const {
   s << "cell " << cell << ", padding " << padding << ", lambda " << lambda << ", kernel_sigma "
     << kernel_sigma << ", output_sigma_factor " << output_sigma_factor << ", interp " << interp
     << ", template_max_cells " << template_max_cells << ", color_names " << color_names
-    << ", pce_threshold " << pce_threshold << ", scales " << num_scales << " x " << scale_step
-    << ", prior_gate " << prior_gate << ", q_c " << q_c;
+    << ", pce_threshold " << pce_threshold << ", reacquire_pce " << reacquire_pce << ", scales "
+    << num_scales << " x " << scale_step << ", prior_gate " << prior_gate << ", q_c " << q_c;
   return s.str();
 }
 
@@ -339,7 +340,10 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
   };
   TrackerOutput out;
   Detection det = Detect(frame, centre_, &response_);
-  bool ok = det.pce >= o_.pce_threshold && gated_in(det.centre);
+  // With a prior to confirm it, a detection inside the gate counts from the lower re-acquisition
+  // threshold (a person emerging from behind an occluder); models learn only above pce_threshold.
+  const double accept = use_prior ? std::min(o_.reacquire_pce, o_.pce_threshold) : o_.pce_threshold;
+  bool ok = det.pce >= accept && gated_in(det.centre);
   if (!ok) {
     // Re-detection: a grid of windows around the prior's prediction (spread by its
     // uncertainty) or, without one, around the last position.
@@ -360,7 +364,7 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
             around + cv::Point2d((j - (g - 1) / 2.0) * sx, (i - (g - 1) / 2.0) * sy);
         cv::Mat r;
         const Detection d = Detect(frame, c, &r);
-        if (d.pce >= o_.pce_threshold && gated_in(d.centre) && d.pce > best.pce) best = d;
+        if (d.pce >= accept && gated_in(d.centre) && d.pce > best.pce) best = d;
       }
     }
     if (best.pce > 0) {
@@ -384,9 +388,10 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
       out.sk = (out.s2d / q2 + s3 / q3) * q2 * q3 / (q2 + q3);
     }
     scale_ = std::clamp(out.sk, 0.2, 5.0);
-    Train(frame, centre_, o_.interp);
+    const bool learn = det.pce >= o_.pce_threshold;  // eq. (PCE): no update under occlusion
+    if (learn) Train(frame, centre_, o_.interp);
     // The scale filter learns from the sample it just searched, labelled at the scale found.
-    TrainScale(scale_sample_f, peak_index, o_.scale_interp);
+    if (learn) TrainScale(scale_sample_f, peak_index, o_.scale_interp);
     out.lost = false;
   } else {
     out.lost = true;

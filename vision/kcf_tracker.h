@@ -25,6 +25,9 @@ struct TrackerOptions {
   int template_max_cells = 32;       // the window is resampled to at most this many cells a side
   bool color_names = true;           // add 2 Color Names channels (first 2 columns, as the paper)
   double pce_threshold = 0.2;        // below it: no update, frame reported lost (eq. PCE)
+  // With a prior, a detection inside its gate is accepted (not lost, no model update) from this
+  // PCE: fully hidden frames measure below 0.08 here, clear ones above 0.22 (docs/vision.md).
+  double reacquire_pce = 0.12;
   // DSST scale filter.
   int num_scales = 33;
   double scale_step = 1.02;
