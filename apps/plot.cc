@@ -11,7 +11,7 @@
 namespace camsonar {
 
 cv::Mat PlotPanel(const std::string& title, const std::string& y_label,
-                  const std::vector<Series>& series, int width, int height) {
+                  const std::vector<Series>& series, int width, int height, const char* x_format) {
   cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   const int left = 80, right = 20, top = 30, bottom = 40;
   double t0 = 1e300, t1 = -1e300, y0 = 1e300, y1 = -1e300;
@@ -40,7 +40,7 @@ cv::Mat PlotPanel(const std::string& title, const std::string& y_label,
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.2f", yv);
     cv::putText(img, buf, {5, static_cast<int>(Y(yv)) + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, ink);
-    std::snprintf(buf, sizeof buf, "%.0f s", tv);
+    std::snprintf(buf, sizeof buf, x_format, tv);
     cv::putText(img, buf, {static_cast<int>(X(tv)) - 15, height - bottom + 18},
                 cv::FONT_HERSHEY_SIMPLEX, 0.4, ink);
   }

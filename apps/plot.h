@@ -15,8 +15,10 @@ struct Series {
 };
 
 // One panel: several series over a shared time axis, with a title and a y-axis label.
+// `x_format` prints the x-axis ticks (printf, one double).
 cv::Mat PlotPanel(const std::string& title, const std::string& y_label,
-                  const std::vector<Series>& series, int width = 1200, int height = 300);
+                  const std::vector<Series>& series, int width = 1200, int height = 300,
+                  const char* x_format = "%.0f s");
 
 // Panels stacked vertically, written as PNG (atomically).
 void WritePanels(const std::vector<cv::Mat>& panels, const std::string& path);

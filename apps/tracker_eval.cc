@@ -12,6 +12,7 @@
 #include <opencv2/videoio.hpp>
 #include <sstream>
 
+#include "apps/plot.h"
 #include "io/input_error.h"
 #include "io/json_writer.h"
 #include "io/run.h"
@@ -356,6 +357,32 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
                     std::isfinite(fr.truth.u) ? IoU(me.boxes[k], fr.truth) : 0.0);
       f << buf;
     }
+  }
+  {  // the PCE distributions, as histograms over [0, 0.6]
+    const cv::Scalar colours[3] = {{40, 160, 40}, {0, 140, 230}, {30, 30, 200}};
+    std::vector<Series> hist;
+    for (int c = 0; c < 3; ++c) {
+      Series h{class_names[c], colours[c], {}, {}, {}};
+      const int bins = 60;
+      std::vector<double> count(bins, 0);
+      for (double v : by_class[c]) count[std::min(bins - 1, static_cast<int>(v / 0.6 * bins))] += 1;
+      for (int b = 0; b < bins; ++b) {
+        h.t.push_back((b + 0.5) * 0.6 / bins);
+        h.y.push_back(by_class[c].empty() ? 0 : count[b] / by_class[c].size());
+      }
+      hist.push_back(h);
+    }
+    Series th{"threshold " + std::to_string(to.pce_threshold).substr(0, 4),
+              {0, 0, 0},
+              {to.pce_threshold, to.pce_threshold},
+              {0, 0.3},
+              {}};
+    hist.push_back(th);
+    WritePanels(
+        {PlotPanel(
+            "PCE of the response map by visibility of the person (fraction of frames per bin)",
+            "share", hist, 1000, 360, "%.2f")},
+        out.File("pce_histogram.png"));
   }
   out.Commit();
   return table + pce_table;
