@@ -69,6 +69,10 @@ DEFINE_double(prior_sigma_px, 10,
               "eval-tracker on our runs: give the tracker a prior from the truth with this spread "
               "(0: none).");
 DEFINE_int32(max_frames, 0, "Evaluate at most this many frames (0: all).");
+DEFINE_string(video, "",
+              "eval-tracker: a plain video to track without ground truth (with --init).");
+DEFINE_string(init, "",
+              "eval-tracker --video: the person's box in the first frame, x,y,w,h (pixels).");
 DEFINE_bool(peers, true, "eval-tracker: also run OpenCV's KCF, CSRT and MOSSE on the same frames.");
 DEFINE_string(sonar_model, "", "Sonar GPR model file (default: data/sonar/default_model.yaml).");
 
@@ -238,8 +242,21 @@ int CmdTrack() {
 }
 
 int CmdEvalTracker() {
-  RequireFlag(FLAGS_sequence, "sequence");
   RequireFlag(FLAGS_out, "out");
+  if (!FLAGS_video.empty()) {
+    double x, y, w, h;
+    char extra;
+    if (std::sscanf(FLAGS_init.c_str(), "%lf,%lf,%lf,%lf%c", &x, &y, &w, &h, &extra) != 4) {
+      throw std::invalid_argument("--init must be x,y,w,h (pixels), e.g. --init=300,120,60,150");
+    }
+    std::fputs(
+        camsonar::TrackVideo(FLAGS_video, cv::Rect2d(x, y, w, h), FLAGS_tracker_options, FLAGS_out)
+            .c_str(),
+        stdout);
+    std::printf("wrote %s/overlay.avi and %s/frames.csv\n", FLAGS_out.c_str(), FLAGS_out.c_str());
+    return 0;
+  }
+  RequireFlag(FLAGS_sequence, "sequence");
   camsonar::TrackerEvalOptions o;
   o.sequence = FLAGS_sequence;
   o.out_dir = FLAGS_out;
@@ -341,7 +358,8 @@ const std::map<std::string, Command>& Commands() {
         "success_auc, fps (update calls only), lost_frames, reacquire_s, and the lost flag's "
         "recall on\n"
         "fully hidden frames and its rate on clear ones.",
-        {"sequence", "out", "tracker_options", "prior_sigma_px", "max_frames", "peers"},
+        {"sequence", "out", "tracker_options", "prior_sigma_px", "max_frames", "peers", "video",
+         "init"},
         CmdEvalTracker}},
       {"demo",
        {"the main job: simulate the default run when none is given, track it with every estimator",

@@ -388,4 +388,66 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
   return table + pce_table;
 }
 
+std::string TrackVideo(const std::string& video, const cv::Rect2d& init,
+                       const std::string& tracker_options, const std::string& out_dir) {
+  cv::VideoCapture cap(video, cv::CAP_ANY);
+  if (!cap.isOpened()) throw InputError(video, 0, "cannot be opened as a video");
+  cv::Mat frame;
+  if (!cap.read(frame)) throw InputError(video, 0, "has no frames");
+  if (!(init.width > 4 && init.height > 4 && init.x >= 0 && init.y >= 0 &&
+        init.x + init.width <= frame.cols && init.y + init.height <= frame.rows)) {
+    throw std::invalid_argument("--init box is not inside the " + std::to_string(frame.cols) + "x" +
+                                std::to_string(frame.rows) + " frame");
+  }
+  const TrackerOptions to =
+      tracker_options.empty() ? TrackerOptions() : TrackerOptions::Load(tracker_options);
+  CameraModel cam;
+  cam.width = frame.cols;
+  cam.height = frame.rows;
+  cam.fx = cam.fy = frame.cols;  // unknown intrinsics only scale Q_C
+  KcfTracker tracker(to, cam);
+  tracker.Init(frame, {init.x + init.width / 2, init.y + init.height / 2, init.width, init.height});
+  OutputDir out(out_dir);
+  const double fps_in = cap.get(cv::CAP_PROP_FPS) > 0 ? cap.get(cv::CAP_PROP_FPS) : 25.0;
+  cv::VideoWriter writer(out.File("overlay.avi"), cv::CAP_OPENCV_MJPEG,
+                         cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps_in, frame.size());
+  if (!writer.isOpened()) throw InputError(out.File("overlay.avi"), 0, "cannot create video");
+  std::ofstream csv(out.File("frames.csv"));
+  csv << "frame,u,v,w,h,pce,lost\n";
+  long n = 0, lost = 0;
+  double seconds = 0;
+  TrackerOutput o;
+  o.box = {init.x + init.width / 2, init.y + init.height / 2, init.width, init.height};
+  o.pce = 1;
+  o.lost = false;
+  char buf[160];
+  do {
+    if (n > 0) {
+      const auto t0 = std::chrono::steady_clock::now();
+      o = tracker.Update(frame);
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      lost += o.lost;
+    }
+    const cv::Scalar colour = o.lost ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 220, 0);
+    cv::rectangle(frame, cv::Rect2d(o.box.u - o.box.w / 2, o.box.v - o.box.h / 2, o.box.w, o.box.h),
+                  colour, 2);
+    std::snprintf(buf, sizeof buf, "frame %ld  PCE %.3f  %s", n, o.pce,
+                  o.lost ? "LOST" : "tracking");
+    cv::putText(frame, buf, {8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(0, 0, 0), 3);
+    cv::putText(frame, buf, {8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7, colour, 1);
+    writer.write(frame);
+    std::snprintf(buf, sizeof buf, "%ld,%.3f,%.3f,%.3f,%.3f,%.5f,%d\n", n, o.box.u, o.box.v,
+                  o.box.w, o.box.h, o.pce, static_cast<int>(o.lost));
+    csv << buf;
+    ++n;
+    if (n % 500 == 0) std::fprintf(stderr, "  eval-tracker: frame %ld\n", n);
+  } while (cap.read(frame));
+  writer.release();
+  csv.close();
+  out.Commit();
+  std::snprintf(buf, sizeof buf, "%ld frames, %ld lost, %.1f frames/s (updates only)\n", n, lost,
+                seconds > 0 ? (n - 1) / seconds : 0.0);
+  return buf;
+}
+
 }  // namespace camsonar

@@ -1,6 +1,7 @@
 // `camsonar eval-tracker`: our tracker beside OpenCV's KCF, CSRT and MOSSE on the same frames.
 #pragma once
 
+#include <opencv2/core.hpp>
 #include <string>
 
 namespace camsonar {
@@ -16,5 +17,11 @@ struct TrackerEvalOptions {
 };
 
 std::string EvalTracker(const TrackerEvalOptions& options);
+
+// A plain video without ground truth: our tracker from `init` (x, y, w, h of the top-left
+// corner and size), written to out_dir/overlay.avi (box green when tracked, red when lost, PCE
+// and the lost flag in the corner) with out_dir/frames.csv (frame, u, v, w, h, pce, lost).
+std::string TrackVideo(const std::string& video, const cv::Rect2d& init,
+                       const std::string& tracker_options, const std::string& out_dir);
 
 }  // namespace camsonar

@@ -145,5 +145,31 @@ TEST(Cli, TrackWritesEveryEstimatorAndRefusesWhatItCannotDo) {
       0);
 }
 
+TEST(Cli, EvalTrackerOnARunAndOnAPlainVideo) {
+  TempDir dir;
+  ASSERT_EQ(RunCli("simulate --duration_s=4 --seed=2 --out=" + dir.File("r")).status, 0);
+  const Result e = RunCli("eval-tracker --sequence=" + dir.File("r") + " --out=" + dir.File("e"));
+  ASSERT_EQ(e.status, 0) << e.output;
+  const std::string metrics = testing::ReadText(dir.File("e/metrics.json"));
+  for (const char* key : {"camsonar", "opencv_kcf", "opencv_csrt", "opencv_mosse", "precision_20px",
+                          "success_auc", "fps", "lost_frames", "reacquire_s", "pce"}) {
+    EXPECT_NE(metrics.find(key), std::string::npos) << key;
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir.File("e/pce_histogram.png")));
+  const Result v = RunCli("eval-tracker --video=" + dir.File("r/frames.avi") +
+                          " --init=250,100,70,230 --out=" + dir.File("v"));
+  ASSERT_EQ(v.status, 0) << v.output;
+  EXPECT_TRUE(std::filesystem::exists(dir.File("v/overlay.avi")));
+  EXPECT_EQ(RunCli("eval-tracker --video=" + dir.File("r/frames.avi") +
+                   " --init=250,100 --out=" + dir.File("v2"))
+                .status,
+            2);
+  EXPECT_EQ(RunCli("eval-tracker --video=" + dir.File("r/frames.avi") +
+                   " --init=900,100,70,230 --out=" + dir.File("v2"))
+                .status,
+            2);
+  EXPECT_FALSE(std::filesystem::exists(dir.File("v2")));
+}
+
 }  // namespace
 }  // namespace camsonar
