@@ -57,6 +57,7 @@ std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::strin
   if (!init_box)
     throw InputError(run.dir + "/run.yaml", 0,
                      "person.initial_position does not project into the camera");
+  std::fprintf(stderr, "  tracker options: %s\n", tracker_options.ToString().c_str());
   KcfTracker tracker(tracker_options, c.camera);
   cv::VideoCapture cap;
   if (c.frame_source == FrameSource::kVideo) {

@@ -95,6 +95,19 @@ TEST(KcfTracker, FindsAShiftedPatternToSubPixelAccuracy) {
   EXPECT_GT(out.pce, 0.2);
 }
 
+TEST(KcfTracker, ColorNamesPcaOptionTracksToo) {
+  CameraModel cam;
+  TrackerOptions o;
+  o.color_names_pca = true;
+  KcfTracker t(o, cam);
+  t.Init(Scene(160, 120), {160, 120, 40, 80});
+  TrackerOutput out;
+  for (int i = 0; i < 4; ++i) out = t.Update(Scene(162.5, 119));
+  EXPECT_FALSE(out.lost);
+  EXPECT_NEAR(out.z.x(), 162.5, 1.0);
+  EXPECT_NEAR(out.z.y(), 119, 1.0);
+}
+
 TEST(KcfTracker, ResizedPatternGivesTheRightScale) {
   CameraModel cam;
   KcfTracker t(TrackerOptions(), cam);

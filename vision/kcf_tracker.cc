@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -92,6 +93,9 @@ TrackerOptions TrackerOptions::Load(const std::string& path) {
   double cn = o.color_names;
   num("color_names", 0, 1, &cn);
   o.color_names = cn != 0;
+  double pca = o.color_names_pca;
+  num("color_names_pca", 0, 1, &pca);
+  o.color_names_pca = pca != 0;
   num("pce_threshold", 0, 1, &o.pce_threshold);
   num("reacquire_pce", 0, 1, &o.reacquire_pce);
   integer("num_scales", 1, 65, &o.num_scales);
@@ -111,8 +115,9 @@ std::string TrackerOptions::ToString() const {
   s << "cell " << cell << ", padding " << padding << ", lambda " << lambda << ", kernel_sigma "
     << kernel_sigma << ", output_sigma_factor " << output_sigma_factor << ", interp " << interp
     << ", template_max_cells " << template_max_cells << ", color_names " << color_names
-    << ", pce_threshold " << pce_threshold << ", reacquire_pce " << reacquire_pce << ", scales "
-    << num_scales << " x " << scale_step << ", prior_gate " << prior_gate << ", q_c " << q_c;
+    << ", color_names_pca " << color_names_pca << ", pce_threshold " << pce_threshold
+    << ", reacquire_pce " << reacquire_pce << ", scales " << num_scales << " x " << scale_step
+    << ", prior_gate " << prior_gate << ", q_c " << q_c;
   return s.str();
 }
 
@@ -125,7 +130,7 @@ std::vector<cv::Mat> KcfTracker::Features(const cv::Mat& frame, const cv::Point2
       frame, centre, cv::Size2d(window_.width * scale, window_.height * scale), template_px_);
   std::vector<cv::Mat> f = ComputeFhog(resized, o_.cell);
   if (o_.color_names) {
-    for (cv::Mat& c : ComputeColorNames(resized, o_.cell)) f.push_back(c);
+    for (cv::Mat& c : ComputeColorNames(resized, o_.cell, cn_projection_)) f.push_back(c);
   }
   for (cv::Mat& c : f) c = c.mul(hann_);
   return f;
@@ -307,6 +312,26 @@ void KcfTracker::Init(const cv::Mat& frame, const PixelBox& box) {
   cv::dft(y, yf_, cv::DFT_COMPLEX_OUTPUT);
   scale_ = 1.0;
   centre_ = cv::Point2d(box.u, box.v);
+  cn_projection_.release();
+  if (o_.color_names && o_.color_names_pca) {
+    // The 2 principal directions of the target's 10-D Color Names in the first frame.
+    const cv::Mat patch = SampleWindow(frame, centre_, target_,
+                                       cv::Size(std::max(8, static_cast<int>(target_.width)),
+                                                std::max(8, static_cast<int>(target_.height))));
+    const float* table = ColorNamesTable();
+    cv::Mat samples(static_cast<int>(patch.total()), kColorNameDims, CV_32F);
+    int k = 0;
+    for (int y = 0; y < patch.rows; ++y)
+      for (int x = 0; x < patch.cols; ++x, ++k) {
+        const cv::Vec3b p = patch.at<cv::Vec3b>(y, x);
+        std::memcpy(samples.ptr<float>(k),
+                    table + static_cast<size_t>(ColorNamesRow(p[2], p[1], p[0])) * kColorNameDims,
+                    kColorNameDims * sizeof(float));
+      }
+    const cv::PCA pca(samples, cv::noArray(), cv::PCA::DATA_AS_ROW, 2);
+    cn_projection_ = pca.eigenvectors.t();  // 10 x 2
+    cn_projection_.convertTo(cn_projection_, CV_32F);
+  }
   model_xf_.clear();
   Train(frame, centre_, 1.0);
   // DSST.

@@ -23,8 +23,12 @@ struct TrackerOptions {
   double output_sigma_factor = 0.1;  // regression target's width, relative to the target
   double interp = 0.02;              // linear-interpolation model update
   int template_max_cells = 32;       // the window is resampled to at most this many cells a side
-  bool color_names = true;           // add 2 Color Names channels (first 2 columns, as the paper)
-  double pce_threshold = 0.2;        // below it: no update, frame reported lost (eq. PCE)
+  bool color_names = true;           // add 2 Color Names channels
+  // Project the 10 Color Names onto the 2 principal components of the first frame's target (PCA
+  // at initialisation) rather than keep the first 2 columns as the paper does: better in 8 of
+  // 10 simulated runs (docs/vision.md).
+  bool color_names_pca = true;
+  double pce_threshold = 0.2;  // below it: no update, frame reported lost (eq. PCE)
   // With a prior, a detection inside its gate is accepted (not lost, no model update) from this
   // PCE: fully hidden frames measure below 0.08 here, clear ones above 0.22 (docs/vision.md).
   double reacquire_pce = 0.12;
@@ -105,6 +109,7 @@ class KcfTracker {
   // DSST.
   std::vector<double> scale_factors_;
   cv::Mat scale_hann_, scale_num_, scale_den_;
+  cv::Mat cn_projection_;  // 10 x 2, or empty for the first 2 columns
   cv::Size scale_model_px_;
 };
 
