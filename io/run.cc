@@ -12,6 +12,7 @@
 
 #include "io/csv.h"
 #include "io/input_error.h"
+#include "io/yaml_file.h"
 
 namespace camsonar {
 namespace fs = std::filesystem;
@@ -100,15 +101,7 @@ void RequireIncreasing(const std::string& path, int line, double t, double previ
 }  // namespace
 
 RunConfig ReadRunConfig(const std::string& path) {
-  if (!fs::exists(path)) throw InputError(path, 0, "missing file");
-  cv::FileStorage storage;
-  try {
-    if (!storage.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML)) {
-      throw InputError(path, 0, "cannot open file");
-    }
-  } catch (const cv::Exception& e) {
-    throw InputError(path, 0, "not valid YAML: " + e.msg);
-  }
+  cv::FileStorage storage = OpenYaml(path, "file");
   const YamlReader yaml(path);
   const cv::FileNode root = storage.root();
   RunConfig c;

@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include "io/input_error.h"
+#include "io/yaml_file.h"
 
 namespace camsonar {
 namespace {
@@ -72,15 +73,7 @@ class SceneReader {
 }  // namespace
 
 Scene LoadScene(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path, 0, "missing scene file");
-  cv::FileStorage storage;
-  try {
-    if (!storage.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML)) {
-      throw InputError(path, 0, "cannot open scene file");
-    }
-  } catch (const cv::Exception& e) {
-    throw InputError(path, 0, "not valid YAML: " + e.msg);
-  }
+  cv::FileStorage storage = OpenYaml(path, "scene file");
   const SceneReader r(path, storage.root());
   Scene s;
   s.name = r.String("name");

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "io/input_error.h"
+#include "io/yaml_file.h"
 
 namespace camsonar {
 namespace {
@@ -283,14 +284,7 @@ void SonarGprModel::Save(const std::string& path, const std::string& description
 }
 
 SonarGprModel SonarGprModel::Load(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path, 0, "missing sonar model file");
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
-      throw InputError(path, 0, "cannot open");
-  } catch (const cv::Exception& e) {
-    throw InputError(path, 0, "not valid YAML: " + e.msg);
-  }
+  cv::FileStorage fs = OpenYaml(path, "sonar model file");
   auto fail = [&](const std::string& field, const std::string& what) {
     return InputError(path, 0, "field '" + field + "': " + what);
   };

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "io/input_error.h"
+#include "io/yaml_file.h"
 #include "vision/features.h"
 
 namespace camsonar {
@@ -60,14 +61,7 @@ double Parabola(double left, double centre, double right) {
 
 TrackerOptions TrackerOptions::Load(const std::string& path) {
   TrackerOptions o;
-  if (!std::filesystem::exists(path)) throw InputError(path, 0, "missing tracker options file");
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
-      throw InputError(path, 0, "cannot open");
-  } catch (const cv::Exception& e) {
-    throw InputError(path, 0, "not valid YAML: " + e.msg);
-  }
+  cv::FileStorage fs = OpenYaml(path, "tracker options file");
   auto num = [&](const char* key, double lo, double hi, double* v) {
     const cv::FileNode n = fs[key];
     if (n.empty()) return;
