@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
+#include <stdexcept>
 
 #include "estimator/ekf.h"
 #include "io/input_error.h"
@@ -35,7 +36,11 @@ void PredictScale(const CameraModel& cam, const Eigen::Vector3d& x, const Eigen:
 
 std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::string& sonar_model,
                                       const TrackerOptions& tracker_options, bool use_camera,
-                                      bool use_sonar, FrontEndStats* stats) {
+                                      bool use_sonar, FrontEndStats* stats,
+                                      const std::string& sigma_3d) {
+  if (sigma_3d != "propagated" && sigma_3d != "paper") {
+    throw std::invalid_argument("--sigma_3d must be propagated or paper");
+  }
   const RunConfig& c = run.config;
   std::vector<Measurement> sonar;
   if (use_sonar) {
@@ -65,7 +70,7 @@ std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::strin
     if (!cap.isOpened()) throw InputError(run.dir + "/" + c.video_file, 0, "cannot open video");
   }
   std::vector<Measurement> log;
-  size_t next_sonar = 0;
+  size_t next_sonar = 0, next_truth = 0;
   for (size_t i = 0; i < run.frames.size(); ++i) {
     const double t = run.frames[i].t;
     while (next_sonar < sonar.size() && sonar[next_sonar].t <= t) {
@@ -102,6 +107,7 @@ std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::strin
         prior.covariance = H * P * H.transpose();
         PredictScale(c.camera, x, P, c.person_height_m, init_box->h, &prior.scale,
                      &prior.scale_sigma);
+        if (sigma_3d == "paper") prior.scale_sigma = std::sqrt(P(2, 2));  // sigma_3D = sqrt(P(3,3))
         if (!std::isfinite(prior.scale)) prior.scale_sigma = 0;
       }
     }
@@ -114,6 +120,16 @@ std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::strin
       ++stats->lost_frames;
       continue;
     }
+    if (run.has_truth) {
+      while (next_truth < run.truth.size() && run.truth[next_truth].t < t - 1e-9) ++next_truth;
+      if (next_truth < run.truth.size() && std::abs(run.truth[next_truth].t - t) < 1e-6 &&
+          run.truth[next_truth].visible > 0.9) {
+        const PixelBox& tb = run.truth[next_truth].box;
+        stats->scale_error += std::abs(out.box.h / tb.h - 1.0);
+        stats->centre_error_px += std::hypot(out.box.u - tb.u, out.box.v - tb.v);
+        ++stats->scored_frames;
+      }
+    }
     Measurement m;
     m.t = m.arrival_t = t;
     m.sensor = Sensor::kCamera;
@@ -124,6 +140,10 @@ std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::strin
     ++stats->camera_measurements;
   }
   while (next_sonar < sonar.size()) log.push_back(sonar[next_sonar++]);
+  if (stats->scored_frames > 0) {
+    stats->scale_error /= stats->scored_frames;
+    stats->centre_error_px /= stats->scored_frames;
+  }
   return log;
 }
 

@@ -17,11 +17,18 @@ struct FrontEndStats {
   long frames = 0, camera_measurements = 0, lost_frames = 0, redetections = 0;
   SonarLocaliserStats sonar;
   double tracker_seconds = 0;
+  // Against truth, on frames tracked while the person is clearly visible: mean |h / h_true - 1|
+  // of the box height, and mean centre error in pixels.
+  double scale_error = 0, centre_error_px = 0;
+  long scored_frames = 0;
   std::vector<double> pce;  // per frame
 };
 
+// sigma_3d: how the prior's scale uncertainty is formed: "propagated" (P through s_3D(x)) or
+// "paper" (sqrt(P(3,3)), the paper's choice).
 std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::string& sonar_model,
                                       const TrackerOptions& tracker_options, bool use_camera,
-                                      bool use_sonar, FrontEndStats* stats);
+                                      bool use_sonar, FrontEndStats* stats,
+                                      const std::string& sigma_3d = "propagated");
 
 }  // namespace camsonar

@@ -58,6 +58,10 @@ DEFINE_double(q, -1,
               "Process noise per axis: m^2/s (random walk) or m^2/s^3 (constant velocity); <= 0 "
               "for the default.");
 DEFINE_double(lag_s, 2.0, "Window of the fixed-lag smoother, seconds.");
+DEFINE_string(sigma_3d, "propagated",
+              "track on runs with frames: the prior's scale uncertainty, propagated (P through "
+              "s_3D(x)) or paper "
+              "(sqrt(P(3,3))).");
 DEFINE_string(loss, "none",
               "Robust loss on the smoothers' measurement residuals: none, huber or cauchy.");
 DEFINE_double(gate, 0.9999, "Chi-square gate probability for each measurement (0 disables).");
@@ -226,6 +230,7 @@ camsonar::TrackOptions TrackOptionsFromFlags() {
   if (!(FLAGS_gate >= 0 && FLAGS_gate < 1)) throw std::invalid_argument("--gate must be in [0, 1)");
   o.gate_probability = FLAGS_gate;
   o.loss = FLAGS_loss;
+  o.sigma_3d = FLAGS_sigma_3d;
   if (FLAGS_run.empty() == FLAGS_measurements.empty())
     throw std::invalid_argument("give exactly one of --run and --measurements");
   return o;
@@ -347,7 +352,7 @@ const std::map<std::string, Command>& Commands() {
         "mean absolute error, RMSE, NEES, ratio to the Cramer-Rao bound, gated and late counts,\n"
         "time), positions.png and errors.png (+-2 sigma), and the measurement log it fused.",
         {"run", "measurements", "truth", "config", "out", "estimators", "sensors", "motion", "q",
-         "lag_s", "gate", "loss", "sonar_model"},
+         "lag_s", "gate", "loss", "sigma_3d", "sonar_model"},
         CmdTrack}},
       {"eval-tracker",
        {"our tracker beside OpenCV's KCF, CSRT and MOSSE on the same frames; metrics.json",

@@ -150,7 +150,7 @@ TrackResult Track(const TrackOptions& o) {
     } else {
       const TrackerOptions to =
           o.tracker_options.empty() ? TrackerOptions() : TrackerOptions::Load(o.tracker_options);
-      log = RunFrontEnds(run, o.sonar_model, to, o.camera, o.sonar, &fe_stats);
+      log = RunFrontEnds(run, o.sonar_model, to, o.camera, o.sonar, &fe_stats, o.sigma_3d);
       sonar_stats = fe_stats.sonar;
       ran_sonar = o.sonar;
       ran_camera = o.camera;
@@ -252,6 +252,10 @@ TrackResult Track(const TrackOptions& o) {
         .Number("camera_measurements", fe_stats.camera_measurements)
         .Number("lost_frames", fe_stats.lost_frames)
         .Number("redetections", fe_stats.redetections)
+        .String("sigma_3d", o.sigma_3d)
+        .Number("scale_abs_rel_error", fe_stats.scale_error)
+        .Number("centre_error_px", fe_stats.centre_error_px)
+        .Number("scored_frames", fe_stats.scored_frames)
         .Number("fps",
                 fe_stats.tracker_seconds > 0 ? fe_stats.frames / fe_stats.tracker_seconds : 0)
         .End();

@@ -15,6 +15,7 @@ struct TrackOptions {
   std::string truth;         // ... with optional truth.csv ...
   std::string config;       // ... and the run.yaml that gives the sensors (default: beside the log)
   std::string sonar_model;  // for runs whose sonar readings must be localised
+  std::string sigma_3d = "propagated";  // the prior's scale uncertainty: propagated or paper
   std::string tracker_options;  // YAML of TrackerOptions for runs with frames; empty: defaults
   std::string out_dir;
   std::set<std::string> estimators = {"ekf", "rts", "fixed_lag", "batch"};

@@ -30,8 +30,9 @@ struct TrackerOptions {
   bool color_names_pca = true;
   double pce_threshold = 0.2;  // below it: no update, frame reported lost (eq. PCE)
   // With a prior, a detection inside its gate is accepted (not lost, no model update) from this
-  // PCE: fully hidden frames measure below 0.08 here, clear ones above 0.22 (docs/vision.md).
-  double reacquire_pce = 0.12;
+  // PCE: fully hidden frames measure mostly below 0.09 here, clear ones above 0.22; chosen on the
+  // simulated runs of docs/vision.md (0.10 re-acquires more, flags fewer hidden frames).
+  double reacquire_pce = 0.11;
   // DSST scale filter.
   int num_scales = 33;
   double scale_step = 1.02;
