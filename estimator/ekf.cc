@@ -51,14 +51,7 @@ void Ekf::Apply(Step* step, const StateVector& x0, const StateMatrix& P0, double
 }
 
 void Ekf::Add(const Measurement& m) {
-  if (!IsFinite(m)) {
-    ++counts_.rejected;
-    return;
-  }
-  if (!sensors_.enabled(m.sensor)) {
-    ++counts_.disabled;
-    return;
-  }
+  if (!Admit(m, sensors_, &counts_)) return;
   if (steps_.empty()) {
     Step s;
     s.t = m.t;

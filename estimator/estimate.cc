@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "problems/sensor_models.h"
+
 namespace camsonar {
 
 StateVector InitialState(const EstimatorOptions& o) {
@@ -30,6 +32,18 @@ double GateThreshold(const EstimatorOptions& o) {
 bool IsFinite(const Measurement& m) {
   return std::isfinite(m.t) && m.z.allFinite() && m.covariance.allFinite() &&
          m.covariance(0, 0) > 0 && m.covariance.determinant() > 0;
+}
+
+bool Admit(const Measurement& m, const SensorSuite& sensors, EstimatorCounts* counts) {
+  if (!IsFinite(m)) {
+    ++counts->rejected;
+    return false;
+  }
+  if (!sensors.enabled(m.sensor)) {
+    ++counts->disabled;
+    return false;
+  }
+  return true;
 }
 
 }  // namespace camsonar

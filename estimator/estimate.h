@@ -44,4 +44,8 @@ double GateThreshold(const EstimatorOptions& o);
 // True when a measurement's numbers can be used at all.
 bool IsFinite(const Measurement& m);
 
+// Whether an estimator takes `m` at all: finite, from an enabled sensor. Counts a refusal.
+class SensorSuite;
+bool Admit(const Measurement& m, const SensorSuite& sensors, EstimatorCounts* counts);
+
 }  // namespace camsonar

@@ -35,14 +35,7 @@ void FixedLagSmoother::Emit(std::vector<StateEstimate>* into,
 
 void FixedLagSmoother::Add(const Measurement& m) {
   const auto start = std::chrono::steady_clock::now();
-  if (!IsFinite(m)) {
-    ++counts_.rejected;
-    return;
-  }
-  if (!sensors_.enabled(m.sensor)) {
-    ++counts_.disabled;
-    return;
-  }
+  if (!Admit(m, sensors_, &counts_)) return;
   const MotionSpec& motion = options_.motion;
   size_t k;
   if (window_.empty()) {
@@ -131,7 +124,7 @@ void FixedLagSmoother::Marginalise() {
   Hm = 0.5 * (Hm + Hm.transpose());
   const StateVector gm = info.gradient[1] - H01.transpose() * (H00inv * info.gradient[0]);
   prior_.mean = window_[1].x - Hm.inverse() * gm;
-  prior_.sqrt_information = Eigen::MatrixXd(Eigen::MatrixXd(Hm).llt().matrixU());
+  prior_.sqrt_information = SqrtOfInformation(Eigen::MatrixXd(Hm));
   window_.erase(window_.begin());
 }
 

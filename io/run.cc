@@ -34,7 +34,7 @@ class YamlReader {
                 double lo, double hi) const {
     const std::string name = Join(parent_name, key);
     const cv::FileNode n = Child(parent, parent_name, key);
-    return CheckRange(name, ToNumber(n, name), lo, hi);
+    return YamlNumber(n, path_, name, lo, hi);
   }
 
   std::vector<double> Numbers(const cv::FileNode& parent, const std::string& parent_name,
@@ -47,7 +47,7 @@ class YamlReader {
     std::vector<double> out;
     for (size_t i = 0; i < count; ++i) {
       const std::string item = name + "[" + std::to_string(i) + "]";
-      out.push_back(CheckRange(item, ToNumber(n[static_cast<int>(i)], item), lo, hi));
+      out.push_back(YamlNumber(n[static_cast<int>(i)], path_, item, lo, hi));
     }
     return out;
   }
@@ -67,20 +67,6 @@ class YamlReader {
  private:
   static std::string Join(const std::string& a, const std::string& b) {
     return a.empty() ? b : a + "." + b;
-  }
-  double ToNumber(const cv::FileNode& n, const std::string& name) const {
-    if (!n.isReal() && !n.isInt()) throw Error(name, "is not a number");
-    const double v = static_cast<double>(n);
-    if (!std::isfinite(v)) throw Error(name, "is not finite");
-    return v;
-  }
-  double CheckRange(const std::string& name, double v, double lo, double hi) const {
-    if (v < lo || v > hi) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "%g is out of range [%g, %g]", v, lo, hi);
-      throw Error(name, buf);
-    }
-    return v;
   }
   std::string path_;
 };

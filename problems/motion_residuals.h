@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "problems/motion_model.h"
+#include "problems/whitening.h"
 
 namespace camsonar {
 
@@ -28,7 +29,7 @@ struct MotionResidual {
   static ceres::CostFunction* Create(const MotionSpec& motion, double dt) {
     const Eigen::MatrixXd F = motion.Transition(dt);
     const Eigen::MatrixXd Qinv = Eigen::MatrixXd(motion.ProcessNoise(dt)).inverse();
-    const Eigen::MatrixXd U = Qinv.llt().matrixU();
+    const Eigen::MatrixXd U = SqrtOfInformation(Qinv);
     return new ceres::AutoDiffCostFunction<MotionResidual, D, D, D>(
         new MotionResidual(Eigen::Matrix<double, D, D>(F), Eigen::Matrix<double, D, D>(U)));
   }

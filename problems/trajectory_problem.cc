@@ -11,7 +11,7 @@ GaussianPrior GaussianPrior::FromCovariance(const StateVector& mean,
   GaussianPrior p;
   p.mean = mean;
   const Eigen::MatrixXd info = Eigen::MatrixXd(covariance).inverse();
-  p.sqrt_information = Eigen::MatrixXd(info.llt().matrixU());
+  p.sqrt_information = SqrtOfInformation(info);
   return p;
 }
 

@@ -14,7 +14,8 @@ Eigen::Matrix<double, N, N> SqrtInformation(const Eigen::Matrix<double, N, N>& c
   return information.llt().matrixU();
 }
 
-inline Eigen::MatrixXd SqrtInformationDynamic(const Eigen::MatrixXd& information) {
+// Upper-triangular U with U^T U = information, for any size (motion, priors, marginalisation).
+inline Eigen::MatrixXd SqrtOfInformation(const Eigen::MatrixXd& information) {
   return information.llt().matrixU();
 }
 

@@ -53,14 +53,8 @@ class SceneReader {
   }
   double Check(const char* section, const char* key, const cv::FileNode& n, double lo,
                double hi) const {
-    if (!n.isReal() && !n.isInt()) Fail(section, key, "is not a number");
-    const double v = static_cast<double>(n);
-    if (!(v >= lo && v <= hi)) {
-      char buf[128];
-      std::snprintf(buf, sizeof buf, "%g is out of range [%g, %g]", v, lo, hi);
-      Fail(section, key, buf);
-    }
-    return v;
+    return YamlNumber(n, path_, *section ? std::string(section) + "." + key : std::string(key), lo,
+                      hi);
   }
   [[noreturn]] void Fail(const char* section, const char* key, const std::string& what) const {
     const std::string name = *section ? std::string(section) + "." + key : std::string(key);

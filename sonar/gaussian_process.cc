@@ -115,7 +115,7 @@ double GaussianProcess::LogMarginalLikelihood(const Eigen::MatrixX2d& x, const E
   if (llt.info() != Eigen::Success)
     throw std::runtime_error("GP kernel matrix is not positive definite");
   const Eigen::VectorXd alpha = llt.solve(y);
-  const double log_det = 2.0 * llt.matrixL().toDenseMatrix().diagonal().array().log().sum();
+  const double log_det = 2.0 * llt.matrixLLT().diagonal().array().log().sum();
   const double lml = -0.5 * y.dot(alpha) - 0.5 * log_det - 0.5 * n * std::log(2 * M_PI);
   if (gradient) {
     // d lml / d theta_j = 1/2 tr((alpha alpha^T - K^-1) dK/dtheta_j).

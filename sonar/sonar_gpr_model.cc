@@ -289,11 +289,7 @@ SonarGprModel SonarGprModel::Load(const std::string& path) {
     return InputError(path, 0, "field '" + field + "': " + what);
   };
   auto number = [&](const cv::FileNode& n, const std::string& field, double lo, double hi) {
-    if (n.empty()) throw fail(field, "missing");
-    if (!n.isReal() && !n.isInt()) throw fail(field, "is not a number");
-    const double v = static_cast<double>(n);
-    if (!(v >= lo && v <= hi)) throw fail(field, "out of range");
-    return v;
+    return YamlNumber(n, path, field, lo, hi);
   };
   if (fs["format"].empty() || !fs["format"].isString() ||
       static_cast<std::string>(fs["format"]) != kFormat) {

@@ -64,13 +64,7 @@ TrackerOptions TrackerOptions::Load(const std::string& path) {
   cv::FileStorage fs = OpenYaml(path, "tracker options file");
   auto num = [&](const char* key, double lo, double hi, double* v) {
     const cv::FileNode n = fs[key];
-    if (n.empty()) return;
-    if (!n.isReal() && !n.isInt())
-      throw InputError(path, 0, std::string("field '") + key + "': not a number");
-    const double x = static_cast<double>(n);
-    if (!(x >= lo && x <= hi))
-      throw InputError(path, 0, std::string("field '") + key + "': out of range");
-    *v = x;
+    if (!n.empty()) *v = YamlNumber(n, path, key, lo, hi);
   };
   auto integer = [&](const char* key, int lo, int hi, int* v) {
     double x = *v;
