@@ -358,11 +358,25 @@ const std::map<std::string, Command>& Commands() {
        {"our tracker beside OpenCV's KCF, CSRT and MOSSE on the same frames; metrics.json",
         "camsonar eval-tracker --sequence=DIR --out=DIR [--tracker_options=FILE] "
         "[--prior_sigma_px=10]\n"
-        "DIR is one of our runs (truth.csv) or an OTB sequence. Metrics per tracker: "
-        "precision_20px,\n"
-        "success_auc, fps (update calls only), lost_frames, reacquire_s, and the lost flag's "
-        "recall on\n"
-        "fully hidden frames and its rate on clear ones.",
+        "DIR is one of our runs (truth.csv) or an OTB sequence (img/0001.jpg..., "
+        "groundtruth_rect.txt:\n"
+        "x,y,w,h per line, commas, tabs or spaces; NaN,NaN,NaN,NaN for a frame without the "
+        "target;\n"
+        "frames taken 1/30 s apart). Frames are clear (>90% of the person visible), partly "
+        "hidden,\n"
+        "occluded (<5% visible, box at least half inside the image) or out of view. Metrics "
+        "per tracker:\n"
+        "precision_20px and success_auc (clear and partly hidden frames), fps (update calls "
+        "only),\n"
+        "lost_frames, the lost flag's recall on occluded frames and its rate on clear and "
+        "out-of-view\n"
+        "ones, and re-acquisition: time from the end of each full occlusion (glimpses under "
+        "0.5 s and\n"
+        "half visibility joined) to IoU >= 0.5, counted within 0.5 s for all occlusions and for "
+        "those\n"
+        "up to 2 s. Also writes camsonar_frames.csv, camsonar_occlusions.csv, "
+        "pce_histogram.png.\n"
+        "With --video=FILE --init=x,y,w,h: a plain video, tracked, written as overlay.avi.",
         {"sequence", "out", "tracker_options", "prior_sigma_px", "max_frames", "peers", "video",
          "init"},
         CmdEvalTracker}},

@@ -22,11 +22,28 @@
 namespace camsonar {
 namespace {
 
+// How much of the person a frame shows. A person hidden by something in front is occluded; one
+// mostly beyond the image's edge (or not projectable) is out of view, which is not an occlusion.
+enum class View { kClear, kPartly, kOccluded, kOutOfView };
+
 struct Frame {
   double t = 0;
   PixelBox truth;  // NaN when not projectable
   double visible = 1;
+  View view = View::kClear;
 };
+
+// Clear: more than 90% of the person visible; occluded: less than 5% visible while at least half
+// of the truth box lies inside the image; out of view: less than 5% visible otherwise.
+View Classify(const PixelBox& b, double visible, int width, int height) {
+  if (!std::isfinite(b.u) || !(b.w > 0 && b.h > 0)) return View::kOutOfView;
+  if (visible > 0.9) return View::kClear;
+  if (visible >= 0.05) return View::kPartly;
+  const double x0 = std::max(0.0, b.u - b.w / 2), x1 = std::min<double>(width, b.u + b.w / 2);
+  const double y0 = std::max(0.0, b.v - b.h / 2), y1 = std::min<double>(height, b.v + b.h / 2);
+  const double inside = std::max(0.0, x1 - x0) * std::max(0.0, y1 - y0) / (b.w * b.h);
+  return inside >= 0.5 ? View::kOccluded : View::kOutOfView;
+}
 
 // A sequence: frames read one at a time, with the truth box of each.
 class Sequence {
@@ -60,8 +77,12 @@ class Sequence {
           throw InputError(dir + "/" + run_->config.video_file, 0, "cannot open video");
       }
     }
+    ClassifyFrames();
   }
   const std::vector<Frame>& frames() const { return frames_; }
+  void ClassifyFrames() {
+    for (Frame& f : frames_) f.view = Classify(f.truth, f.visible, camera_.width, camera_.height);
+  }
   bool ours() const { return run_ != nullptr; }
   const CameraModel& camera() const { return camera_; }
   cv::Mat Read(size_t i) {
@@ -73,34 +94,80 @@ class Sequence {
     } else {
       f = cv::imread(FrameImagePath(*run_, static_cast<long>(i)), cv::IMREAD_COLOR);
     }
-    if (f.empty()) throw InputError("frame " + std::to_string(i), 0, "cannot be read");
+    if (f.empty()) {
+      throw InputError(otb_images_.empty() ? "frame " + std::to_string(i) : otb_images_[i], 0,
+                       "cannot be read as an image");
+    }
+    if (f.cols != camera_.width || f.rows != camera_.height) {
+      throw InputError(otb_images_.empty() ? "frame " + std::to_string(i) : otb_images_[i], 0,
+                       "is " + std::to_string(f.cols) + "x" + std::to_string(f.rows) +
+                           ", the sequence's frames " + std::to_string(camera_.width) + "x" +
+                           std::to_string(camera_.height));
+    }
     return f;
   }
 
  private:
+  // OTB: one box per line, "x,y,w,h" (top-left corner and size, pixels) separated by commas,
+  // tabs or spaces; a line of four NaN marks a frame without the target (as some benchmarks
+  // write it). Frame k's image is img/%04d.jpg (k from 1); every one must exist and be
+  // readable. Frames are taken 1/30 s apart (OTB gives no times).
   void LoadOtb(const std::string& dir) {
-    std::ifstream in(dir + "/groundtruth_rect.txt");
+    const std::string gt = dir + "/groundtruth_rect.txt";
+    std::ifstream in(gt);
+    if (!in) throw InputError(gt, 0, "cannot be opened");
     std::string line;
     int n = 0;
     while (std::getline(in, line)) {
       ++n;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (line.find_first_not_of(" \t") == std::string::npos) {
+        // Trailing blank lines are common; a blank line inside is not.
+        std::string rest;
+        while (std::getline(in, rest))
+          if (rest.find_first_not_of(" \t\r") != std::string::npos)
+            throw InputError(gt, n, "blank line before more boxes");
+        break;
+      }
       for (char& c : line)
         if (c == ',' || c == '\t') c = ' ';
       std::istringstream s(line);
-      double x, y, w, h;
-      if (!(s >> x >> y >> w >> h))
-        throw InputError(dir + "/groundtruth_rect.txt", n, "expected x,y,w,h");
+      std::vector<double> v;
+      std::string tok;
+      while (s >> tok) {
+        char* end = nullptr;
+        const double x = std::strtod(tok.c_str(), &end);
+        if (end == tok.c_str() || *end != '\0')
+          throw InputError(gt, n, "'" + tok + "' is not a number");
+        v.push_back(x);
+      }
+      if (v.size() != 4)
+        throw InputError(gt, n, "expected 4 values x,y,w,h, found " + std::to_string(v.size()));
       Frame f;
       f.t = (n - 1) / 30.0;
-      f.truth = {x + w / 2, y + h / 2, w, h};
+      const int nans = std::isnan(v[0]) + std::isnan(v[1]) + std::isnan(v[2]) + std::isnan(v[3]);
+      if (nans == 4) {
+        f.truth = {std::nan(""), std::nan(""), std::nan(""), std::nan("")};
+        f.visible = 0;
+      } else if (nans > 0 || !std::isfinite(v[0] + v[1] + v[2] + v[3])) {
+        throw InputError(gt, n, "a box is four numbers, or four NaN for a frame without it");
+      } else if (!(v[2] > 0 && v[3] > 0)) {
+        throw InputError(gt, n, "width and height must be positive");
+      } else {
+        f.truth = {v[0] + v[2] / 2, v[1] + v[3] / 2, v[2], v[3]};
+      }
       frames_.push_back(f);
       char name[64];
       std::snprintf(name, sizeof name, "/img/%04d.jpg", n);
       otb_images_.push_back(dir + name);
+      if (!std::filesystem::exists(otb_images_.back()))
+        throw InputError(
+            otb_images_.back(), 0,
+            "missing: groundtruth_rect.txt has a box for it (line " + std::to_string(n) + ")");
     }
-    if (frames_.empty()) throw InputError(dir + "/groundtruth_rect.txt", 0, "no boxes");
+    if (frames_.empty()) throw InputError(gt, 0, "no boxes");
     const cv::Mat first = cv::imread(otb_images_[0], cv::IMREAD_COLOR);
-    if (first.empty()) throw InputError(otb_images_[0], 0, "cannot be read");
+    if (first.empty()) throw InputError(otb_images_[0], 0, "cannot be read as an image");
     camera_.width = first.cols;
     camera_.height = first.rows;
     camera_.fx = camera_.fy = first.cols;  // unknown: only scales Q_C
@@ -122,11 +189,68 @@ double IoU(const PixelBox& a, const PixelBox& b) {
   return uni > 0 ? inter / uni : 0;
 }
 
+// Hidden behind something while in view (out of view is not an occlusion).
+bool Hidden(const Frame& f) { return f.view == View::kOccluded; }
+bool Shown(const Frame& f) { return f.view == View::kClear || f.view == View::kPartly; }
+
+// An absence of the person, as someone watching would count it: a stretch of frames of one kind
+// (occluded: a full occlusion; out of view: the person walked out of the image), ended by the
+// person showing again, and joined with the next such stretch when the person shows between
+// them for less than the 0.5 s a tracker is given to re-acquire and never becomes half visible
+// (a glimpse, not an emergence).
+struct Absence {
+  double start_t = 0;
+  size_t end = 0;  // the first frame after it with the person (partly) visible again
+  double duration = 0;
+  int glimpses = 0;
+};
+
+std::vector<Absence> Absences(const std::vector<Frame>& frames, size_t begin, size_t end,
+                              View kind) {
+  std::vector<Absence> out;
+  auto gone = [&](size_t k) { return frames[k].view == kind; };
+  size_t i = begin;
+  while (i < end) {
+    if (!gone(i)) {
+      ++i;
+      continue;
+    }
+    Absence a;
+    a.start_t = frames[i].t;
+    for (;;) {
+      while (i < end && gone(i)) ++i;
+      if (i >= end || !Shown(frames[i])) break;  // ran out, or turned into the other absence
+      a.end = i;
+      size_t j = i;  // is what follows a glimpse?
+      while (j < end && Shown(frames[j]) && frames[j].visible < 0.5 &&
+             frames[j].t - frames[i].t < 0.5)
+        ++j;
+      if (j < end && gone(j)) {
+        ++a.glimpses;
+        i = j;
+        continue;
+      }
+      out.push_back(a);
+      out.back().duration = frames[a.end].t - a.start_t;
+      break;
+    }
+  }
+  return out;
+}
+
+struct ReacquireCounts {
+  int ended = 0, fast = 0;
+  void Add(double when) {
+    ++ended;
+    fast += std::isfinite(when) && when <= 0.5;
+  }
+};
+
 struct Result {
   std::string name;
   std::vector<PixelBox> boxes;
   std::vector<bool> lost;
-  std::vector<double> pce;  // ours only
+  std::vector<double> pce, peak;  // ours only
   double seconds = 0;
   long updates = 0;
 };
@@ -142,8 +266,7 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
   if (o.max_frames > 0) n = std::min(n, static_cast<size_t>(o.max_frames));
   // Start at the first frame where the person is clearly visible.
   size_t first = 0;
-  while (first < n && !(std::isfinite(frames[first].truth.u) && frames[first].visible > 0.9))
-    ++first;
+  while (first < n && frames[first].view != View::kClear) ++first;
   if (first >= n) throw InputError(o.sequence, 0, "the person is never clearly visible");
   const PixelBox init = frames[first].truth;
   const cv::Rect init_rect(static_cast<int>(init.u - init.w / 2),
@@ -177,6 +300,7 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
         r.lost.push_back(false);
       }
       results[0].pce.push_back(1.0);
+      results[0].peak.push_back(1.0);
       continue;
     }
     // The prior: what an estimator would predict, here the truth blurred by its uncertainty.
@@ -196,6 +320,7 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
     results[0].boxes.push_back(out.box);
     results[0].lost.push_back(out.lost);
     results[0].pce.push_back(out.pce);
+    results[0].peak.push_back(out.peak);
     if (o.peers) {
       int k = 1;
       for (cv::Tracker* t : {kcf.get(), csrt.get()}) {
@@ -219,6 +344,14 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
     if ((i - first) % 250 == 0) std::fprintf(stderr, "  eval-tracker: frame %zu / %zu\n", i, n);
   }
 
+  OutputDir out(o.out_dir);
+  const std::vector<Absence> occlusions =
+      Absences(frames, first, first + results[0].boxes.size(), View::kOccluded);
+  const std::vector<Absence> reentries =
+      Absences(frames, first, first + results[0].boxes.size(), View::kOutOfView);
+  std::vector<size_t> strict_ends;  // every frame where a hidden person shows again
+  for (size_t i = first + 1; i < first + results[0].boxes.size(); ++i)
+    if (Hidden(frames[i - 1]) && Shown(frames[i])) strict_ends.push_back(i);
   JsonWriter json;
   json.Begin()
       .String("sequence", o.sequence)
@@ -227,24 +360,28 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
   json.String("options", to.ToString());
   std::string table;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%-13s %9s %9s %8s %7s %10s %10s %9s\n", "tracker", "prec@20px",
-                "succ_auc", "fps", "lost", "lost_rec", "false_lost", "reacq_s");
+  std::snprintf(buf, sizeof buf, "%-13s %9s %9s %8s %7s %10s %10s %9s %9s %9s\n", "tracker",
+                "prec@20px", "succ_auc", "fps", "lost", "lost_rec", "false_lost", "reacq_s",
+                "fast_all", "fast_2s");
   table += buf;
   for (const Result& r : results) {
     long eval = 0, within = 0, hidden = 0, hidden_flagged = 0, clear = 0, clear_flagged = 0,
-         lost = 0;
+         lost = 0, away = 0, away_flagged = 0;
     std::vector<double> ious;
     for (size_t k = 0; k < r.boxes.size(); ++k) {
       const Frame& f = frames[first + k];
       lost += r.lost[k];
-      const bool in_view = std::isfinite(f.truth.u);
-      const bool fully_hidden = !in_view || f.visible < 0.05;
-      if (fully_hidden) {
+      if (f.view == View::kOccluded) {
         ++hidden;
         hidden_flagged += r.lost[k];
         continue;
       }
-      if (f.visible > 0.9) {
+      if (f.view == View::kOutOfView) {
+        ++away;
+        away_flagged += r.lost[k];
+        continue;
+      }
+      if (f.view == View::kClear) {
         ++clear;
         clear_flagged += r.lost[k];
       }
@@ -260,29 +397,41 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
       auc += ious.empty() ? 0 : static_cast<double>(above) / ious.size();
     }
     auc /= 21;
-    // Re-acquisition: from the end of each full occlusion to IoU >= 0.5 again.
-    std::vector<double> reacq;
-    for (size_t k = 1; k < r.boxes.size(); ++k) {
-      const Frame& prev = frames[first + k - 1];
-      const Frame& cur = frames[first + k];
-      const bool was_hidden = std::isfinite(prev.truth.u) && prev.visible < 0.05;
-      if (!(was_hidden && cur.visible >= 0.05)) continue;
-      double when = std::nan("");
-      for (size_t m = k; m < r.boxes.size() && frames[first + m].t - cur.t < 5.0; ++m) {
-        if (!r.lost[m] && IoU(r.boxes[m], frames[first + m].truth) >= 0.5) {
-          when = frames[first + m].t - cur.t;
-          break;
-        }
+    // Re-acquisition: from the end of each full occlusion to IoU >= 0.5 again (not lost).
+    auto reacquire_time = [&](size_t k) {
+      for (size_t m = k; m < r.boxes.size() && frames[first + m].t - frames[first + k].t < 5.0;
+           ++m) {
+        if (!r.lost[m] && IoU(r.boxes[m], frames[first + m].truth) >= 0.5)
+          return frames[first + m].t - frames[first + k].t;
       }
+      return std::nan("");
+    };
+    ReacquireCounts all, short_ones, strict, reentry;
+    std::vector<double> reacq;
+    for (const Absence& a : reentries) reentry.Add(reacquire_time(a.end - first));
+    for (const Absence& oc : occlusions) {
+      const double when = reacquire_time(oc.end - first);
       reacq.push_back(when);
+      all.Add(when);
+      if (oc.duration <= 2.0) short_ones.Add(when);
+    }
+    for (size_t end : strict_ends) strict.Add(reacquire_time(end - first));
+    if (&r == &results[0]) {
+      std::ofstream f(out.File("camsonar_occlusions.csv"));
+      f << "start_t,end_t,duration_s,glimpses,reacquire_s\n";
+      for (size_t e = 0; e < occlusions.size(); ++e) {
+        std::snprintf(buf, sizeof buf, "%.4f,%.4f,%.4f,%d,%.4f\n", occlusions[e].start_t,
+                      frames[occlusions[e].end].t, occlusions[e].duration, occlusions[e].glimpses,
+                      reacq[e]);
+        f << buf;
+      }
     }
     double reacq_mean = 0;
-    int reacq_n = 0, reacq_fast = 0;
+    int reacq_n = 0;
     for (double v : reacq) {
       if (std::isfinite(v)) {
         reacq_mean += v;
         ++reacq_n;
-        reacq_fast += v <= 0.5;
       }
     }
     reacq_mean = reacq_n ? reacq_mean / reacq_n : std::nan("");
@@ -293,34 +442,41 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
         .Number("fps", fps)
         .Number("lost_frames", lost)
         .Number("reacquire_s", reacq_mean)
-        .Number("occlusions_ended", reacq.size())
-        .Number("reacquired_within_0_5s", reacq_fast)
+        .Number("occlusions_ended", all.ended)
+        .Number("reacquired_within_0_5s", all.fast)
+        .Number("occlusions_up_to_2s", short_ones.ended)
+        .Number("reacquired_within_0_5s_up_to_2s", short_ones.fast)
+        .Number("strict_occlusions_ended", strict.ended)
+        .Number("strict_reacquired_within_0_5s", strict.fast)
+        .Number("reentries_into_view", reentry.ended)
+        .Number("reacquired_within_0_5s_after_reentry", reentry.fast)
         .Number("lost_flag_recall",
                 hidden ? static_cast<double>(hidden_flagged) / hidden : std::nan(""))
         .Number("lost_flag_on_clear",
                 clear ? static_cast<double>(clear_flagged) / clear : std::nan(""))
+        .Number("out_of_view_frames", away)
+        .Number("lost_flag_out_of_view",
+                away ? static_cast<double>(away_flagged) / away : std::nan(""))
         .End();
-    std::snprintf(buf, sizeof buf, "%-13s %9.3f %9.3f %8.1f %7ld %10.3f %10.3f %9.2f\n",
+    std::snprintf(buf, sizeof buf,
+                  "%-13s %9.3f %9.3f %8.1f %7ld %10.3f %10.3f %9.2f %6d/%-2d %6d/%-2d\n",
                   r.name.c_str(), eval ? static_cast<double>(within) / eval : 0, auc, fps, lost,
                   hidden ? static_cast<double>(hidden_flagged) / hidden : std::nan(""),
-                  clear ? static_cast<double>(clear_flagged) / clear : std::nan(""), reacq_mean);
+                  clear ? static_cast<double>(clear_flagged) / clear : std::nan(""), reacq_mean,
+                  all.fast, all.ended, short_ones.fast, short_ones.ended);
     table += buf;
   }
   // PCE by how much of the person is visible (eq. PCE): does the threshold separate them?
   const Result& me = results[0];
-  std::vector<double>
-      by_class[3];  // clear (> 0.9), partly hidden (0.05-0.9), fully hidden (< 0.05)
-  for (size_t k = 1; k < me.boxes.size(); ++k) {
-    const Frame& f = frames[first + k];
-    const int c = (!std::isfinite(f.truth.u) || f.visible < 0.05) ? 2 : f.visible > 0.9 ? 0 : 1;
-    by_class[c].push_back(me.pce[k]);
-  }
-  const char* class_names[3] = {"clear", "partly_hidden", "fully_hidden"};
+  std::vector<double> by_class[4];  // indexed by View
+  for (size_t k = 1; k < me.boxes.size(); ++k)
+    by_class[static_cast<int>(frames[first + k].view)].push_back(me.pce[k]);
+  const char* class_names[4] = {"clear", "partly_hidden", "fully_hidden", "out_of_view"};
   json.Begin("pce");
   std::string pce_table =
       "PCE of camsonar's response by visibility (median, 10th and 90th percentile, share below "
       "threshold):\n";
-  for (int c = 0; c < 3; ++c) {
+  for (int c = 0; c < 4; ++c) {
     std::vector<double> v = by_class[c];
     std::sort(v.begin(), v.end());
     auto q = [&](double f) {
@@ -344,15 +500,15 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
   }
   json.End();
   json.End();
-  OutputDir out(o.out_dir);
   std::ofstream(out.File("metrics.json")) << json.str() << "\n";
   {
     std::ofstream f(out.File("camsonar_frames.csv"));
-    f << "t,visible,pce,lost,iou\n";
+    f << "t,visible,view,pce,peak,lost,iou\n";
     for (size_t k = 0; k < me.boxes.size(); ++k) {
       const Frame& fr = frames[first + k];
-      std::snprintf(buf, sizeof buf, "%.6f,%.4f,%.5f,%d,%.4f\n", fr.t,
-                    std::isfinite(fr.truth.u) ? fr.visible : 0.0, me.pce[k],
+      std::snprintf(buf, sizeof buf, "%.6f,%.4f,%s,%.5f,%.5f,%d,%.4f\n", fr.t,
+                    std::isfinite(fr.truth.u) ? fr.visible : 0.0,
+                    class_names[static_cast<int>(fr.view)], me.pce[k], me.peak[k],
                     static_cast<int>(me.lost[k]),
                     std::isfinite(fr.truth.u) ? IoU(me.boxes[k], fr.truth) : 0.0);
       f << buf;

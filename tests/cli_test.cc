@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "tests/test_util.h"
 
@@ -169,6 +171,118 @@ TEST(Cli, EvalTrackerOnARunAndOnAPlainVideo) {
                 .status,
             2);
   EXPECT_FALSE(std::filesystem::exists(dir.File("v2")));
+}
+
+// A small OTB-format sequence: a coloured figure gliding over a textured background;
+// groundtruth_rect.txt with commas on some lines and tabs or spaces on others.
+void WriteOtbSequence(const std::string& dir, int frames) {
+  std::filesystem::create_directories(dir + "/img");
+  cv::Mat background(240, 320, CV_8UC3);
+  cv::RNG rng(5);
+  rng.fill(background, cv::RNG::UNIFORM, 60, 140);
+  cv::GaussianBlur(background, background, cv::Size(5, 5), 1.5);
+  std::ofstream gt(dir + "/groundtruth_rect.txt");
+  for (int k = 0; k < frames; ++k) {
+    cv::Mat f = background.clone();
+    const int x = 100 + 2 * k, y = 70 + k / 2, w = 36, h = 80;
+    // A figure: head, shirt, two legs, a bag on one side.
+    cv::circle(f, {x + w / 2, y + 9}, 8, cv::Scalar(120, 160, 220), cv::FILLED);
+    cv::rectangle(f, cv::Rect(x + 2, y + 18, w - 4, 30), cv::Scalar(30, 40, 200), cv::FILLED);
+    cv::rectangle(f, cv::Rect(x + 5, y + 48, 11, 32), cv::Scalar(90, 30, 20), cv::FILLED);
+    cv::rectangle(f, cv::Rect(x + 20, y + 48, 11, 32), cv::Scalar(90, 30, 20), cv::FILLED);
+    cv::rectangle(f, cv::Rect(x + 24, y + 30, 12, 14), cv::Scalar(40, 200, 230), cv::FILLED);
+    char name[64];
+    std::snprintf(name, sizeof name, "/img/%04d.jpg", k + 1);
+    cv::imwrite(dir + name, f, {cv::IMWRITE_JPEG_QUALITY, 95});
+    if (k % 3 == 0) {
+      gt << x << "," << y << "," << w << "," << h << "\n";
+    } else if (k % 3 == 1) {
+      gt << x << "\t" << y << "\t" << w << "\t" << h << "\r\n";
+    } else {
+      gt << x << " " << y << "  " << w << " " << h << "\n";
+    }
+  }
+  gt << "\n";  // a trailing blank line, as some sequences have
+}
+
+double JsonNumberAfter(const std::string& json, const std::string& section,
+                       const std::string& key) {
+  const size_t s = json.find("\"" + section + "\"");
+  if (s == std::string::npos) return std::nan("");
+  const size_t k = json.find("\"" + key + "\"", s);
+  if (k == std::string::npos) return std::nan("");
+  return std::strtod(json.c_str() + json.find(':', k) + 1, nullptr);
+}
+
+TEST(Cli, EvalTrackerReadsOtbSequences) {
+  TempDir dir;
+  WriteOtbSequence(dir.File("otb"), 40);
+  const Result e = RunCli("eval-tracker --sequence=" + dir.File("otb") + " --out=" + dir.File("e"));
+  ASSERT_EQ(e.status, 0) << e.output;
+  const std::string metrics = testing::ReadText(dir.File("e/metrics.json"));
+  EXPECT_EQ(JsonNumberAfter(metrics, "sequence", "frames"), 40) << metrics;
+  EXPECT_GE(JsonNumberAfter(metrics, "camsonar", "precision_20px"), 0.95) << metrics;
+  EXPECT_GE(JsonNumberAfter(metrics, "camsonar", "success_auc"), 0.6) << metrics;
+  EXPECT_EQ(JsonNumberAfter(metrics, "camsonar", "lost_frames"), 0) << metrics;
+  EXPECT_GE(JsonNumberAfter(metrics, "opencv_csrt", "precision_20px"), 0.9) << metrics;
+
+  // A frame without the target (four NaN) is left out of precision, not an error.
+  {
+    std::string gt = testing::ReadText(dir.File("otb/groundtruth_rect.txt"));
+    gt.replace(0, gt.find('\n'), "NaN,NaN,NaN,NaN");
+    testing::WriteText(dir.File("otb/groundtruth_rect.txt"), gt);
+    const Result r =
+        RunCli("eval-tracker --sequence=" + dir.File("otb") + " --out=" + dir.File("e2"));
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(JsonNumberAfter(testing::ReadText(dir.File("e2/metrics.json")), "sequence", "frames"),
+              39);
+  }
+
+  // Every class of bad input: exit 2, the file (and line) named, nothing written.
+  struct Bad {
+    int line;             // 1-based line to replace (0: none)
+    std::string text;     // its new text
+    std::string message;  // expected in the output
+  };
+  const std::vector<Bad> bad = {
+      {3, "120,71,36", "groundtruth_rect.txt:3:"},
+      {4, "120,71,36,80,5", "groundtruth_rect.txt:4:"},
+      {5, "108,7l,36,80", "groundtruth_rect.txt:5:"},
+      {6, "110,73,0,80", "groundtruth_rect.txt:6:"},
+      {7, "NaN,73,36,80", "groundtruth_rect.txt:7:"},
+      {2, "", "groundtruth_rect.txt:2:"},
+  };
+  const std::string good = testing::ReadText(dir.File("otb/groundtruth_rect.txt"));
+  for (const Bad& b : bad) {
+    std::istringstream in(good);
+    std::string out, line;
+    for (int n = 1; std::getline(in, line); ++n) out += (n == b.line ? b.text : line) + "\n";
+    testing::WriteText(dir.File("otb/groundtruth_rect.txt"), out);
+    const Result r =
+        RunCli("eval-tracker --sequence=" + dir.File("otb") + " --out=" + dir.File("bad"));
+    EXPECT_EQ(r.status, 2) << b.text << "\n" << r.output;
+    EXPECT_NE(r.output.find(b.message), std::string::npos) << b.text << "\n" << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir.File("bad")));
+  }
+  testing::WriteText(dir.File("otb/groundtruth_rect.txt"), "");
+  EXPECT_EQ(
+      RunCli("eval-tracker --sequence=" + dir.File("otb") + " --out=" + dir.File("bad")).status, 2);
+  testing::WriteText(dir.File("otb/groundtruth_rect.txt"), good);
+  // A missing image, and one that is not an image.
+  std::filesystem::rename(dir.File("otb/img/0017.jpg"), dir.File("otb/0017.jpg"));
+  Result r = RunCli("eval-tracker --sequence=" + dir.File("otb") + " --out=" + dir.File("bad"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("img/0017.jpg"), std::string::npos) << r.output;
+  testing::WriteText(dir.File("otb/img/0017.jpg"), "not a jpeg");
+  r = RunCli("eval-tracker --sequence=" + dir.File("otb") + " --out=" + dir.File("bad"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("img/0017.jpg"), std::string::npos) << r.output;
+  // One of another size.
+  cv::imwrite(dir.File("otb/img/0017.jpg"), cv::Mat(100, 100, CV_8UC3, cv::Scalar(9, 9, 9)));
+  r = RunCli("eval-tracker --sequence=" + dir.File("otb") + " --out=" + dir.File("bad"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("100x100"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.File("bad")));
 }
 
 }  // namespace

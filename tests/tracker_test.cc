@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "io/input_error.h"
 #include "vision/features.h"
 #include "vision/kcf_tracker.h"
 
@@ -29,9 +30,20 @@ TEST(ColorNames, TableIsTheVerifiedW2crs) {
 TEST(ColorNames, CellMeansOfAUniformPatch) {
   const cv::Mat patch(8, 8, CV_8UC3, cv::Scalar(40, 90, 200));  // BGR
   const auto cn = ComputeColorNames(patch, 4);
-  ASSERT_EQ(cn.size(), 2u);
+  ASSERT_EQ(cn.size(), 10u);
   const float* row = ColorNamesTable() + ColorNamesRow(200, 90, 40) * 10;
-  for (int d = 0; d < 2; ++d) EXPECT_NEAR(cn[d].at<float>(1, 1), row[d], 1e-6);
+  for (int d = 0; d < 10; ++d) EXPECT_NEAR(cn[d].at<float>(1, 1), row[d], 1e-6);
+  // Reduced: the first 2 columns, or a projection.
+  const auto first = ReduceColorNames(cn, cv::Mat());
+  ASSERT_EQ(first.size(), 2u);
+  EXPECT_NEAR(first[1].at<float>(0, 1), row[1], 1e-6);
+  cv::Mat p = cv::Mat::zeros(10, 2, CV_32F);
+  p.at<float>(3, 0) = 1;
+  p.at<float>(4, 1) = 0.5f;
+  p.at<float>(5, 1) = -2;
+  const auto projected = ReduceColorNames(cn, p);
+  EXPECT_NEAR(projected[0].at<float>(1, 0), row[3], 1e-6);
+  EXPECT_NEAR(projected[1].at<float>(1, 0), 0.5f * row[4] - 2 * row[5], 1e-6);
 }
 
 TEST(Fhog, HandComputedCellOfAHorizontalRamp) {
@@ -95,17 +107,35 @@ TEST(KcfTracker, FindsAShiftedPatternToSubPixelAccuracy) {
   EXPECT_GT(out.pce, 0.2);
 }
 
-TEST(KcfTracker, ColorNamesPcaOptionTracksToo) {
+TEST(KcfTracker, EveryColorNamesReductionTracks) {
   CameraModel cam;
-  TrackerOptions o;
-  o.color_names_pca = true;
-  KcfTracker t(o, cam);
-  t.Init(Scene(160, 120), {160, 120, 40, 80});
-  TrackerOutput out;
-  for (int i = 0; i < 4; ++i) out = t.Update(Scene(162.5, 119));
-  EXPECT_FALSE(out.lost);
-  EXPECT_NEAR(out.z.x(), 162.5, 1.0);
-  EXPECT_NEAR(out.z.y(), 119, 1.0);
+  for (ColorNamesReduction r : {ColorNamesReduction::kFirstColumns, ColorNamesReduction::kPcaAtInit,
+                                ColorNamesReduction::kAdaptivePca}) {
+    TrackerOptions o;
+    o.color_names_reduction = r;
+    KcfTracker t(o, cam);
+    t.Init(Scene(160, 120), {160, 120, 40, 80});
+    TrackerOutput out;
+    for (int i = 0; i < 4; ++i) out = t.Update(Scene(162.5, 119));
+    EXPECT_FALSE(out.lost) << static_cast<int>(r);
+    EXPECT_NEAR(out.z.x(), 162.5, 1.0) << static_cast<int>(r);
+    EXPECT_NEAR(out.z.y(), 119, 1.0) << static_cast<int>(r);
+  }
+}
+
+TEST(TrackerOptions, LoadsTheColorNamesReductionAndRefusesAnUnknownOne) {
+  const std::string dir = ::testing::TempDir();
+  {
+    std::ofstream(dir + "/adaptive.yaml") << "%YAML:1.0\ncolor_names_reduction: adaptive_pca\n"
+                                             "color_names_pca_rate: 0.3\n";
+    const TrackerOptions o = TrackerOptions::Load(dir + "/adaptive.yaml");
+    EXPECT_EQ(o.color_names_reduction, ColorNamesReduction::kAdaptivePca);
+    EXPECT_DOUBLE_EQ(o.color_names_pca_rate, 0.3);
+  }
+  std::ofstream(dir + "/bad.yaml") << "%YAML:1.0\ncolor_names_reduction: svd\n";
+  EXPECT_THROW(TrackerOptions::Load(dir + "/bad.yaml"), InputError);
+  std::ofstream(dir + "/bad_rate.yaml") << "%YAML:1.0\ncolor_names_pca_rate: 2\n";
+  EXPECT_THROW(TrackerOptions::Load(dir + "/bad_rate.yaml"), InputError);
 }
 
 TEST(KcfTracker, ResizedPatternGivesTheRightScale) {

@@ -124,30 +124,38 @@ const float* ColorNamesTable() {
   return table.data();
 }
 
-std::vector<cv::Mat> ComputeColorNames(const cv::Mat& bgr, int cell, const cv::Mat& projection) {
+std::vector<cv::Mat> ComputeColorNames(const cv::Mat& bgr, int cell) {
   CV_Assert(bgr.type() == CV_8UC3 && bgr.rows % cell == 0 && bgr.cols % cell == 0);
   const float* table = ColorNamesTable();
-  const int dims = projection.empty() ? 2 : projection.cols;
   const int hc = bgr.rows / cell, wc = bgr.cols / cell;
-  std::vector<cv::Mat> out(dims);
-  for (auto& m : out) m = cv::Mat::zeros(hc, wc, CV_32F);
+  // Accumulate interleaved (one 10-vector per cell), split at the end.
+  cv::Mat sum = cv::Mat::zeros(hc, wc, CV_32FC(kColorNameDims));
   const float norm = 1.0f / (cell * cell);
   for (int y = 0; y < bgr.rows; ++y) {
     const cv::Vec3b* p = bgr.ptr<cv::Vec3b>(y);
+    float* s = sum.ptr<float>(y / cell);
     for (int x = 0; x < bgr.cols; ++x) {
       const float* row =
           table + static_cast<size_t>(ColorNamesRow(p[x][2], p[x][1], p[x][0])) * kColorNameDims;
-      for (int d = 0; d < dims; ++d) {
-        float v;
-        if (projection.empty()) {
-          v = row[d];
-        } else {
-          v = 0;
-          for (int k = 0; k < kColorNameDims; ++k) v += row[k] * projection.at<float>(k, d);
-        }
-        out[d].at<float>(y / cell, x / cell) += v * norm;
-      }
+      float* acc = s + (x / cell) * kColorNameDims;
+      for (int d = 0; d < kColorNameDims; ++d) acc[d] += row[d];
     }
+  }
+  std::vector<cv::Mat> out;
+  cv::split(sum * norm, out);
+  return out;
+}
+
+std::vector<cv::Mat> ReduceColorNames(const std::vector<cv::Mat>& names,
+                                      const cv::Mat& projection) {
+  CV_Assert(names.size() == static_cast<size_t>(kColorNameDims));
+  if (projection.empty()) return {names[0].clone(), names[1].clone()};
+  CV_Assert(projection.rows == kColorNameDims && projection.type() == CV_32F);
+  std::vector<cv::Mat> out(projection.cols);
+  for (int d = 0; d < projection.cols; ++d) {
+    out[d] = cv::Mat::zeros(names[0].size(), CV_32F);
+    for (int k = 0; k < kColorNameDims; ++k)
+      cv::scaleAdd(names[k], projection.at<float>(k, d), out[d], out[d]);
   }
   return out;
 }

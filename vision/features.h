@@ -21,9 +21,11 @@ std::vector<cv::Mat> ComputeFhog(const cv::Mat& bgr, int cell);
 const float* ColorNamesTable();
 inline int ColorNamesRow(int r, int g, int b) { return (r >> 3) + 32 * (g >> 3) + 1024 * (b >> 3); }
 
-// Per cell, the mean over its pixels of each Color Names dimension projected by `projection`
-// (10 x D, CV_32F; empty: the first D = 2 columns, as the paper).
-std::vector<cv::Mat> ComputeColorNames(const cv::Mat& bgr, int cell,
-                                       const cv::Mat& projection = cv::Mat());
+// Per cell, the mean over its pixels of each of the 10 Color Names dimensions: 10 CV_32F maps.
+std::vector<cv::Mat> ComputeColorNames(const cv::Mat& bgr, int cell);
+
+// The 10 Color Names maps reduced to D: mapped by `projection` (10 x D, CV_32F), or, when it is
+// empty, the first 2 of them, as the paper.
+std::vector<cv::Mat> ReduceColorNames(const std::vector<cv::Mat>& names, const cv::Mat& projection);
 
 }  // namespace camsonar

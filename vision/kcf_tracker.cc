@@ -1,5 +1,6 @@
 #include "vision/kcf_tracker.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <cmath>
 #include <cstring>
@@ -81,9 +82,20 @@ TrackerOptions TrackerOptions::Load(const std::string& path) {
   double cn = o.color_names;
   num("color_names", 0, 1, &cn);
   o.color_names = cn != 0;
-  double pca = o.color_names_pca;
-  num("color_names_pca", 0, 1, &pca);
-  o.color_names_pca = pca != 0;
+  if (const cv::FileNode n = fs["color_names_reduction"]; !n.empty()) {
+    const std::string v = n.isString() ? static_cast<std::string>(n) : std::string();
+    if (v == "first_columns") {
+      o.color_names_reduction = ColorNamesReduction::kFirstColumns;
+    } else if (v == "pca_init") {
+      o.color_names_reduction = ColorNamesReduction::kPcaAtInit;
+    } else if (v == "adaptive_pca") {
+      o.color_names_reduction = ColorNamesReduction::kAdaptivePca;
+    } else {
+      throw InputError(path, 0,
+                       "color_names_reduction must be first_columns, pca_init or adaptive_pca");
+    }
+  }
+  num("color_names_pca_rate", 0, 1, &o.color_names_pca_rate);
   num("pce_threshold", 0, 1, &o.pce_threshold);
   num("reacquire_pce", 0, 1, &o.reacquire_pce);
   integer("num_scales", 1, 65, &o.num_scales);
@@ -103,7 +115,11 @@ std::string TrackerOptions::ToString() const {
   s << "cell " << cell << ", padding " << padding << ", lambda " << lambda << ", kernel_sigma "
     << kernel_sigma << ", output_sigma_factor " << output_sigma_factor << ", interp " << interp
     << ", template_max_cells " << template_max_cells << ", color_names " << color_names
-    << ", color_names_pca " << color_names_pca << ", pce_threshold " << pce_threshold
+    << ", color_names_reduction "
+    << (color_names_reduction == ColorNamesReduction::kFirstColumns ? "first_columns"
+        : color_names_reduction == ColorNamesReduction::kPcaAtInit  ? "pca_init"
+                                                                    : "adaptive_pca")
+    << ", color_names_pca_rate " << color_names_pca_rate << ", pce_threshold " << pce_threshold
     << ", reacquire_pce " << reacquire_pce << ", scales " << num_scales << " x " << scale_step
     << ", prior_gate " << prior_gate << ", q_c " << q_c;
   return s.str();
@@ -112,16 +128,62 @@ std::string TrackerOptions::ToString() const {
 KcfTracker::KcfTracker(const TrackerOptions& options, const CameraModel& camera)
     : o_(options), camera_(camera) {}
 
-std::vector<cv::Mat> KcfTracker::Features(const cv::Mat& frame, const cv::Point2d& centre,
-                                          double scale) const {
+void KcfTracker::RawFeatures(const cv::Mat& frame, const cv::Point2d& centre, double scale,
+                             std::vector<cv::Mat>* hog, std::vector<cv::Mat>* names) const {
   const cv::Mat resized = SampleWindow(
       frame, centre, cv::Size2d(window_.width * scale, window_.height * scale), template_px_);
-  std::vector<cv::Mat> f = ComputeFhog(resized, o_.cell);
+  *hog = ComputeFhog(resized, o_.cell);
+  names->clear();
+  if (o_.color_names) *names = ComputeColorNames(resized, o_.cell);
+}
+
+std::vector<cv::Mat> KcfTracker::Channels(std::vector<cv::Mat> f,
+                                          const std::vector<cv::Mat>& names) const {
   if (o_.color_names) {
-    for (cv::Mat& c : ComputeColorNames(resized, o_.cell, cn_projection_)) f.push_back(c);
+    for (cv::Mat& c : ReduceColorNames(names, cn_projection_)) f.push_back(c);
   }
   for (cv::Mat& c : f) c = c.mul(hann_);
   return f;
+}
+
+std::vector<cv::Mat> KcfTracker::Features(const cv::Mat& frame, const cv::Point2d& centre,
+                                          double scale) const {
+  std::vector<cv::Mat> hog, names;
+  RawFeatures(frame, centre, scale, &hog, &names);
+  return Channels(std::move(hog), names);
+}
+
+void KcfTracker::UpdateColorNamesProjection(const std::vector<cv::Mat>& names, double rate) {
+  // Adaptive colour attributes: the appearance's 10-D Color Names are interpolated like the
+  // model; the projection is the 2 leading eigenvectors of a covariance that blends the
+  // appearance's (weight color_names_pca_rate) with the past projections' (B diag(l) B^T),
+  // so the basis turns slowly and the learned filter stays meaningful.
+  const bool first = rate >= 1.0 || cn_appearance_.empty();
+  if (first) {
+    cn_appearance_.resize(names.size());
+    for (size_t k = 0; k < names.size(); ++k) cn_appearance_[k] = names[k].clone();
+  } else {
+    for (size_t k = 0; k < names.size(); ++k)
+      cn_appearance_[k] = (1 - rate) * cn_appearance_[k] + rate * names[k];
+  }
+  using Matrix10 = Eigen::Matrix<double, 10, 10>;
+  const int n = static_cast<int>(cn_appearance_[0].total());
+  Eigen::Matrix<double, Eigen::Dynamic, 10> X(n, 10);
+  for (int k = 0; k < kColorNameDims; ++k) {
+    const float* p = cn_appearance_[k].ptr<float>();
+    for (int i = 0; i < n; ++i) X(i, k) = p[i];
+  }
+  X.rowwise() -= X.colwise().mean();
+  const Matrix10 C = X.transpose() * X / std::max(1, n - 1);
+  const double mu = o_.color_names_pca_rate;
+  const Matrix10 R = first ? C : Matrix10((1 - mu) * cn_covariance_ + mu * C);
+  const Eigen::SelfAdjointEigenSolver<Matrix10> eig(R);  // ascending eigenvalues
+  const Eigen::Matrix<double, 10, 2> B = eig.eigenvectors().rightCols<2>();
+  const Matrix10 kept = B * eig.eigenvalues().tail<2>().asDiagonal() * B.transpose();
+  cn_covariance_ = first ? kept : Matrix10((1 - mu) * cn_covariance_ + mu * kept);
+  cn_projection_.create(kColorNameDims, 2, CV_32F);
+  for (int k = 0; k < kColorNameDims; ++k)
+    for (int d = 0; d < 2; ++d) cn_projection_.at<float>(k, d) = static_cast<float>(B(k, d));
 }
 
 cv::Mat KcfTracker::KernelCorrelation(const std::vector<cv::Mat>& xf,
@@ -143,7 +205,13 @@ cv::Mat KcfTracker::KernelCorrelation(const std::vector<cv::Mat>& xf,
 }
 
 void KcfTracker::Train(const cv::Mat& frame, const cv::Point2d& centre, double rate) {
-  std::vector<cv::Mat> x = Features(frame, centre, scale_);
+  std::vector<cv::Mat> hog, names;
+  RawFeatures(frame, centre, scale_, &hog, &names);
+  const bool adaptive =
+      o_.color_names && o_.color_names_reduction == ColorNamesReduction::kAdaptivePca;
+  if (adaptive) UpdateColorNamesProjection(names, rate);
+  const size_t num_hog = hog.size();
+  std::vector<cv::Mat> x = Channels(std::move(hog), names);
   std::vector<cv::Mat> xf(x.size());
   double xx = 0;
   for (size_t c = 0; c < x.size(); ++c) {
@@ -160,6 +228,12 @@ void KcfTracker::Train(const cv::Mat& frame, const cv::Point2d& centre, double r
     return;
   }
   for (size_t c = 0; c < xf.size(); ++c) model_xf_[c] = (1 - rate) * model_xf_[c] + rate * xf[c];
+  if (adaptive) {
+    // The template's Color Names are the learned appearance seen through the new projection.
+    const std::vector<cv::Mat> reduced = ReduceColorNames(cn_appearance_, cn_projection_);
+    for (size_t d = 0; d < reduced.size(); ++d)
+      cv::dft(reduced[d].mul(hann_), model_xf_[num_hog + d], cv::DFT_COMPLEX_OUTPUT);
+  }
   model_alphaf_ = (1 - rate) * model_alphaf_ + rate * alphaf;
   // |x|^2 of the interpolated model, by Parseval.
   double s = 0;
@@ -301,7 +375,8 @@ void KcfTracker::Init(const cv::Mat& frame, const PixelBox& box) {
   scale_ = 1.0;
   centre_ = cv::Point2d(box.u, box.v);
   cn_projection_.release();
-  if (o_.color_names && o_.color_names_pca) {
+  cn_appearance_.clear();
+  if (o_.color_names && o_.color_names_reduction == ColorNamesReduction::kPcaAtInit) {
     // The 2 principal directions of the target's 10-D Color Names in the first frame.
     const cv::Mat patch = SampleWindow(frame, centre_, target_,
                                        cv::Size(std::max(8, static_cast<int>(target_.width)),
@@ -387,6 +462,7 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
     }
   }
   out.pce = det.pce;
+  out.peak = det.peak;
   if (ok) {
     centre_ = det.centre;
     double spread = 0;

@@ -15,6 +15,15 @@
 
 namespace camsonar {
 
+// How the 10 Color Names are reduced to the 2 channels the tracker uses.
+enum class ColorNamesReduction {
+  kFirstColumns,  // the table's first 2 columns, as the paper
+  kPcaAtInit,     // the 2 principal components of the first frame's target
+  // Adaptive colour attributes (Danelljan et al., CVPR 2014): the projection is re-estimated at
+  // every model update from the learned appearance's covariance, smoothed over time.
+  kAdaptivePca,
+};
+
 struct TrackerOptions {
   int cell = 4;                      // HOG cell, pixels
   double padding = 1.5;              // search window = target * (1 + padding)
@@ -24,10 +33,12 @@ struct TrackerOptions {
   double interp = 0.02;              // linear-interpolation model update
   int template_max_cells = 32;       // the window is resampled to at most this many cells a side
   bool color_names = true;           // add 2 Color Names channels
-  // Project the 10 Color Names onto the 2 principal components of the first frame's target (PCA
-  // at initialisation) rather than keep the first 2 columns as the paper does: better in 8 of
-  // 10 simulated runs (docs/vision.md).
-  bool color_names_pca = true;
+  // first_columns | pca_init | adaptive_pca (YAML: color_names_reduction); measured in
+  // docs/vision.md.
+  ColorNamesReduction color_names_reduction = ColorNamesReduction::kPcaAtInit;
+  // Adaptive PCA: weight of the current appearance against the smoothed past (Danelljan's
+  // "compression learning rate").
+  double color_names_pca_rate = 0.15;
   double pce_threshold = 0.2;  // below it: no update, frame reported lost (eq. PCE)
   // With a prior, a detection inside its gate is accepted (not lost, no model update) from this
   // PCE: fully hidden frames measure mostly below 0.09 here, clear ones above 0.22; chosen on the
@@ -63,6 +74,7 @@ struct TrackerPrior {
 struct TrackerOutput {
   PixelBox box;                         // centre, width, height
   double pce = 0;                       // eq. (PCE)
+  double peak = 0;                      // the response's maximum (1 for the learned view)
   double s2d = 1, sigma2d = 0, sk = 1;  // DSST scale and spread, fused scale (eq. scale)
   bool lost = true;                     // PCE below threshold, or rejected by the prior's gate
   bool redetected = false;
@@ -83,8 +95,15 @@ class KcfTracker {
     cv::Point2d centre;
     double peak = 0, pce = 0;
   };
+  // HOG and Color Names of the window at `centre`, `scale`, before the cosine window; the Color
+  // Names all 10 dimensions.
+  void RawFeatures(const cv::Mat& frame, const cv::Point2d& centre, double scale,
+                   std::vector<cv::Mat>* hog, std::vector<cv::Mat>* names) const;
+  // The tracker's channels: HOG and the reduced Color Names, windowed.
+  std::vector<cv::Mat> Channels(std::vector<cv::Mat> hog, const std::vector<cv::Mat>& names) const;
   std::vector<cv::Mat> Features(const cv::Mat& frame, const cv::Point2d& centre,
                                 double scale) const;
+  void UpdateColorNamesProjection(const std::vector<cv::Mat>& names, double rate);
   cv::Mat KernelCorrelation(const std::vector<cv::Mat>& xf, const std::vector<cv::Mat>& yf,
                             double xx, double yy) const;
   Detection Detect(const cv::Mat& frame, const cv::Point2d& centre, cv::Mat* response);
@@ -111,6 +130,9 @@ class KcfTracker {
   std::vector<double> scale_factors_;
   cv::Mat scale_hann_, scale_num_, scale_den_;
   cv::Mat cn_projection_;  // 10 x 2, or empty for the first 2 columns
+  // Adaptive PCA: the learned appearance's 10 Color Names maps and the smoothed covariance.
+  std::vector<cv::Mat> cn_appearance_;
+  Eigen::Matrix<double, 10, 10> cn_covariance_ = Eigen::Matrix<double, 10, 10>::Zero();
   cv::Size scale_model_px_;
 };
 

@@ -38,9 +38,12 @@ const Frames& Data() {
   return f;
 }
 
+// Arg: the Color Names reduction (0 first columns, 1 PCA at initialisation = default, 2 adaptive).
 void BM_CamsonarTracker(benchmark::State& state) {
   const Frames& f = Data();
-  KcfTracker t(TrackerOptions(), f.camera);
+  TrackerOptions o;
+  o.color_names_reduction = static_cast<ColorNamesReduction>(state.range(0));
+  KcfTracker t(o, f.camera);
   t.Init(f.images[0], f.truth[0]);
   size_t i = 1;
   for (auto _ : state) {
@@ -87,7 +90,7 @@ void BM_OpenCvKcf(benchmark::State& state) {
   RunOpenCv(state, [] { return cv::TrackerKCF::create(); });
 }
 
-BENCHMARK(BM_CamsonarTracker)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CamsonarTracker)->Arg(1)->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OpenCvCsrt)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OpenCvKcf)->Unit(benchmark::kMillisecond);
 
