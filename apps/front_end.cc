@@ -6,7 +6,7 @@
 #include <opencv2/videoio.hpp>
 #include <stdexcept>
 
-#include "estimator/ekf.h"
+#include "estimator/tracking_prior.h"
 #include "io/input_error.h"
 #include "problems/sensor_models.h"
 #include "sonar/sonar_gpr_model.h"
@@ -37,7 +37,7 @@ void PredictScale(const CameraModel& cam, const Eigen::Vector3d& x, const Eigen:
 std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::string& sonar_model,
                                       const TrackerOptions& tracker_options, bool use_camera,
                                       bool use_sonar, FrontEndStats* stats,
-                                      const std::string& sigma_3d) {
+                                      const std::string& sigma_3d, double prior_reset_s) {
   if (sigma_3d != "propagated" && sigma_3d != "paper") {
     throw std::invalid_argument("--sigma_3d must be propagated or paper");
   }
@@ -56,7 +56,10 @@ std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::strin
   const SensorSuite sensors = SensorSuite::FromRun(c);
   EstimatorOptions eo;
   eo.initial_position = c.initial_position;
-  Ekf ekf(sensors, eo);
+  TrackingPriorOptions po;
+  po.ekf = eo;
+  po.reset_after_s = prior_reset_s;
+  TrackingPrior filter(sensors, po);
   const auto init_box =
       BoxFromPodPosition(c.camera, c.initial_position, c.person_height_m);  // eq. (initial)
   if (!init_box)
@@ -74,7 +77,7 @@ std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::strin
   for (size_t i = 0; i < run.frames.size(); ++i) {
     const double t = run.frames[i].t;
     while (next_sonar < sonar.size() && sonar[next_sonar].t <= t) {
-      ekf.Add(sonar[next_sonar]);
+      filter.Add(sonar[next_sonar]);
       log.push_back(sonar[next_sonar++]);
     }
     cv::Mat frame;
@@ -93,12 +96,9 @@ std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::strin
     }
     // The prior: the EKF's prediction at this frame, projected.
     TrackerPrior prior;
-    if (!ekf.steps().empty()) {
-      const Ekf::Step& last = ekf.steps().back();
-      const double dt = std::max(0.0, t - last.t);
-      const Eigen::Vector3d x = last.x.head<3>();
-      const Eigen::Matrix3d P =
-          last.P.topLeftCorner<3, 3>() + eo.motion.q * dt * Eigen::Matrix3d::Identity();
+    Eigen::Vector3d x;
+    Eigen::Matrix3d P;
+    if (filter.Predict(t, &x, &P)) {
       Eigen::Vector2d uv;
       Eigen::Matrix<double, 2, 3> H;
       if (sensors.For(Sensor::kCamera).Predict(x, &uv, &H)) {
@@ -135,11 +135,12 @@ std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::strin
     m.sensor = Sensor::kCamera;
     m.z = out.z;
     m.covariance = out.Q;
-    ekf.Add(m);
+    filter.Add(m);
     log.push_back(m);
     ++stats->camera_measurements;
   }
   while (next_sonar < sonar.size()) log.push_back(sonar[next_sonar++]);
+  stats->prior_resets = filter.resets();
   if (stats->scored_frames > 0) {
     stats->scale_error /= stats->scored_frames;
     stats->centre_error_px /= stats->scored_frames;

@@ -15,6 +15,7 @@ namespace camsonar {
 
 struct FrontEndStats {
   long frames = 0, camera_measurements = 0, lost_frames = 0, redetections = 0;
+  long prior_resets = 0;  // the prior's EKF restarted on the sonar (estimator/tracking_prior.h)
   SonarLocaliserStats sonar;
   double tracker_seconds = 0;
   // Against truth, on frames tracked while the person is clearly visible: mean |h / h_true - 1|
@@ -24,11 +25,15 @@ struct FrontEndStats {
   std::vector<double> pce;  // per frame
 };
 
+// prior_reset_s: TrackingPrior's reset_after_s (estimator/tracking_prior.h); 0: never.
+constexpr double kPriorResetSeconds = 0.5;
+
 // sigma_3d: how the prior's scale uncertainty is formed: "propagated" (P through s_3D(x)) or
 // "paper" (sqrt(P(3,3)), the paper's choice).
 std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::string& sonar_model,
                                       const TrackerOptions& tracker_options, bool use_camera,
                                       bool use_sonar, FrontEndStats* stats,
-                                      const std::string& sigma_3d = "propagated");
+                                      const std::string& sigma_3d = "propagated",
+                                      double prior_reset_s = kPriorResetSeconds);
 
 }  // namespace camsonar

@@ -252,6 +252,7 @@ TrackResult Track(const TrackOptions& o) {
         .Number("camera_measurements", fe_stats.camera_measurements)
         .Number("lost_frames", fe_stats.lost_frames)
         .Number("redetections", fe_stats.redetections)
+        .Number("prior_resets", fe_stats.prior_resets)
         .String("sigma_3d", o.sigma_3d)
         .Number("scale_abs_rel_error", fe_stats.scale_error)
         .Number("centre_error_px", fe_stats.centre_error_px)

@@ -15,6 +15,7 @@
 #include "estimator/ekf.h"
 #include "estimator/fixed_lag_smoother.h"
 #include "estimator/rts.h"
+#include "estimator/tracking_prior.h"
 #include "sim/random.h"
 
 namespace camsonar {
@@ -264,6 +265,59 @@ TEST(Estimators, GatingRejectsInjectedOutliersAndNanIsNotFused) {
   for (const auto& e : ekf.Filtered()) {
     EXPECT_TRUE(e.x.allFinite());
     EXPECT_GT(Eigen::MatrixXd(e.P).llt().info() == Eigen::Success, 0);
+  }
+}
+
+// A camera latched onto a distractor at D agrees with the prior it is steered by; the sonar sees
+// the person at B. Without a reset the sonar stays gated and the prior stays at D; with one, the
+// prior follows the sonar once it has disagreed for 0.5 s, and a single stray fix resets nothing.
+TEST(TrackingPrior, RestartsOnTheIndependentSensorAfterItDisagreesForLong) {
+  const SensorSuite sensors = LinearSensors();
+  const Eigen::Vector3d D(3, 0, 0), B(3, 2, 0);
+  auto measure = [&](Sensor s, double t, const Eigen::Vector3d& at) {
+    Measurement m;
+    m.t = m.arrival_t = t;
+    m.sensor = s;
+    Eigen::Matrix<double, 2, 3> H;
+    sensors.For(s).Predict(at, &m.z, &H);
+    m.covariance = 0.01 * Eigen::Matrix2d::Identity();
+    return m;
+  };
+  auto sonar_miss = [&](const TrackingPrior& p, double t) {  // |h_sonar(prior) - z_sonar(B)|
+    Eigen::Vector3d x;
+    Eigen::Matrix3d P;
+    EXPECT_TRUE(p.Predict(t, &x, &P));
+    return (measure(Sensor::kSonar, t, x).z - measure(Sensor::kSonar, t, B).z).norm();
+  };
+  TrackingPriorOptions o;
+  o.ekf.initial_position = D;
+  o.ekf.motion.q = 0.05;
+  for (double reset : {0.0, 0.5}) {
+    o.reset_after_s = reset;
+    TrackingPrior p(sensors, o);
+    for (int k = 0; k < 100; ++k) {  // 2 s of agreement at D
+      p.Add(measure(Sensor::kCamera, 0.02 * k, D));
+      if (k % 10 == 5) p.Add(measure(Sensor::kSonar, 0.02 * k, D));
+    }
+    // One stray sonar fix at B, then agreement again: no reset.
+    p.Add(measure(Sensor::kSonar, 2.01, B));
+    p.Add(measure(Sensor::kCamera, 2.02, D));
+    p.Add(measure(Sensor::kSonar, 2.03, D));
+    EXPECT_EQ(p.resets(), 0);
+    // Then the camera stays at D while the sonar sees B, 5 fixes a second for 1 s.
+    for (int k = 0; k < 50; ++k) {
+      const double t = 2.04 + 0.02 * k;
+      p.Add(measure(Sensor::kCamera, t, D));
+      if (k % 10 == 9) p.Add(measure(Sensor::kSonar, t, B));
+    }
+    if (reset == 0) {
+      EXPECT_EQ(p.resets(), 0);
+      EXPECT_GT(sonar_miss(p, 3.05), 0.5);
+    } else {
+      EXPECT_EQ(p.resets(), 1);
+      // Restarted at the 4th gated fix (0.6 s after the first), taking that fix.
+      EXPECT_LT(sonar_miss(p, 3.05), 0.1);
+    }
   }
 }
 

@@ -1,0 +1,48 @@
+#include "estimator/tracking_prior.h"
+
+#include <algorithm>
+
+namespace camsonar {
+
+TrackingPrior::TrackingPrior(const SensorSuite& sensors, const TrackingPriorOptions& options)
+    : sensors_(sensors), o_(options) {
+  ekf_.emplace(sensors_, o_.ekf);
+}
+
+void TrackingPrior::Add(const Measurement& m) {
+  ekf_->Add(m);
+  if (m.sensor != o_.independent || ekf_->steps().empty()) return;
+  const Ekf::Step& st = ekf_->steps().back();
+  const bool gated = st.t == m.t && !st.measurements.empty() &&
+                     st.measurements.back().sensor == m.sensor && !st.fused.back();
+  if (!gated) {
+    gated_ = 0;
+    return;
+  }
+  if (gated_++ == 0) gated_since_ = m.t;
+  if (o_.reset_after_s <= 0 || gated_ < 2 || m.t - gated_since_ < o_.reset_after_s) return;
+  EstimatorOptions restart = o_.ekf;
+  restart.initial_position = st.x.head<3>();
+  Eigen::Vector2d h;
+  Eigen::Matrix<double, 2, 3> H;
+  if (sensors_.For(m.sensor).Predict(restart.initial_position, &h, &H))
+    restart.initial_sigma_m = std::max(o_.ekf.initial_sigma_m, (m.z - h).norm());
+  ekf_.emplace(sensors_, restart);
+  ekf_->Add(m);
+  gated_ = 0;
+  ++resets_;
+}
+
+bool TrackingPrior::Predict(double t, Eigen::Vector3d* x, Eigen::Matrix3d* P) const {
+  if (ekf_->steps().empty()) return false;
+  const Ekf::Step& last = ekf_->steps().back();
+  const double dt = std::max(0.0, t - last.t);
+  const StateVector xp = o_.ekf.motion.Transition(dt) * last.x;
+  const StateMatrix F = o_.ekf.motion.Transition(dt);
+  const StateMatrix Pp = F * last.P * F.transpose() + o_.ekf.motion.ProcessNoise(dt);
+  *x = xp.head<3>();
+  *P = Pp.topLeftCorner<3, 3>();
+  return true;
+}
+
+}  // namespace camsonar
