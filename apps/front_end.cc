@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 #include <stdexcept>
@@ -33,6 +34,20 @@ void PredictScale(const CameraModel& cam, const Eigen::Vector3d& x, const Eigen:
 }
 
 }  // namespace
+
+void WriteTrackerFrames(const std::vector<FrontEndStats::Frame>& frames, const std::string& path) {
+  std::ofstream f(path);
+  f << "t,u,v,w,h,pce,s2d,sigma2d,sk,lost,redetected\n";
+  char buf[256];
+  for (const FrontEndStats::Frame& fr : frames) {
+    const TrackerOutput& o = fr.out;
+    std::snprintf(buf, sizeof buf, "%.6f,%.3f,%.3f,%.3f,%.3f,%.5f,%.5f,%.6f,%.5f,%d,%d\n", fr.t,
+                  o.box.u, o.box.v, o.box.w, o.box.h, o.pce, o.s2d, o.sigma2d, o.sk,
+                  static_cast<int>(o.lost), static_cast<int>(o.redetected));
+    f << buf;
+  }
+  if (!f) throw std::runtime_error("cannot write " + path);
+}
 
 std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::string& sonar_model,
                                       const TrackerOptions& tracker_options, bool use_camera,
@@ -91,7 +106,12 @@ std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::strin
     const auto t0 = std::chrono::steady_clock::now();
     if (i == 0) {
       tracker.Init(frame, *init_box);
-      stats->pce.push_back(1.0);
+      TrackerOutput first;
+      first.box = *init_box;
+      first.pce = 1;
+      first.lost = false;
+      first.z = Eigen::Vector2d(init_box->u, init_box->v);
+      stats->per_frame.push_back({t, first});
       continue;
     }
     // The prior: the EKF's prediction at this frame, projected.
@@ -114,7 +134,7 @@ std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::strin
     const TrackerOutput out = tracker.Update(frame, prior.valid ? &prior : nullptr);
     stats->tracker_seconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    stats->pce.push_back(out.pce);
+    stats->per_frame.push_back({t, out});
     stats->redetections += out.redetected;
     if (out.lost) {
       ++stats->lost_frames;

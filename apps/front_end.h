@@ -22,7 +22,12 @@ struct FrontEndStats {
   // of the box height, and mean centre error in pixels.
   double scale_error = 0, centre_error_px = 0;
   long scored_frames = 0;
-  std::vector<double> pce;  // per frame
+  // The tracker's output at every frame (the first: the initial box), for tracker.csv.
+  struct Frame {
+    double t = 0;
+    TrackerOutput out;
+  };
+  std::vector<Frame> per_frame;
 };
 
 // prior_reset_s: TrackingPrior's reset_after_s (estimator/tracking_prior.h); 0: never.
@@ -30,6 +35,9 @@ constexpr double kPriorResetSeconds = 0.5;
 
 // sigma_3d: how the prior's scale uncertainty is formed: "propagated" (P through s_3D(x)) or
 // "paper" (sqrt(P(3,3)), the paper's choice).
+// tracker.csv (docs/run-format.md): per frame t, box, PCE, s_2D, sigma_2D, s_k, lost, redetected.
+void WriteTrackerFrames(const std::vector<FrontEndStats::Frame>& frames, const std::string& path);
+
 std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::string& sonar_model,
                                       const TrackerOptions& tracker_options, bool use_camera,
                                       bool use_sonar, FrontEndStats* stats,

@@ -241,8 +241,11 @@ int CmdTrack() {
   const camsonar::TrackResult r = camsonar::Track(TrackOptionsFromFlags());
   std::fputs(r.table.c_str(), stdout);
   std::printf(
-      "wrote %s: <estimator>.csv/.tum, metrics.json, positions.png, errors.png, measurements.csv\n",
-      FLAGS_out.c_str());
+      "wrote %s: <estimator>.csv/.tum, metrics.json, positions.png, errors.png, measurements.csv"
+      "%s\n",
+      FLAGS_out.c_str(),
+      std::filesystem::exists(FLAGS_out + "/tracker.csv") ? ", tracker.csv (front end per frame)"
+                                                          : "");
   return 0;
 }
 

@@ -226,6 +226,7 @@ TrackResult Track(const TrackOptions& o) {
 
   OutputDir out(o.out_dir);
   WriteMeasurementLog(log, out.File("measurements.csv"));
+  if (!fe_stats.per_frame.empty()) WriteTrackerFrames(fe_stats.per_frame, out.File("tracker.csv"));
   JsonWriter json;
   json.Begin()
       .String("front_end", front_end)

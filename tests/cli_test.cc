@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -142,6 +143,13 @@ TEST(Cli, TrackWritesEveryEstimatorAndRefusesWhatItCannotDo) {
   EXPECT_NE(testing::ReadText(dir.File("t3/metrics.json")).find("vision_front_end"),
             std::string::npos);
   EXPECT_NE(testing::ReadText(dir.File("t3/measurements.csv")).find("camera"), std::string::npos);
+  {  // the front end per frame: a row for every frame of the run
+    const std::string tracker = testing::ReadText(dir.File("t3/tracker.csv"));
+    EXPECT_EQ(tracker.rfind("t,u,v,w,h,pce,s2d,sigma2d,sk,lost,redetected\n", 0), 0u);
+    const std::string frames = testing::ReadText(dir.File("r/frames.csv"));
+    EXPECT_EQ(std::count(tracker.begin(), tracker.end(), '\n'),
+              std::count(frames.begin(), frames.end(), '\n'));
+  }
   EXPECT_EQ(
       RunCli("track --run=" + dir.File("r") + " --sensors=sonar --out=" + dir.File("t4")).status,
       0);
