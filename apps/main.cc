@@ -69,6 +69,9 @@ DEFINE_string(sequence, "",
               "A run with truth.csv, or an OTB sequence (img/0001.jpg..., groundtruth_rect.txt).");
 DEFINE_string(tracker_options, "",
               "YAML file of tracker options (vision/kcf_tracker.h); empty: defaults.");
+DEFINE_string(prior, "truth",
+              "eval-tracker on our runs: the tracker's prior: truth (blurred by --prior_sigma_px), "
+              "estimator (the sonar localiser and the paper's EKF, as track runs them) or none.");
 DEFINE_double(prior_sigma_px, 10,
               "eval-tracker on our runs: give the tracker a prior from the truth with this spread "
               "(0: none).");
@@ -269,7 +272,9 @@ int CmdEvalTracker() {
   o.sequence = FLAGS_sequence;
   o.out_dir = FLAGS_out;
   o.tracker_options = FLAGS_tracker_options;
+  o.prior = FLAGS_prior;
   o.prior_sigma_px = FLAGS_prior_sigma_px;
+  o.sonar_model = SonarModelPath();
   o.max_frames = FLAGS_max_frames;
   o.peers = FLAGS_peers;
   std::fputs(camsonar::EvalTracker(o).c_str(), stdout);
@@ -360,7 +365,7 @@ const std::map<std::string, Command>& Commands() {
       {"eval-tracker",
        {"our tracker beside OpenCV's KCF, CSRT and MOSSE on the same frames; metrics.json",
         "camsonar eval-tracker --sequence=DIR --out=DIR [--tracker_options=FILE] "
-        "[--prior_sigma_px=10]\n"
+        "[--prior=truth|estimator|none] [--prior_sigma_px=10]\n"
         "DIR is one of our runs (truth.csv) or an OTB sequence (img/0001.jpg..., "
         "groundtruth_rect.txt:\n"
         "x,y,w,h per line, commas, tabs or spaces; NaN,NaN,NaN,NaN for a frame without the "
@@ -380,8 +385,8 @@ const std::map<std::string, Command>& Commands() {
         "up to 2 s. Also writes camsonar_frames.csv, camsonar_occlusions.csv, "
         "pce_histogram.png.\n"
         "With --video=FILE --init=x,y,w,h: a plain video, tracked, written as overlay.avi.",
-        {"sequence", "out", "tracker_options", "prior_sigma_px", "max_frames", "peers", "video",
-         "init"},
+        {"sequence", "out", "tracker_options", "prior", "prior_sigma_px", "sonar_model",
+         "max_frames", "peers", "video", "init"},
         CmdEvalTracker}},
       {"demo",
        {"the main job: simulate the default run when none is given, track it with every estimator",

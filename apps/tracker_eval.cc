@@ -12,6 +12,7 @@
 #include <opencv2/videoio.hpp>
 #include <sstream>
 
+#include "apps/front_end.h"
 #include "apps/plot.h"
 #include "io/input_error.h"
 #include "io/json_writer.h"
@@ -80,6 +81,7 @@ class Sequence {
     ClassifyFrames();
   }
   const std::vector<Frame>& frames() const { return frames_; }
+  const camsonar::Run* run() const { return run_.get(); }
   void ClassifyFrames() {
     for (Frame& f : frames_) f.view = Classify(f.truth, f.visible, camera_.width, camera_.height);
   }
@@ -273,6 +275,23 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
                            static_cast<int>(init.v - init.h / 2), static_cast<int>(init.w),
                            static_cast<int>(init.h));
 
+  if (o.prior != "truth" && o.prior != "estimator" && o.prior != "none")
+    throw std::invalid_argument("--prior must be truth, estimator or none");
+  // With the estimator's prior our tracker runs as `camsonar track` runs it (the GPR sonar
+  // localiser and the paper's EKF steering it, initialised at frame 0 from the run's start
+  // position); it is scored from the same first clear frame as the others.
+  const bool estimator_prior = o.prior == "estimator";
+  std::vector<FrontEndStats::Frame> front_end;
+  FrontEndStats fe_stats;
+  if (estimator_prior) {
+    if (!seq.run()) throw std::invalid_argument("--prior=estimator needs one of our runs");
+    if (seq.run()->sonar.empty())
+      throw InputError(o.sequence, 0, "--prior=estimator needs the run's sonar readings");
+    std::fprintf(stderr, "  eval-tracker: the front ends as track runs them\n");
+    RunFrontEnds(*seq.run(), o.sonar_model, to, true, true, &fe_stats);
+    front_end = fe_stats.per_frame;
+  }
+  const bool truth_prior = o.prior == "truth" && seq.ours() && o.prior_sigma_px > 0;
   KcfTracker ours(to, seq.camera());
   cv::Ptr<cv::Tracker> kcf = cv::TrackerKCF::create(), csrt = cv::TrackerCSRT::create();
   cv::Ptr<cv::legacy::Tracker> mosse = cv::legacy::TrackerMOSSE::create();
@@ -289,7 +308,7 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
     const cv::Mat frame = seq.Read(i);
     if (i < first) continue;
     if (i == first) {
-      ours.Init(frame, init);
+      if (!estimator_prior) ours.Init(frame, init);
       if (o.peers) {
         kcf->init(frame, init_rect);
         csrt->init(frame, init_rect);
@@ -301,12 +320,19 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
       }
       results[0].pce.push_back(1.0);
       results[0].peak.push_back(1.0);
+      if (estimator_prior) {
+        const TrackerOutput& f = front_end[i].out;
+        results[0].boxes.back() = f.box;
+        results[0].lost.back() = f.lost;
+        results[0].pce.back() = f.pce;
+        results[0].peak.back() = f.peak;
+      }
       continue;
     }
     // The prior: what an estimator would predict, here the truth blurred by its uncertainty.
     TrackerPrior prior;
     const PixelBox& tb = frames[i].truth;
-    if (seq.ours() && o.prior_sigma_px > 0 && std::isfinite(tb.u)) {
+    if (truth_prior && std::isfinite(tb.u)) {
       prior.valid = true;
       prior.uv = Eigen::Vector2d(tb.u + rng.Normal(0, o.prior_sigma_px),
                                  tb.v + rng.Normal(0, o.prior_sigma_px));
@@ -315,7 +341,8 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
       prior.scale_sigma = 0.05 * prior.scale;
     }
     auto t0 = Clock::now();
-    const TrackerOutput out = ours.Update(frame, prior.valid ? &prior : nullptr);
+    const TrackerOutput out =
+        estimator_prior ? front_end[i].out : ours.Update(frame, prior.valid ? &prior : nullptr);
     results[0].seconds += std::chrono::duration<double>(Clock::now() - t0).count();
     results[0].boxes.push_back(out.box);
     results[0].lost.push_back(out.lost);
@@ -343,6 +370,10 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
     for (Result& r : results) ++r.updates;
     if ((i - first) % 250 == 0) std::fprintf(stderr, "  eval-tracker: frame %zu / %zu\n", i, n);
   }
+  if (estimator_prior) {  // the front end's own timing, over every frame it tracked
+    results[0].seconds = fe_stats.tracker_seconds;
+    results[0].updates = static_cast<long>(front_end.size()) - 1;
+  }
 
   OutputDir out(o.out_dir);
   const std::vector<Absence> occlusions =
@@ -356,7 +387,8 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
   json.Begin()
       .String("sequence", o.sequence)
       .Number("frames", n - first)
-      .Number("prior_sigma_px", seq.ours() ? o.prior_sigma_px : 0);
+      .String("prior", seq.ours() ? (truth_prior || estimator_prior ? o.prior : "none") : "none")
+      .Number("prior_sigma_px", truth_prior ? o.prior_sigma_px : 0);
   json.String("options", to.ToString());
   std::string table;
   char buf[256];

@@ -11,9 +11,14 @@ struct TrackerEvalOptions {
       sequence;  // one of our runs (with truth.csv) or an OTB sequence (img/, groundtruth_rect.txt)
   std::string out_dir;
   std::string tracker_options;  // YAML of TrackerOptions; empty: defaults
-  double prior_sigma_px = 10;   // our runs: a prior from the truth with this spread (0: no prior)
-  int max_frames = 0;           // 0: all
-  bool peers = true;            // also run OpenCV's KCF, CSRT and MOSSE
+  // Our runs: the tracker's prior. "truth": the truth blurred by prior_sigma_px (0: no prior);
+  // "estimator": the sonar localiser and the paper's EKF, as `camsonar track` runs them;
+  // "none".
+  std::string prior = "truth";
+  double prior_sigma_px = 10;
+  std::string sonar_model;  // for prior = estimator
+  int max_frames = 0;       // 0: all
+  bool peers = true;        // also run OpenCV's KCF, CSRT and MOSSE
 };
 
 std::string EvalTracker(const TrackerEvalOptions& options);

@@ -166,6 +166,18 @@ TEST(Cli, EvalTrackerOnARunAndOnAPlainVideo) {
     EXPECT_NE(metrics.find(key), std::string::npos) << key;
   }
   EXPECT_TRUE(std::filesystem::exists(dir.File("e/pce_histogram.png")));
+  // With the estimator's prior (the front ends as track runs them), and a bad --prior.
+  const Result pe = RunCli("eval-tracker --sequence=" + dir.File("r") +
+                           " --prior=estimator --peers=false --out=" + dir.File("pe"));
+  ASSERT_EQ(pe.status, 0) << pe.output;
+  const std::string pm = testing::ReadText(dir.File("pe/metrics.json"));
+  EXPECT_NE(pm.find("\"prior\": \"estimator\""), std::string::npos) << pm;
+  EXPECT_EQ(pm.find("opencv_kcf"), std::string::npos);
+  EXPECT_EQ(RunCli("eval-tracker --sequence=" + dir.File("r") +
+                   " --prior=oracle --out=" + dir.File("pe2"))
+                .status,
+            2);
+  EXPECT_FALSE(std::filesystem::exists(dir.File("pe2")));
   const Result v = RunCli("eval-tracker --video=" + dir.File("r/frames.avi") +
                           " --init=250,100,70,230 --out=" + dir.File("v"));
   ASSERT_EQ(v.status, 0) << v.output;

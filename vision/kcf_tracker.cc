@@ -98,6 +98,7 @@ TrackerOptions TrackerOptions::Load(const std::string& path) {
   num("color_names_pca_rate", 0, 1, &o.color_names_pca_rate);
   num("pce_threshold", 0, 1, &o.pce_threshold);
   num("reacquire_pce", 0, 1, &o.reacquire_pce);
+  num("reacquire_radius", 0, 100, &o.reacquire_radius);
   integer("num_scales", 1, 65, &o.num_scales);
   num("scale_step", 1.0, 1.5, &o.scale_step);
   num("scale_sigma_factor", 0.01, 10, &o.scale_sigma_factor);
@@ -120,8 +121,9 @@ std::string TrackerOptions::ToString() const {
         : color_names_reduction == ColorNamesReduction::kPcaAtInit  ? "pca_init"
                                                                     : "adaptive_pca")
     << ", color_names_pca_rate " << color_names_pca_rate << ", pce_threshold " << pce_threshold
-    << ", reacquire_pce " << reacquire_pce << ", scales " << num_scales << " x " << scale_step
-    << ", prior_gate " << prior_gate << ", q_c " << q_c;
+    << ", reacquire_pce " << reacquire_pce << ", reacquire_radius " << reacquire_radius
+    << ", scales " << num_scales << " x " << scale_step << ", prior_gate " << prior_gate << ", q_c "
+    << q_c;
   return s.str();
 }
 
@@ -430,8 +432,17 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
   Detection det = Detect(frame, centre_, &response_);
   // With a prior to confirm it, a detection inside the gate counts from the lower re-acquisition
   // threshold (a person emerging from behind an occluder); models learn only above pce_threshold.
-  const double accept = use_prior ? std::min(o_.reacquire_pce, o_.pce_threshold) : o_.pce_threshold;
-  bool ok = det.pce >= accept && gated_in(det.centre);
+  // A weak detection (reacquire_pce <= PCE < pce_threshold) must also lie within
+  // reacquire_radius box widths of the prediction: when the prior is wide, a weak peak
+  // somewhere in its gate is more likely clutter than the person.
+  const double weak_radius = o_.reacquire_radius * target_.width * scale_;
+  auto accepted = [&](const Detection& d) {
+    if (!gated_in(d.centre)) return false;
+    if (d.pce >= o_.pce_threshold) return true;
+    if (!use_prior || d.pce < o_.reacquire_pce) return false;
+    return std::hypot(d.centre.x - prior->uv.x(), d.centre.y - prior->uv.y()) <= weak_radius;
+  };
+  bool ok = accepted(det);
   if (!ok) {
     // Re-detection: a grid of windows around the prior's prediction (spread by its
     // uncertainty) or, without one, around the last position.
@@ -452,7 +463,7 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
             around + cv::Point2d((j - (g - 1) / 2.0) * sx, (i - (g - 1) / 2.0) * sy);
         cv::Mat r;
         const Detection d = Detect(frame, c, &r);
-        if (d.pce >= accept && gated_in(d.centre) && d.pce > best.pce) best = d;
+        if (accepted(d) && d.pce > best.pce) best = d;
       }
     }
     if (best.pce > 0) {

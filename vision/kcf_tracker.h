@@ -44,6 +44,9 @@ struct TrackerOptions {
   // PCE: fully hidden frames measure mostly below 0.09 here, clear ones above 0.22; chosen on the
   // simulated runs of docs/vision.md (0.10 re-acquires more, flags fewer hidden frames).
   double reacquire_pce = 0.11;
+  // ... and only within this many box widths of the prior's prediction (the gate alone grows
+  // with the prior's uncertainty). Large: the gate alone decides.
+  double reacquire_radius = 0.5;
   // DSST scale filter.
   int num_scales = 33;
   double scale_step = 1.02;
