@@ -52,7 +52,7 @@ void WriteTrackerFrames(const std::vector<FrontEndStats::Frame>& frames, const s
 std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::string& sonar_model,
                                       const TrackerOptions& tracker_options, bool use_camera,
                                       bool use_sonar, FrontEndStats* stats,
-                                      const std::string& sigma_3d, double prior_reset_s) {
+                                      const std::string& sigma_3d) {
   if (sigma_3d != "propagated" && sigma_3d != "paper") {
     throw std::invalid_argument("--sigma_3d must be propagated or paper");
   }
@@ -73,7 +73,6 @@ std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::strin
   eo.initial_position = c.initial_position;
   TrackingPriorOptions po;
   po.ekf = eo;
-  po.reset_after_s = prior_reset_s;
   TrackingPrior filter(sensors, po);
   const auto init_box =
       BoxFromPodPosition(c.camera, c.initial_position, c.person_height_m);  // eq. (initial)

@@ -30,18 +30,16 @@ struct FrontEndStats {
   std::vector<Frame> per_frame;
 };
 
-// prior_reset_s: TrackingPrior's reset_after_s (estimator/tracking_prior.h); 0: never.
-constexpr double kPriorResetSeconds = 0.5;
-
-// sigma_3d: how the prior's scale uncertainty is formed: "propagated" (P through s_3D(x)) or
-// "paper" (sqrt(P(3,3)), the paper's choice).
 // tracker.csv (docs/run-format.md): per frame t, box, PCE, s_2D, sigma_2D, s_k, lost, redetected.
 void WriteTrackerFrames(const std::vector<FrontEndStats::Frame>& frames, const std::string& path);
+
+// The tracker's prior is a TrackingPrior (estimator/tracking_prior.h) with its default options.
+// sigma_3d: how the prior's scale uncertainty is formed: "propagated" (P through s_3D(x)) or
+// "paper" (sqrt(P(3,3)), the paper's choice).
 
 std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::string& sonar_model,
                                       const TrackerOptions& tracker_options, bool use_camera,
                                       bool use_sonar, FrontEndStats* stats,
-                                      const std::string& sigma_3d = "propagated",
-                                      double prior_reset_s = kPriorResetSeconds);
+                                      const std::string& sigma_3d = "propagated");
 
 }  // namespace camsonar

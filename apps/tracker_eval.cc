@@ -34,15 +34,30 @@ struct Frame {
   View view = View::kClear;
 };
 
+// Area shared by two boxes, px^2.
+double Overlap(const PixelBox& a, const PixelBox& b) {
+  const double x0 = std::max(a.u - a.w / 2, b.u - b.w / 2),
+               x1 = std::min(a.u + a.w / 2, b.u + b.w / 2);
+  const double y0 = std::max(a.v - a.h / 2, b.v - b.h / 2),
+               y1 = std::min(a.v + a.h / 2, b.v + b.h / 2);
+  return std::max(0.0, x1 - x0) * std::max(0.0, y1 - y0);
+}
+
+double IoU(const PixelBox& a, const PixelBox& b) {
+  const double inter = Overlap(a, b);
+  const double uni = a.w * a.h + b.w * b.h - inter;
+  return uni > 0 ? inter / uni : 0;
+}
+
 // Clear: more than 90% of the person visible; occluded: less than 5% visible while at least half
 // of the truth box lies inside the image; out of view: less than 5% visible otherwise.
 View Classify(const PixelBox& b, double visible, int width, int height) {
   if (!std::isfinite(b.u) || !(b.w > 0 && b.h > 0)) return View::kOutOfView;
   if (visible > 0.9) return View::kClear;
   if (visible >= 0.05) return View::kPartly;
-  const double x0 = std::max(0.0, b.u - b.w / 2), x1 = std::min<double>(width, b.u + b.w / 2);
-  const double y0 = std::max(0.0, b.v - b.h / 2), y1 = std::min<double>(height, b.v + b.h / 2);
-  const double inside = std::max(0.0, x1 - x0) * std::max(0.0, y1 - y0) / (b.w * b.h);
+  const PixelBox image{width / 2.0, height / 2.0, static_cast<double>(width),
+                       static_cast<double>(height)};
+  const double inside = Overlap(b, image) / (b.w * b.h);
   return inside >= 0.5 ? View::kOccluded : View::kOutOfView;
 }
 
@@ -78,13 +93,10 @@ class Sequence {
           throw InputError(dir + "/" + run_->config.video_file, 0, "cannot open video");
       }
     }
-    ClassifyFrames();
+    for (Frame& f : frames_) f.view = Classify(f.truth, f.visible, camera_.width, camera_.height);
   }
   const std::vector<Frame>& frames() const { return frames_; }
   const camsonar::Run* run() const { return run_.get(); }
-  void ClassifyFrames() {
-    for (Frame& f : frames_) f.view = Classify(f.truth, f.visible, camera_.width, camera_.height);
-  }
   bool ours() const { return run_ != nullptr; }
   const CameraModel& camera() const { return camera_; }
   cv::Mat Read(size_t i) {
@@ -180,16 +192,6 @@ class Sequence {
   cv::VideoCapture cap_;
   CameraModel camera_;
 };
-
-double IoU(const PixelBox& a, const PixelBox& b) {
-  const double x0 = std::max(a.u - a.w / 2, b.u - b.w / 2),
-               x1 = std::min(a.u + a.w / 2, b.u + b.w / 2);
-  const double y0 = std::max(a.v - a.h / 2, b.v - b.h / 2),
-               y1 = std::min(a.v + a.h / 2, b.v + b.h / 2);
-  const double inter = std::max(0.0, x1 - x0) * std::max(0.0, y1 - y0);
-  const double uni = a.w * a.h + b.w * b.h - inter;
-  return uni > 0 ? inter / uni : 0;
-}
 
 // Hidden behind something while in view (out of view is not an occlusion).
 bool Hidden(const Frame& f) { return f.view == View::kOccluded; }
@@ -304,55 +306,52 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
   }
   Rng rng(7, 70);
   using Clock = std::chrono::steady_clock;
+  // With the estimator's prior our tracker has already run; frames are read for the peers only.
+  const bool read_frames = !estimator_prior || o.peers;
   for (size_t i = 0; i < n; ++i) {
-    const cv::Mat frame = seq.Read(i);
+    const cv::Mat frame = read_frames ? seq.Read(i) : cv::Mat();
     if (i < first) continue;
-    if (i == first) {
-      if (!estimator_prior) ours.Init(frame, init);
-      if (o.peers) {
-        kcf->init(frame, init_rect);
-        csrt->init(frame, init_rect);
-        mosse->init(frame, cv::Rect2d(init_rect));
+    TrackerOutput out;
+    if (estimator_prior) {
+      out = front_end[i].out;
+    } else if (i == first) {
+      ours.Init(frame, init);
+      out.box = init;
+      out.pce = out.peak = 1.0;
+      out.lost = false;
+    } else {
+      // The prior: what an estimator would predict, here the truth blurred by its uncertainty.
+      TrackerPrior prior;
+      const PixelBox& tb = frames[i].truth;
+      if (truth_prior && std::isfinite(tb.u)) {
+        prior.valid = true;
+        prior.uv = Eigen::Vector2d(tb.u + rng.Normal(0, o.prior_sigma_px),
+                                   tb.v + rng.Normal(0, o.prior_sigma_px));
+        prior.covariance = o.prior_sigma_px * o.prior_sigma_px * Eigen::Matrix2d::Identity();
+        prior.scale = tb.h / init.h;
+        prior.scale_sigma = 0.05 * prior.scale;
       }
-      for (Result& r : results) {
-        r.boxes.push_back(init);
-        r.lost.push_back(false);
-      }
-      results[0].pce.push_back(1.0);
-      results[0].peak.push_back(1.0);
-      if (estimator_prior) {
-        const TrackerOutput& f = front_end[i].out;
-        results[0].boxes.back() = f.box;
-        results[0].lost.back() = f.lost;
-        results[0].pce.back() = f.pce;
-        results[0].peak.back() = f.peak;
-      }
-      continue;
+      const auto t0 = Clock::now();
+      out = ours.Update(frame, prior.valid ? &prior : nullptr);
+      results[0].seconds += std::chrono::duration<double>(Clock::now() - t0).count();
     }
-    // The prior: what an estimator would predict, here the truth blurred by its uncertainty.
-    TrackerPrior prior;
-    const PixelBox& tb = frames[i].truth;
-    if (truth_prior && std::isfinite(tb.u)) {
-      prior.valid = true;
-      prior.uv = Eigen::Vector2d(tb.u + rng.Normal(0, o.prior_sigma_px),
-                                 tb.v + rng.Normal(0, o.prior_sigma_px));
-      prior.covariance = o.prior_sigma_px * o.prior_sigma_px * Eigen::Matrix2d::Identity();
-      prior.scale = tb.h / init.h;
-      prior.scale_sigma = 0.05 * prior.scale;
-    }
-    auto t0 = Clock::now();
-    const TrackerOutput out =
-        estimator_prior ? front_end[i].out : ours.Update(frame, prior.valid ? &prior : nullptr);
-    results[0].seconds += std::chrono::duration<double>(Clock::now() - t0).count();
     results[0].boxes.push_back(out.box);
     results[0].lost.push_back(out.lost);
     results[0].pce.push_back(out.pce);
     results[0].peak.push_back(out.peak);
-    if (o.peers) {
+    if (o.peers && i == first) {
+      kcf->init(frame, init_rect);
+      csrt->init(frame, init_rect);
+      mosse->init(frame, cv::Rect2d(init_rect));
+      for (size_t k = 1; k < results.size(); ++k) {
+        results[k].boxes.push_back(init);
+        results[k].lost.push_back(false);
+      }
+    } else if (o.peers) {
       int k = 1;
       for (cv::Tracker* t : {kcf.get(), csrt.get()}) {
         cv::Rect r;
-        t0 = Clock::now();
+        const auto t0 = Clock::now();
         const bool ok = t->update(frame, r);
         results[k].seconds += std::chrono::duration<double>(Clock::now() - t0).count();
         results[k].boxes.push_back({r.x + r.width / 2.0, r.y + r.height / 2.0,
@@ -361,12 +360,13 @@ std::string EvalTracker(const TrackerEvalOptions& o) {
         ++k;
       }
       cv::Rect2d r2;
-      t0 = Clock::now();
+      const auto t0 = Clock::now();
       const bool ok = mosse->update(frame, r2);
       results[3].seconds += std::chrono::duration<double>(Clock::now() - t0).count();
       results[3].boxes.push_back({r2.x + r2.width / 2, r2.y + r2.height / 2, r2.width, r2.height});
       results[3].lost.push_back(!ok);
     }
+    if (i == first) continue;
     for (Result& r : results) ++r.updates;
     if ((i - first) % 250 == 0) std::fprintf(stderr, "  eval-tracker: frame %zu / %zu\n", i, n);
   }

@@ -37,8 +37,8 @@ bool TrackingPrior::Predict(double t, Eigen::Vector3d* x, Eigen::Matrix3d* P) co
   if (ekf_->steps().empty()) return false;
   const Ekf::Step& last = ekf_->steps().back();
   const double dt = std::max(0.0, t - last.t);
-  const StateVector xp = o_.ekf.motion.Transition(dt) * last.x;
   const StateMatrix F = o_.ekf.motion.Transition(dt);
+  const StateVector xp = F * last.x;
   const StateMatrix Pp = F * last.P * F.transpose() + o_.ekf.motion.ProcessNoise(dt);
   *x = xp.head<3>();
   *P = Pp.topLeftCorner<3, 3>();

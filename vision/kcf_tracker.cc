@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -58,6 +59,9 @@ double Parabola(double left, double centre, double right) {
   return std::abs(d) < 1e-12 ? 0.0 : std::clamp(0.5 * (left - right) / d, -0.5, 0.5);
 }
 
+// YAML names of ColorNamesReduction, in the enum's order.
+const std::string kReductionNames[] = {"first_columns", "pca_init", "adaptive_pca"};
+
 }  // namespace
 
 TrackerOptions TrackerOptions::Load(const std::string& path) {
@@ -84,16 +88,12 @@ TrackerOptions TrackerOptions::Load(const std::string& path) {
   o.color_names = cn != 0;
   if (const cv::FileNode n = fs["color_names_reduction"]; !n.empty()) {
     const std::string v = n.isString() ? static_cast<std::string>(n) : std::string();
-    if (v == "first_columns") {
-      o.color_names_reduction = ColorNamesReduction::kFirstColumns;
-    } else if (v == "pca_init") {
-      o.color_names_reduction = ColorNamesReduction::kPcaAtInit;
-    } else if (v == "adaptive_pca") {
-      o.color_names_reduction = ColorNamesReduction::kAdaptivePca;
-    } else {
+    const auto it = std::find(std::begin(kReductionNames), std::end(kReductionNames), v);
+    if (it == std::end(kReductionNames)) {
       throw InputError(path, 0,
                        "color_names_reduction must be first_columns, pca_init or adaptive_pca");
     }
+    o.color_names_reduction = static_cast<ColorNamesReduction>(it - std::begin(kReductionNames));
   }
   num("color_names_pca_rate", 0, 1, &o.color_names_pca_rate);
   num("pce_threshold", 0, 1, &o.pce_threshold);
@@ -116,10 +116,7 @@ std::string TrackerOptions::ToString() const {
   s << "cell " << cell << ", padding " << padding << ", lambda " << lambda << ", kernel_sigma "
     << kernel_sigma << ", output_sigma_factor " << output_sigma_factor << ", interp " << interp
     << ", template_max_cells " << template_max_cells << ", color_names " << color_names
-    << ", color_names_reduction "
-    << (color_names_reduction == ColorNamesReduction::kFirstColumns ? "first_columns"
-        : color_names_reduction == ColorNamesReduction::kPcaAtInit  ? "pca_init"
-                                                                    : "adaptive_pca")
+    << ", color_names_reduction " << kReductionNames[static_cast<int>(color_names_reduction)]
     << ", color_names_pca_rate " << color_names_pca_rate << ", pce_threshold " << pce_threshold
     << ", reacquire_pce " << reacquire_pce << ", reacquire_radius " << reacquire_radius
     << ", scales " << num_scales << " x " << scale_step << ", prior_gate " << prior_gate << ", q_c "
