@@ -20,9 +20,10 @@ find_package(glog REQUIRED)
 # Where the shipped scenes live, so the CLI finds them from the build tree without flags.
 set(CAMSONAR_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
+add_subdirectory(models)
+add_subdirectory(io)
 add_subdirectory(vision)
 add_subdirectory(sonar)
-add_subdirectory(io)
 add_subdirectory(problems)
 add_subdirectory(estimator)
 add_subdirectory(sim)

@@ -68,7 +68,7 @@ std::vector<Measurement> RunFrontEnds(const camsonar::Run& run, const std::strin
   if (!use_camera) return sonar;
 
   // The paper's EKF, random walk, supplies each frame's prior.
-  const SensorSuite sensors = SensorSuite::FromRun(c);
+  const SensorSuite sensors = SensorSuite::FromModels(c.camera, c.sonar);
   EstimatorOptions eo;
   eo.initial_position = c.initial_position;
   TrackingPriorOptions po;

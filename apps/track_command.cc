@@ -171,7 +171,7 @@ TrackResult Track(const TrackOptions& o) {
   if (log.empty())
     throw InputError(o.run_dir.empty() ? o.measurements : o.run_dir, 0, "no measurements to track");
 
-  SensorSuite sensors = SensorSuite::FromRun(config);
+  SensorSuite sensors = SensorSuite::FromModels(config.camera, config.sonar);
   sensors.Enable(o.camera, o.sonar);
   EstimatorOptions eo;
   eo.motion.model = o.motion;

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "io/measurement_log.h"
+#include "models/measurement.h"
 #include "problems/motion_model.h"
 
 namespace camsonar {

@@ -9,8 +9,6 @@ const std::vector<std::string> kHeader = {"arrival_t", "t",   "sensor", "z0",
                                           "z1",        "c00", "c01",    "c11"};
 }
 
-const char* SensorName(Sensor s) { return s == Sensor::kCamera ? "camera" : "sonar"; }
-
 std::vector<Measurement> ReadMeasurementLog(const std::string& path) {
   std::vector<Measurement> out;
   double last_arrival = -1e300;

@@ -6,23 +6,12 @@
 // it became available, so a log can carry late, out-of-order measurements.
 #pragma once
 
-#include <Eigen/Core>
 #include <string>
 #include <vector>
 
+#include "models/measurement.h"
+
 namespace camsonar {
-
-enum class Sensor { kCamera, kSonar };
-
-const char* SensorName(Sensor s);
-
-struct Measurement {
-  double arrival_t = 0;
-  double t = 0;
-  Sensor sensor = Sensor::kCamera;
-  Eigen::Vector2d z = Eigen::Vector2d::Zero();
-  Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();
-};
 
 std::vector<Measurement> ReadMeasurementLog(const std::string& path);
 void WriteMeasurementLog(const std::vector<Measurement>& log, const std::string& path);

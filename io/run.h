@@ -10,8 +10,9 @@
 #include <vector>
 
 #include "io/measurement_log.h"
-#include "sonar/sonar_model.h"
-#include "vision/camera_model.h"
+#include "models/box_model.h"
+#include "models/camera_model.h"
+#include "models/sonar_model.h"
 
 namespace camsonar {
 

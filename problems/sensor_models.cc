@@ -2,10 +2,10 @@
 
 namespace camsonar {
 
-SensorSuite SensorSuite::FromRun(const RunConfig& config) {
+SensorSuite SensorSuite::FromModels(const CameraModel& camera, const SonarArray& sonar) {
   return SensorSuite(
-      std::make_unique<ModelSensor<CameraProjection>>(CameraProjection{config.camera}),
-      std::make_unique<ModelSensor<SonarProjection>>(SonarProjection{config.sonar.Origin()}));
+      std::make_unique<ModelSensor<CameraProjection>>(CameraProjection{camera}),
+      std::make_unique<ModelSensor<SonarProjection>>(SonarProjection{sonar.Origin()}));
 }
 
 }  // namespace camsonar

@@ -7,11 +7,9 @@
 
 #include <memory>
 
-#include "io/measurement_log.h"
-#include "io/run.h"
+#include "models/measurement.h"
+#include "models/projections.h"
 #include "problems/whitening.h"
-#include "sonar/sonar_model.h"
-#include "vision/camera_model.h"
 
 namespace camsonar {
 
@@ -50,36 +48,6 @@ struct WhitenedMeasurementResidual {
   Eigen::Matrix2d sqrt_information;
 };
 
-// eq. (camera_measure) as a templated callable.
-struct CameraProjection {
-  CameraModel camera;
-  template <typename T>
-  bool Evaluate(const Eigen::Matrix<T, 3, 1>& p, Eigen::Matrix<T, 2, 1>* uv) const {
-    return ProjectToPixel(camera, p, uv);
-  }
-};
-
-// eq. (sonar_measure), measured from the receiver line's centre.
-struct SonarProjection {
-  Eigen::Vector3d origin;
-  template <typename T>
-  bool Evaluate(const Eigen::Matrix<T, 3, 1>& p, Eigen::Matrix<T, 2, 1>* z) const {
-    *z = SonarMeasurementModel<T>(p - origin.cast<T>());
-    return true;
-  }
-};
-
-// z = A p + b: for closed-form tests of the estimators on a linear-Gaussian model.
-struct LinearProjection {
-  Eigen::Matrix<double, 2, 3> A;
-  Eigen::Vector2d b;
-  template <typename T>
-  bool Evaluate(const Eigen::Matrix<T, 3, 1>& p, Eigen::Matrix<T, 2, 1>* z) const {
-    *z = A.cast<T>() * p + b.cast<T>();
-    return true;
-  }
-};
-
 // A SensorModel from any of the callables above: Jacobians through dual numbers.
 template <typename Model>
 class ModelSensor : public SensorModel {
@@ -87,16 +55,7 @@ class ModelSensor : public SensorModel {
   explicit ModelSensor(const Model& model) : model_(model) {}
   bool Predict(const Eigen::Vector3d& p, Eigen::Vector2d* z,
                Eigen::Matrix<double, 2, 3>* H) const override {
-    using Jet = ceres::Jet<double, 3>;
-    Eigen::Matrix<Jet, 3, 1> pj;
-    for (int i = 0; i < 3; ++i) pj(i) = Jet(p(i), i);
-    Eigen::Matrix<Jet, 2, 1> out;
-    if (!model_.Evaluate(pj, &out)) return false;
-    for (int r = 0; r < 2; ++r) {
-      (*z)(r) = out(r).a;
-      if (H) H->row(r) = out(r).v.transpose();
-    }
-    return z->allFinite();
+    return EvaluateWithJacobian(model_, p, z, H);
   }
   ceres::CostFunction* Residual(const Measurement& m, int state_dim) const override {
     if (state_dim == 3) return WhitenedMeasurementResidual<Model, 3>::Create(model_, m);
@@ -113,7 +72,8 @@ class SensorSuite {
  public:
   SensorSuite(std::unique_ptr<SensorModel> camera, std::unique_ptr<SensorModel> sonar)
       : camera_(std::move(camera)), sonar_(std::move(sonar)) {}
-  static SensorSuite FromRun(const RunConfig& config);
+  // The camera and the sonar array of a rig.
+  static SensorSuite FromModels(const CameraModel& camera, const SonarArray& sonar);
   const SensorModel& For(Sensor s) const { return s == Sensor::kCamera ? *camera_ : *sonar_; }
   bool enabled(Sensor s) const { return s == Sensor::kCamera ? camera_enabled_ : sonar_enabled_; }
   void Enable(bool camera, bool sonar) {

@@ -9,7 +9,7 @@
 
 #include <vector>
 
-#include "io/measurement_log.h"
+#include "models/measurement.h"
 #include "problems/motion_model.h"
 #include "problems/sensor_models.h"
 

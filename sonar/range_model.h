@@ -6,7 +6,7 @@
 #include <array>
 #include <cmath>
 
-#include "sonar/sonar_model.h"
+#include "models/sonar_model.h"
 
 namespace camsonar {
 

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
 // clang-format off
-#include "vision/camera_model.h"  // Eigen before OpenCV's Eigen bridge
+#include "models/box_model.h"
+#include "models/camera_model.h"
+#include "problems/sensor_models.h"  // Eigen before OpenCV's Eigen bridge
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 // clang-format on
@@ -75,13 +77,18 @@ TEST(CameraModel, MatchesOpenCvProjectPoints) {
   }
 }
 
+// Through the path the EKF and the fixed-lag gate use: SensorSuite -> ModelSensor::Predict.
 TEST(CameraModel, JacobianMatchesNumericDifferentiation) {
   const CameraModel cam = TestCamera();
+  const SensorSuite sensors = SensorSuite::FromModels(cam, SonarArray());
   for (const Eigen::Vector3d& x : {Eigen::Vector3d(2.0, 0.3, -0.1), Eigen::Vector3d(6.5, -1.4, 0.6),
                                    Eigen::Vector3d(1.6, 0.8, 0.2)}) {
     Eigen::Vector2d uv;
     Eigen::Matrix<double, 2, 3> J;
-    ASSERT_TRUE(ProjectToPixelWithJacobian(cam, x, &uv, &J));
+    ASSERT_TRUE(sensors.For(Sensor::kCamera).Predict(x, &uv, &J));
+    Eigen::Vector2d direct;
+    ASSERT_TRUE(ProjectToPixel(cam, x, &direct));
+    EXPECT_NEAR((uv - direct).norm(), 0, 1e-12);
     const double h = 1e-6;
     for (int k = 0; k < 3; ++k) {
       Eigen::Vector3d xp = x, xm = x;

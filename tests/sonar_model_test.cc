@@ -1,6 +1,8 @@
-#include "sonar/sonar_model.h"
+#include "models/sonar_model.h"
 
 #include <gtest/gtest.h>
+
+#include "problems/sensor_models.h"
 
 namespace camsonar {
 namespace {
@@ -14,10 +16,18 @@ SonarArray TestArray() {
   return a;
 }
 
+// h_U and H_U through the path the EKF uses: SensorSuite -> ModelSensor::Predict.
+Eigen::Vector2d Predict(const SonarArray& a, const Eigen::Vector3d& x,
+                        Eigen::Matrix<double, 2, 3>* J) {
+  const SensorSuite sensors = SensorSuite::FromModels(CameraModel(), a);
+  Eigen::Vector2d z;
+  EXPECT_TRUE(sensors.For(Sensor::kSonar).Predict(x, &z, J));
+  return z;
+}
+
 TEST(SonarModel, ClosedForm) {
   const SonarArray a = TestArray();
-  Eigen::Vector2d z;
-  SonarMeasurementWithJacobian(a, Eigen::Vector3d(3.1, 0.4, 0.45), &z, nullptr);
+  const Eigen::Vector2d z = Predict(a, Eigen::Vector3d(3.1, 0.4, 0.45), nullptr);
   // Relative to the array centre (0.1, 0, 0.05): x = 3, y = 0.4, z = 0.4 -> (sqrt(9.16), 0.4).
   EXPECT_NEAR(z(0), std::sqrt(9.16), 1e-12);
   EXPECT_NEAR(z(1), 0.4, 1e-12);
@@ -27,17 +37,16 @@ TEST(SonarModel, JacobianMatchesNumericDifferentiation) {
   const SonarArray a = TestArray();
   for (const Eigen::Vector3d& x :
        {Eigen::Vector3d(2.0, 0.3, -0.1), Eigen::Vector3d(6.5, -1.4, 0.6)}) {
-    Eigen::Vector2d z;
     Eigen::Matrix<double, 2, 3> J;
-    SonarMeasurementWithJacobian(a, x, &z, &J);
+    Predict(a, x, &J);
     const double h = 1e-6;
     for (int k = 0; k < 3; ++k) {
       Eigen::Vector3d xp = x, xm = x;
       xp(k) += h;
       xm(k) -= h;
-      Eigen::Vector2d zp, zm;
-      SonarMeasurementWithJacobian(a, xp, &zp, nullptr);
-      SonarMeasurementWithJacobian(a, xm, &zm, nullptr);
+      // The plain double model, relative to the array's centre.
+      const Eigen::Vector2d zp = SonarMeasurementModel<double>(xp - a.Origin());
+      const Eigen::Vector2d zm = SonarMeasurementModel<double>(xm - a.Origin());
       const Eigen::Vector2d numeric = (zp - zm) / (2 * h);
       EXPECT_NEAR(J(0, k), numeric(0), 1e-7);
       EXPECT_NEAR(J(1, k), numeric(1), 1e-7);

@@ -18,13 +18,9 @@ add_custom_command(
   COMMENT "Extracting the Color Names table from ${CAMSONAR_OPENCV_TRACKING_LIB}")
 add_custom_target(color_names_table DEPENDS "${CAMSONAR_CN_TABLE}")
 
-add_library(camsonar_vision camera_model.cc)
-target_include_directories(camsonar_vision PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(camsonar_vision PUBLIC Eigen3::Eigen Ceres::ceres)
-
 # The tracker front end: features, KCF with PCE, DSST scale, re-detection.
-add_library(camsonar_tracker features.cc kcf_tracker.cc)
-add_dependencies(camsonar_tracker color_names_table)
-target_include_directories(camsonar_tracker PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(camsonar_tracker PRIVATE CAMSONAR_CN_TABLE="${CAMSONAR_CN_TABLE}")
-target_link_libraries(camsonar_tracker PUBLIC camsonar_vision camsonar_io opencv_core opencv_imgproc)
+add_library(camsonar_vision features.cc kcf_tracker.cc)
+add_dependencies(camsonar_vision color_names_table)
+target_include_directories(camsonar_vision PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(camsonar_vision PRIVATE CAMSONAR_CN_TABLE="${CAMSONAR_CN_TABLE}")
+target_link_libraries(camsonar_vision PUBLIC camsonar_models camsonar_io opencv_core opencv_imgproc)

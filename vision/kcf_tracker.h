@@ -11,7 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "vision/camera_model.h"
+#include "models/box_model.h"
+#include "models/camera_model.h"
 
 namespace camsonar {
 

@@ -8,6 +8,6 @@ function(camsonar_bench name)
   target_link_libraries(${name} PRIVATE ${ARGN} benchmark::benchmark)
 endfunction()
 
-camsonar_bench(sonar_bench camsonar_sonar_localiser camsonar_sim)
+camsonar_bench(sonar_bench camsonar_sonar camsonar_sim)
 camsonar_bench(estimator_bench camsonar_estimator camsonar_sim)
-camsonar_bench(tracker_bench camsonar_tracker camsonar_sim opencv_tracking)
+camsonar_bench(tracker_bench camsonar_vision camsonar_sim opencv_tracking)

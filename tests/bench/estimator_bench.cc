@@ -50,7 +50,7 @@ EstimatorOptions Options(const RunConfig& config) {
 
 void BM_EkfUpdates(benchmark::State& state) {
   const Problem& p = Log(10);
-  const SensorSuite sensors = SensorSuite::FromRun(p.config);
+  const SensorSuite sensors = SensorSuite::FromModels(p.config.camera, p.config.sonar);
   for (auto _ : state) {
     Ekf ekf(sensors, Options(p.config));
     for (const Measurement& m : p.log) ekf.Add(m);
@@ -61,7 +61,7 @@ void BM_EkfUpdates(benchmark::State& state) {
 
 void BM_FixedLagStep(benchmark::State& state) {
   const Problem& p = Log(10);
-  const SensorSuite sensors = SensorSuite::FromRun(p.config);
+  const SensorSuite sensors = SensorSuite::FromModels(p.config.camera, p.config.sonar);
   std::vector<double> t;
   size_t max_window = 0;
   for (auto _ : state) {
@@ -82,7 +82,7 @@ void BM_FixedLagStep(benchmark::State& state) {
 
 void BM_Batch(benchmark::State& state) {
   const Problem& p = Log(static_cast<int>(state.range(0)));
-  const SensorSuite sensors = SensorSuite::FromRun(p.config);
+  const SensorSuite sensors = SensorSuite::FromModels(p.config.camera, p.config.sonar);
   const EstimatorOptions o = Options(p.config);
   Ekf ekf(sensors, o);
   for (const Measurement& m : p.log) ekf.Add(m);

@@ -5,8 +5,6 @@
 // with x, y, z measured from the centre of the receiver line.
 #pragma once
 
-#include <ceres/jet.h>
-
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
@@ -39,11 +37,6 @@ Eigen::Matrix<T, 2, 1> SonarMeasurementModel(const Eigen::Matrix<T, 3, 1>& p) {
   out(1) = p.y();
   return out;
 }
-
-// h_U and H_U for a robot-frame pod position (array origin subtracted here). H_U is singular on
-// the receiver line itself (x = z = 0), which the array cannot see anyway.
-void SonarMeasurementWithJacobian(const SonarArray& array, const Eigen::Vector3d& pod_robot,
-                                  Eigen::Vector2d* z, Eigen::Matrix<double, 2, 3>* jacobian);
 
 // Pod emitter positions in the robot frame for a pod at `pod_robot` whose person faces
 // `heading_rad` (about z, robot frame).

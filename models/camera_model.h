@@ -1,16 +1,13 @@
 // Pinhole camera with OpenCV's distortion model: the vision measurement model h_C
-// (eq. camera_measure) and the initial bounding box (eqs. initial_def, initial).
+// (eq. camera_measure). The box a person makes in the image is models/box_model.h.
 //
 // Frames: the robot frame has x forward, y left, z up. The camera frame is OpenCV's: x right,
 // y down, z along the optical axis. Extrinsics map robot-frame points into the camera frame,
 // p_cam = R_cam_robot * p_robot + t_cam_robot.
 #pragma once
 
-#include <ceres/jet.h>
-
 #include <Eigen/Core>
 #include <array>
-#include <optional>
 
 namespace camsonar {
 
@@ -63,25 +60,5 @@ bool ProjectToPixel(const CameraModel& cam, const Eigen::Matrix<T, 3, 1>& p_robo
   (*uv)(1) = T(cam.fy) * yd + T(cam.cy);
   return true;
 }
-
-// h_C and its 2x3 Jacobian H_C with respect to the robot-frame position (for the EKF); the
-// derivative comes from the same templated model through dual numbers, so it cannot drift from
-// the residual used by the smoothers.
-bool ProjectToPixelWithJacobian(const CameraModel& cam, const Eigen::Vector3d& p_robot,
-                                Eigen::Vector2d* uv, Eigen::Matrix<double, 2, 3>* jacobian);
-
-// Person geometry of the paper's experiments (eq. initial_def).
-constexpr double kPersonWidthM = 0.4;
-constexpr double kPodHeightFraction = 0.5;  // pod to feet, as a fraction of the height
-
-// A box by its centre, width and height, in pixels.
-struct PixelBox {
-  double u = 0, v = 0, w = 0, h = 0;
-};
-
-// eqs. (initial_def, initial): the box of a person of height `person_height_m` whose pod is at
-// `pod_robot`. Empty when a boundary point cannot be projected.
-std::optional<PixelBox> BoxFromPodPosition(const CameraModel& cam, const Eigen::Vector3d& pod_robot,
-                                           double person_height_m);
 
 }  // namespace camsonar

@@ -1,4 +1,4 @@
-#include "sonar/sonar_model.h"
+#include "models/sonar_model.h"
 
 namespace camsonar {
 
@@ -10,19 +10,6 @@ Eigen::Vector3d SonarArray::Origin() const {
 
 double SpeedOfSoundFromTemperature(double celsius) {
   return 331.3 * std::sqrt(1.0 + celsius / 273.15);
-}
-
-void SonarMeasurementWithJacobian(const SonarArray& array, const Eigen::Vector3d& pod_robot,
-                                  Eigen::Vector2d* z, Eigen::Matrix<double, 2, 3>* jacobian) {
-  using Jet = ceres::Jet<double, 3>;
-  const Eigen::Vector3d rel = pod_robot - array.Origin();
-  Eigen::Matrix<Jet, 3, 1> p;
-  for (int i = 0; i < 3; ++i) p(i) = Jet(rel(i), i);
-  const Eigen::Matrix<Jet, 2, 1> out = SonarMeasurementModel(p);
-  for (int r = 0; r < 2; ++r) {
-    (*z)(r) = out(r).a;
-    if (jacobian) jacobian->row(r) = out(r).v.transpose();
-  }
 }
 
 std::array<Eigen::Vector3d, kNumEmitters> EmitterPositions(const SonarArray& array,
