@@ -6,17 +6,16 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <iostream>
 #include <map>
 #include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include "apps/contact_sheet.h"
 #include "apps/sonar_commands.h"
 #include "apps/track_command.h"
 #include "apps/tracker_eval.h"
+#include "eval/contact_sheet.h"
 #include "io/input_error.h"
 #include "io/run.h"
 #include "io/run_summary.h"
@@ -47,32 +46,40 @@ DEFINE_string(sweep_dir, "",
               "Sweep directory written by camsonar simulate --sweep (run.yaml, sweep.csv).");
 DEFINE_string(measurements, "", "A measurement log (docs/run-format.md), instead of --run.");
 DEFINE_string(truth, "", "truth.csv to evaluate against, with --measurements.");
-DEFINE_string(config, "",
+DEFINE_string(run_yaml, "",
               "run.yaml giving the sensors, with --measurements (default: beside the log).");
+DEFINE_string(config, "",
+              "Options file (docs/configuration.md): a section per component (front_end, tracker, "
+              "sonar_localiser, estimator, fixed_lag, solve, steering); flags set on the command "
+              "line override it. The effective options are printed at start and written into "
+              "metrics.json.");
 DEFINE_string(estimators, "ekf,rts,fixed_lag,batch",
               "Estimators to run: any of ekf, rts, fixed_lag, batch.");
 DEFINE_string(sensors, "camera,sonar",
               "Sensors to fuse: camera, sonar, or both (the paper's C, U, C+U).");
-DEFINE_string(motion, "random_walk", "Motion model: random_walk or constant_velocity.");
-DEFINE_double(q, -1,
-              "Process noise per axis: m^2/s (random walk) or m^2/s^3 (constant velocity); <= 0 "
-              "for the default.");
-DEFINE_double(lag_s, 2.0, "Window of the fixed-lag smoother, seconds.");
-DEFINE_string(sigma_3d, "propagated",
+DEFINE_string(motion, camsonar::MotionName(camsonar::EstimatorOptions().motion.model),
+              "Motion model: random_walk or constant_velocity.");
+DEFINE_double(q, 0,
+              "Process noise per axis: m^2/s (random walk) or m^2/s^3 (constant velocity); 0: the "
+              "motion model's default (0.25 or 0.05).");
+DEFINE_double(lag_s, camsonar::EstimatorRunOptions().lag_s,
+              "Window of the fixed-lag smoother, seconds.");
+DEFINE_string(sigma_3d, camsonar::ScaleSigmaName(camsonar::FrontEndOptions().sigma_3d),
               "track on runs with frames: the prior's scale uncertainty, propagated (P through "
               "s_3D(x)) or paper "
               "(sqrt(P(3,3))).");
-DEFINE_string(loss, "none",
+DEFINE_string(loss, camsonar::RobustLossName(camsonar::TrajectorySolveOptions().loss),
               "Robust loss on the smoothers' measurement residuals: none, huber or cauchy.");
-DEFINE_double(gate, 0.9999, "Chi-square gate probability for each measurement (0 disables).");
+DEFINE_double(gate, camsonar::EstimatorOptions().gate_probability,
+              "Chi-square gate probability for each measurement (0 disables).");
 DEFINE_string(sequence, "",
               "A run with truth.csv, or an OTB sequence (img/0001.jpg..., groundtruth_rect.txt).");
 DEFINE_string(tracker_options, "",
               "YAML file of tracker options (vision/kcf_tracker.h); empty: defaults.");
-DEFINE_string(prior, "truth",
+DEFINE_string(prior, camsonar::EvalPriorName(camsonar::TrackerEvalOptions().prior),
               "eval-tracker on our runs: the tracker's prior: truth (blurred by --prior_sigma_px), "
               "estimator (the sonar localiser and the paper's EKF, as track runs them) or none.");
-DEFINE_double(prior_sigma_px, 10,
+DEFINE_double(prior_sigma_px, camsonar::TrackerEvalOptions().prior_sigma_px,
               "eval-tracker on our runs: give the tracker a prior from the truth with this spread "
               "(0: none).");
 DEFINE_int32(max_frames, 0, "Evaluate at most this many frames (0: all).");
@@ -107,6 +114,9 @@ void RequireFlag(const std::string& value, const char* name) {
   if (value.empty()) throw std::invalid_argument(std::string("--") + name + " is required");
 }
 
+// True when the flag was given on the command line (its value then overrides --config).
+bool Given(const char* flag) { return !gflags::GetCommandLineFlagInfoOrDie(flag).is_default; }
+
 camsonar::SimulateOptions SimulateOptionsFromFlags(const std::string& command_line) {
   camsonar::SimulateOptions o;
   o.duration_s = FLAGS_duration_s;
@@ -121,15 +131,13 @@ camsonar::SimulateOptions SimulateOptionsFromFlags(const std::string& command_li
   o.mode = FLAGS_sweep               ? camsonar::SimulationMode::kSweep
            : FLAGS_measurements_only ? camsonar::SimulationMode::kMeasurementsOnly
                                      : camsonar::SimulationMode::kRendered;
-  if (FLAGS_truth_motion == "scene") {
-    o.truth_motion = camsonar::TruthMotion::kScene;
-  } else if (FLAGS_truth_motion == "random_walk") {
-    o.truth_motion = camsonar::TruthMotion::kRandomWalk;
-  } else if (FLAGS_truth_motion == "constant_velocity") {
-    o.truth_motion = camsonar::TruthMotion::kConstantVelocity;
-  } else {
+  const std::map<std::string, camsonar::TruthMotion> motions = {
+      {"scene", camsonar::TruthMotion::kScene},
+      {"random_walk", camsonar::TruthMotion::kRandomWalk},
+      {"constant_velocity", camsonar::TruthMotion::kConstantVelocity}};
+  if (!motions.count(FLAGS_truth_motion))
     throw std::invalid_argument("--truth_motion must be scene, random_walk or constant_velocity");
-  }
+  o.truth_motion = motions.at(FLAGS_truth_motion);
   if (o.truth_motion != camsonar::TruthMotion::kScene && !FLAGS_measurements_only) {
     throw std::invalid_argument("--truth_motion needs --measurements_only");
   }
@@ -207,41 +215,73 @@ std::set<std::string> SplitList(const std::string& s, const std::set<std::string
   return out;
 }
 
-camsonar::TrackOptions TrackOptionsFromFlags() {
-  camsonar::TrackOptions o;
-  o.run_dir = FLAGS_run;
-  o.measurements = FLAGS_measurements;
-  o.truth = FLAGS_truth;
-  o.config = FLAGS_config;
-  o.out_dir = FLAGS_out;
-  o.sonar_model = SonarModelPath();
-  o.tracker_options = FLAGS_tracker_options;
-  o.estimators = SplitList(FLAGS_estimators, {"ekf", "rts", "fixed_lag", "batch"}, "estimators");
-  const auto sensors = SplitList(FLAGS_sensors, {"camera", "sonar"}, "sensors");
-  o.camera = sensors.count("camera");
-  o.sonar = sensors.count("sonar");
-  if (FLAGS_motion == "random_walk") {
-    o.motion = camsonar::MotionModel::kRandomWalk;
-  } else if (FLAGS_motion == "constant_velocity") {
-    o.motion = camsonar::MotionModel::kConstantVelocity;
-  } else {
-    throw std::invalid_argument("--motion must be random_walk or constant_velocity");
+// --config, then every flag given on the command line on top of it.
+camsonar::PipelineOptions PipelineOptionsFromFlags() {
+  camsonar::PipelineOptions p = FLAGS_config.empty() ? camsonar::PipelineOptions()
+                                                     : camsonar::LoadPipelineOptions(FLAGS_config);
+  if (!FLAGS_tracker_options.empty())
+    p.front_end.tracker = camsonar::TrackerOptions::Load(FLAGS_tracker_options);
+  camsonar::EstimatorOptions& eo = p.estimators.estimator;
+  if (Given("motion")) {
+    if (FLAGS_motion == "random_walk") {
+      eo.motion.model = camsonar::MotionModel::kRandomWalk;
+    } else if (FLAGS_motion == "constant_velocity") {
+      eo.motion.model = camsonar::MotionModel::kConstantVelocity;
+    } else {
+      throw std::invalid_argument("--motion must be random_walk or constant_velocity");
+    }
+    eo.motion.q = camsonar::DefaultProcessNoise(eo.motion.model);
   }
-  o.q = FLAGS_q;
-  if (!(FLAGS_lag_s > 0)) throw std::invalid_argument("--lag_s must be positive");
-  o.lag_s = FLAGS_lag_s;
-  if (!(FLAGS_gate >= 0 && FLAGS_gate < 1)) throw std::invalid_argument("--gate must be in [0, 1)");
-  o.gate_probability = FLAGS_gate;
-  o.loss = FLAGS_loss;
-  o.sigma_3d = FLAGS_sigma_3d;
-  if (FLAGS_run.empty() == FLAGS_measurements.empty())
-    throw std::invalid_argument("give exactly one of --run and --measurements");
-  return o;
+  if (Given("q") && FLAGS_q != 0) {
+    if (!(FLAGS_q > 0)) throw std::invalid_argument("--q must be positive (0: the default)");
+    eo.motion.q = FLAGS_q;
+  }
+  if (Given("lag_s")) {
+    if (!(FLAGS_lag_s > 0)) throw std::invalid_argument("--lag_s must be positive");
+    p.estimators.lag_s = FLAGS_lag_s;
+  }
+  if (Given("gate")) {
+    if (!(FLAGS_gate >= 0 && FLAGS_gate < 1))
+      throw std::invalid_argument("--gate must be in [0, 1)");
+    eo.gate_probability = FLAGS_gate;
+  }
+  if (Given("loss")) {
+    const std::map<std::string, camsonar::RobustLoss> losses = {
+        {"none", camsonar::RobustLoss::kNone},
+        {"huber", camsonar::RobustLoss::kHuber},
+        {"cauchy", camsonar::RobustLoss::kCauchy}};
+    if (!losses.count(FLAGS_loss))
+      throw std::invalid_argument("--loss must be none, huber or cauchy");
+    p.estimators.batch_solve.loss = p.estimators.fixed_lag_solve.loss = losses.at(FLAGS_loss);
+  }
+  if (Given("sigma_3d")) p.front_end.sigma_3d = camsonar::ParseScaleSigma(FLAGS_sigma_3d);
+  if (Given("sensors")) {
+    const auto sensors = SplitList(FLAGS_sensors, {"camera", "sonar"}, "sensors");
+    p.front_end.camera = sensors.count("camera");
+    p.front_end.sonar = sensors.count("sonar");
+  }
+  if (Given("estimators")) {
+    p.estimators.which.clear();
+    for (const std::string& e :
+         SplitList(FLAGS_estimators, {"ekf", "rts", "fixed_lag", "batch"}, "estimators"))
+      p.estimators.which.insert(camsonar::ParseEstimatorKind(e));
+  }
+  return p;
 }
 
 int CmdTrack() {
   RequireFlag(FLAGS_out, "out");
-  const camsonar::TrackResult r = camsonar::Track(TrackOptionsFromFlags());
+  if (FLAGS_run.empty() == FLAGS_measurements.empty())
+    throw std::invalid_argument("give exactly one of --run and --measurements");
+  camsonar::TrackOptions o;
+  o.run_dir = FLAGS_run;
+  o.measurements = FLAGS_measurements;
+  o.truth = FLAGS_truth;
+  o.run_yaml = FLAGS_run_yaml;
+  o.out_dir = FLAGS_out;
+  o.sonar_model = SonarModelPath();
+  o.pipeline = PipelineOptionsFromFlags();
+  const camsonar::TrackResult r = camsonar::Track(o);
   std::fputs(r.table.c_str(), stdout);
   std::printf(
       "wrote %s: <estimator>.csv/.tum, metrics.json, positions.png, errors.png, measurements.csv"
@@ -252,31 +292,40 @@ int CmdTrack() {
   return 0;
 }
 
+int CmdTrackVideo() {
+  double x, y, w, h;
+  char extra;
+  if (std::sscanf(FLAGS_init.c_str(), "%lf,%lf,%lf,%lf%c", &x, &y, &w, &h, &extra) != 4) {
+    throw std::invalid_argument("--init must be x,y,w,h (pixels), e.g. --init=300,120,60,150");
+  }
+  const camsonar::PipelineOptions p = PipelineOptionsFromFlags();
+  std::fputs(
+      camsonar::TrackVideo(FLAGS_video, cv::Rect2d(x, y, w, h), p.front_end.tracker, FLAGS_out)
+          .c_str(),
+      stdout);
+  std::printf("wrote %s/overlay.avi and %s/frames.csv\n", FLAGS_out.c_str(), FLAGS_out.c_str());
+  return 0;
+}
+
 int CmdEvalTracker() {
   RequireFlag(FLAGS_out, "out");
-  if (!FLAGS_video.empty()) {
-    double x, y, w, h;
-    char extra;
-    if (std::sscanf(FLAGS_init.c_str(), "%lf,%lf,%lf,%lf%c", &x, &y, &w, &h, &extra) != 4) {
-      throw std::invalid_argument("--init must be x,y,w,h (pixels), e.g. --init=300,120,60,150");
-    }
-    std::fputs(
-        camsonar::TrackVideo(FLAGS_video, cv::Rect2d(x, y, w, h), FLAGS_tracker_options, FLAGS_out)
-            .c_str(),
-        stdout);
-    std::printf("wrote %s/overlay.avi and %s/frames.csv\n", FLAGS_out.c_str(), FLAGS_out.c_str());
-    return 0;
-  }
+  if (!FLAGS_video.empty()) return CmdTrackVideo();
   RequireFlag(FLAGS_sequence, "sequence");
   camsonar::TrackerEvalOptions o;
   o.sequence = FLAGS_sequence;
   o.out_dir = FLAGS_out;
-  o.tracker_options = FLAGS_tracker_options;
-  o.prior = FLAGS_prior;
+  const std::map<std::string, camsonar::EvalPrior> priors = {
+      {"truth", camsonar::EvalPrior::kTruth},
+      {"estimator", camsonar::EvalPrior::kEstimator},
+      {"none", camsonar::EvalPrior::kNone}};
+  if (!priors.count(FLAGS_prior))
+    throw std::invalid_argument("--prior must be truth, estimator or none");
+  o.prior = priors.at(FLAGS_prior);
   o.prior_sigma_px = FLAGS_prior_sigma_px;
   o.sonar_model = SonarModelPath();
   o.max_frames = FLAGS_max_frames;
   o.peers = FLAGS_peers;
+  o.pipeline = PipelineOptionsFromFlags();
   std::fputs(camsonar::EvalTracker(o).c_str(), stdout);
   std::printf("wrote %s/metrics.json\n", FLAGS_out.c_str());
   return 0;
@@ -298,8 +347,7 @@ int CmdDemo() {
   o.run_dir = dir;
   o.out_dir = FLAGS_out.empty() ? "out/default-track" : FLAGS_out;
   o.sonar_model = SonarModelPath();
-  o.tracker_options = FLAGS_tracker_options;
-  o.lag_s = FLAGS_lag_s;
+  o.pipeline = PipelineOptionsFromFlags();
   std::printf("tracking %s: vision tracker and sonar localiser, then every estimator\n",
               dir.c_str());
   std::fflush(stdout);
@@ -309,95 +357,93 @@ int CmdDemo() {
   return 0;
 }
 
-const std::map<std::string, Command>& Commands() {
-  static const std::map<std::string, Command> commands = {
-      {"simulate",
-       {"simulate a run, a measurement log or a sonar calibration sweep",
-        "camsonar simulate --scene=indoor|outdoor|FILE --duration_s=N --seed=N --out=DIR\n"
-        "                  [--robot=static|follow] [--measurements_only [--truth_motion=...]]\n"
-        "                  [--sweep [--sweep_step=M --sweep_repeats=N]]\n"
-        "Writes run.yaml, frames.avi, frames.csv, sonar.csv and truth.csv (docs/run-format.md);\n"
-        "with --measurements_only run.yaml, measurements.csv and truth.csv; with --sweep run.yaml\n"
-        "and sweep.csv. Scenes are described in docs/scenes.md.",
-        {"scene", "duration_s", "seed", "out", "robot", "measurements_only", "truth_motion",
-         "sweep", "sweep_step", "sweep_repeats"},
-        CmdSimulate}},
-      {"info",
-       {"validate a run and print a summary",
-        "camsonar info --run=DIR\n"
-        "Validates every file of the run as all commands do (exit status 2 and the file and line\n"
-        "on the first error), then prints duration, rates, gaps, missing echoes and truth.",
-        {"run"},
-        CmdInfo}},
-      {"contact-sheet",
-       {"save a PNG of frames showing occlusions and clear views",
-        "camsonar contact-sheet --run=DIR --out=FILE.png [--frames=12]",
-        {"run", "out", "frames"},
-        CmdContactSheet}},
-      {"train-sonar",
-       {"train the per-receiver GPR sonar models from a calibration sweep",
-        "camsonar train-sonar --sweep_dir=DIR --out=FILE.yaml\n"
-        "DIR is what camsonar simulate --sweep writes (run.yaml, sweep.csv), or a real sweep in "
-        "the\n"
-        "same format. The model file holds hyperparameters and training data (docs/sonar.md).",
-        {"sweep_dir", "out"},
-        CmdTrainSonar}},
-      {"eval-sonar",
-       {"run the GPR localiser and trilateration on a run with truth; write metrics.json",
-        "camsonar eval-sonar --run=DIR --out=DIR [--sonar_model=FILE]\n"
-        "Writes metrics.json (per-axis error, RMSE, NEES, dropped outliers, localisations per\n"
-        "second) and measurements_gpr.csv / measurements_trilateration.csv (measurement logs).",
-        {"run", "out", "sonar_model"},
-        CmdEvalSonar}},
-      {"track",
-       {"fuse one measurement log with every estimator; trajectories, metrics and plots",
-        "camsonar track --run=DIR --out=DIR [--estimators=ekf,rts,fixed_lag,batch]\n"
-        "               [--sensors=camera,sonar] [--motion=random_walk|constant_velocity] "
-        "[--lag_s=2]\n"
-        "camsonar track --measurements=FILE [--truth=FILE] [--config=run.yaml] --out=DIR ...\n"
-        "Writes <estimator>.csv (t, x, y, z, var_x, var_y, var_z) and .tum, metrics.json "
-        "(per-axis\n"
-        "mean absolute error, RMSE, NEES, ratio to the Cramer-Rao bound, gated and late counts,\n"
-        "time), positions.png and errors.png (+-2 sigma), and the measurement log it fused.",
-        {"run", "measurements", "truth", "config", "out", "estimators", "sensors", "motion", "q",
-         "lag_s", "gate", "loss", "sigma_3d", "sonar_model"},
-        CmdTrack}},
-      {"eval-tracker",
-       {"our tracker beside OpenCV's KCF, CSRT and MOSSE on the same frames; metrics.json",
-        "camsonar eval-tracker --sequence=DIR --out=DIR [--tracker_options=FILE] "
-        "[--prior=truth|estimator|none] [--prior_sigma_px=10]\n"
-        "DIR is one of our runs (truth.csv) or an OTB sequence (img/0001.jpg..., "
-        "groundtruth_rect.txt:\n"
-        "x,y,w,h per line, commas, tabs or spaces; NaN,NaN,NaN,NaN for a frame without the "
-        "target;\n"
-        "frames taken 1/30 s apart). Frames are clear (>90% of the person visible), partly "
-        "hidden,\n"
-        "occluded (<5% visible, box at least half inside the image) or out of view. Metrics "
-        "per tracker:\n"
-        "precision_20px and success_auc (clear and partly hidden frames), fps (update calls "
-        "only),\n"
-        "lost_frames, the lost flag's recall on occluded frames and its rate on clear and "
-        "out-of-view\n"
-        "ones, and re-acquisition: time from the end of each full occlusion (glimpses under "
-        "0.5 s and\n"
-        "half visibility joined) to IoU >= 0.5, counted within 0.5 s for all occlusions and for "
-        "those\n"
-        "up to 2 s. Also writes camsonar_frames.csv, camsonar_occlusions.csv, "
-        "pce_histogram.png.\n"
-        "With --video=FILE --init=x,y,w,h: a plain video, tracked, written as overlay.avi.",
-        {"sequence", "out", "tracker_options", "prior", "prior_sigma_px", "sonar_model",
-         "max_frames", "peers", "video", "init"},
-        CmdEvalTracker}},
-      {"demo",
-       {"the main job: simulate the default run when none is given, track it with every estimator",
-        "camsonar demo [--run=DIR] [--out=DIR] [--scene=indoor --seed=1 --duration_s=60]\n"
-        "Prints each estimator's per-axis error beside the paper's Table 1; writes what track "
-        "writes.",
-        {"run", "out", "scene", "seed", "duration_s", "robot", "lag_s", "tracker_options"},
-        CmdDemo}},
-  };
-  return commands;
-}
+const std::map<std::string, Command> kCommands = {
+    {"simulate",
+     {"simulate a run, a measurement log or a sonar calibration sweep",
+      "camsonar simulate --scene=indoor|outdoor|FILE --duration_s=N --seed=N --out=DIR\n"
+      "                  [--robot=static|follow] [--measurements_only [--truth_motion=...]]\n"
+      "                  [--sweep [--sweep_step=M --sweep_repeats=N]]\n"
+      "Writes run.yaml, frames.avi, frames.csv, sonar.csv and truth.csv (docs/run-format.md);\n"
+      "with --measurements_only run.yaml, measurements.csv and truth.csv; with --sweep run.yaml\n"
+      "and sweep.csv. Scenes are described in docs/scenes.md.",
+      {"scene", "duration_s", "seed", "out", "robot", "measurements_only", "truth_motion", "sweep",
+       "sweep_step", "sweep_repeats"},
+      CmdSimulate}},
+    {"info",
+     {"validate a run and print a summary",
+      "camsonar info --run=DIR\n"
+      "Validates every file of the run as all commands do (exit status 2 and the file and line\n"
+      "on the first error), then prints duration, rates, gaps, missing echoes and truth.",
+      {"run"},
+      CmdInfo}},
+    {"contact-sheet",
+     {"save a PNG of frames showing occlusions and clear views",
+      "camsonar contact-sheet --run=DIR --out=FILE.png [--frames=12]",
+      {"run", "out", "frames"},
+      CmdContactSheet}},
+    {"train-sonar",
+     {"train the per-receiver GPR sonar models from a calibration sweep",
+      "camsonar train-sonar --sweep_dir=DIR --out=FILE.yaml\n"
+      "DIR is what camsonar simulate --sweep writes (run.yaml, sweep.csv), or a real sweep in "
+      "the\n"
+      "same format. The model file holds hyperparameters and training data (docs/sonar.md).",
+      {"sweep_dir", "out"},
+      CmdTrainSonar}},
+    {"eval-sonar",
+     {"run the GPR localiser and trilateration on a run with truth; write metrics.json",
+      "camsonar eval-sonar --run=DIR --out=DIR [--sonar_model=FILE]\n"
+      "Writes metrics.json (per-axis error, RMSE, NEES, dropped outliers, localisations per\n"
+      "second) and measurements_gpr.csv / measurements_trilateration.csv (measurement logs).",
+      {"run", "out", "sonar_model"},
+      CmdEvalSonar}},
+    {"track",
+     {"fuse one measurement log with every estimator; trajectories, metrics and plots",
+      "camsonar track --run=DIR --out=DIR [--estimators=ekf,rts,fixed_lag,batch]\n"
+      "               [--sensors=camera,sonar] [--motion=random_walk|constant_velocity] "
+      "[--lag_s=2]\n"
+      "camsonar track --measurements=FILE [--truth=FILE] [--run_yaml=run.yaml] --out=DIR ...\n"
+      "Writes <estimator>.csv (t, x, y, z, var_x, var_y, var_z) and .tum, metrics.json "
+      "(per-axis\n"
+      "mean absolute error, RMSE, NEES, ratio to the Cramer-Rao bound, gated and late counts,\n"
+      "time), positions.png and errors.png (+-2 sigma), and the measurement log it fused.",
+      {"run", "measurements", "truth", "run_yaml", "config", "out", "estimators", "sensors",
+       "motion", "q", "tracker_options", "lag_s", "gate", "loss", "sigma_3d", "sonar_model"},
+      CmdTrack}},
+    {"eval-tracker",
+     {"our tracker beside OpenCV's KCF, CSRT and MOSSE on the same frames; metrics.json",
+      "camsonar eval-tracker --sequence=DIR --out=DIR [--tracker_options=FILE] "
+      "[--prior=truth|estimator|none] [--prior_sigma_px=10]\n"
+      "DIR is one of our runs (truth.csv) or an OTB sequence (img/0001.jpg..., "
+      "groundtruth_rect.txt:\n"
+      "x,y,w,h per line, commas, tabs or spaces; NaN,NaN,NaN,NaN for a frame without the "
+      "target;\n"
+      "frames taken 1/30 s apart). Frames are clear (>90% of the person visible), partly "
+      "hidden,\n"
+      "occluded (<5% visible, box at least half inside the image) or out of view. Metrics "
+      "per tracker:\n"
+      "precision_20px and success_auc (clear and partly hidden frames), fps (update calls "
+      "only),\n"
+      "lost_frames, the lost flag's recall on occluded frames and its rate on clear and "
+      "out-of-view\n"
+      "ones, and re-acquisition: time from the end of each full occlusion (glimpses under "
+      "0.5 s and\n"
+      "half visibility joined) to IoU >= 0.5, counted within 0.5 s for all occlusions and for "
+      "those\n"
+      "up to 2 s. Also writes camsonar_frames.csv, camsonar_occlusions.csv, "
+      "pce_histogram.png.\n"
+      "With --video=FILE --init=x,y,w,h: a plain video, tracked, written as overlay.avi.",
+      {"sequence", "out", "config", "tracker_options", "prior", "prior_sigma_px", "sonar_model",
+       "max_frames", "peers", "video", "init"},
+      CmdEvalTracker}},
+    {"demo",
+     {"the main job: simulate the default run when none is given, track it with every estimator",
+      "camsonar demo [--run=DIR] [--out=DIR] [--scene=indoor --seed=1 --duration_s=60]\n"
+      "Prints each estimator's per-axis error beside the paper's Table 1; writes what track "
+      "writes.",
+      {"run", "out", "scene", "seed", "duration_s", "robot", "lag_s", "config", "tracker_options",
+       "sonar_model"},
+      CmdDemo}},
+};
 
 void PrintTopHelp() {
   std::printf(
@@ -406,7 +452,7 @@ void PrintTopHelp() {
       "Multisensors\").\n\nusage: camsonar COMMAND [--flags]   (camsonar COMMAND --help for its "
       "flags)\n\n"
       "commands:\n");
-  for (const auto& [name, c] : Commands()) std::printf("  %-14s %s\n", name.c_str(), c.summary);
+  for (const auto& [name, c] : kCommands) std::printf("  %-14s %s\n", name.c_str(), c.summary);
   std::printf(
       "\nexit status: 0 success, 2 bad input or flags (the message names the file and line).\n");
 }
@@ -421,6 +467,59 @@ void PrintCommandHelp(const std::string& name, const Command& c) {
   }
 }
 
+// The commands that take `flag`, for telling a user where a flag belongs.
+std::string CommandsTaking(const std::string& flag) {
+  std::string out;
+  for (const auto& [name, c] : kCommands)
+    for (const char* f : c.flags)
+      if (flag == f) out += (out.empty() ? "" : ", ") + name;
+  return out;
+}
+
+// Sets the command's flags from argv[2...] through gflags' own parser of values, so that a bad
+// value, an unknown flag or another command's flag is a message and exit 2 (gflags would exit 1).
+// Accepts --name=value, --name value, --bool_flag and --nobool_flag (one or two dashes).
+bool ParseFlags(const std::string& command, const Command& c, int argc, char** argv) {
+  const std::set<std::string> own(c.flags.begin(), c.flags.end());
+  auto fail = [&](const std::string& what) {
+    std::fprintf(stderr, "camsonar %s: %s (camsonar %s --help lists its flags)\n", command.c_str(),
+                 what.c_str(), command.c_str());
+    return false;
+  };
+  for (int i = 2; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a.size() < 2 || a[0] != '-') return fail("unexpected argument '" + a + "'");
+    a = a.substr(a[1] == '-' ? 2 : 1);
+    const size_t eq = a.find('=');
+    std::string name = a.substr(0, eq);
+    std::string value = eq == std::string::npos ? "" : a.substr(eq + 1);
+    gflags::CommandLineFlagInfo info;
+    if (!own.count(name) && eq == std::string::npos && name.rfind("no", 0) == 0 &&
+        own.count(name.substr(2)) && gflags::GetCommandLineFlagInfo(name.c_str() + 2, &info) &&
+        info.type == "bool") {
+      name = name.substr(2);
+      value = "false";
+    } else if (!own.count(name)) {
+      const std::string where = CommandsTaking(name);
+      return fail("--" + name +
+                  (where.empty() ? " is not a flag of camsonar"
+                                 : " is not a flag of this command (it is one of " + where + ")"));
+    } else if (eq == std::string::npos) {
+      gflags::GetCommandLineFlagInfo(name.c_str(), &info);
+      if (info.type == "bool") {
+        value = "true";
+      } else if (i + 1 < argc) {
+        value = argv[++i];
+      } else {
+        return fail("--" + name + " needs a value");
+      }
+    }
+    if (gflags::SetCommandLineOption(name.c_str(), value.c_str()).empty())
+      return fail("--" + name + ": '" + value + "' is not a valid value");
+  }
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -432,8 +531,8 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   const std::string name = argv[1];
-  const auto it = Commands().find(name);
-  if (it == Commands().end()) {
+  const auto it = kCommands.find(name);
+  if (it == kCommands.end()) {
     std::fprintf(stderr, "camsonar: unknown command '%s' (camsonar --help lists them)\n",
                  name.c_str());
     return 2;
@@ -447,17 +546,7 @@ int main(int argc, char** argv) {
     g_command_line += (g_command_line.empty() ? "camsonar " + name + " " : " ") + a;
   }
   if (g_command_line.empty()) g_command_line = "camsonar " + name;
-  // gflags sees the command's flags only; unknown flags are an error.
-  std::vector<char*> args = {argv[0]};
-  for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
-  int n = static_cast<int>(args.size());
-  char** a = args.data();
-  gflags::SetUsageMessage("camsonar COMMAND --help");
-  gflags::ParseCommandLineNonHelpFlags(&n, &a, true);
-  if (n > 1) {
-    std::fprintf(stderr, "camsonar %s: unexpected argument '%s'\n", name.c_str(), a[1]);
-    return 2;
-  }
+  if (!ParseFlags(name, it->second, argc, argv)) return 2;
   try {
     return it->second.run();
   } catch (const camsonar::InputError& e) {

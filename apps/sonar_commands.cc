@@ -7,6 +7,8 @@
 #include <fstream>
 #include <memory>
 
+#include "eval/estimator_metrics.h"
+#include "eval/truth.h"
 #include "io/input_error.h"
 #include "io/json_writer.h"
 #include "io/run.h"
@@ -17,21 +19,9 @@
 namespace camsonar {
 namespace {
 
-struct Errors {
-  long n = 0;
-  Eigen::Vector2d abs_sum = Eigen::Vector2d::Zero(), sq_sum = Eigen::Vector2d::Zero();
-  double nees_sum = 0;
-  void Add(const Eigen::Vector2d& e, const Eigen::Matrix2d& q) {
-    ++n;
-    abs_sum += e.cwiseAbs();
-    sq_sum += e.cwiseProduct(e);
-    nees_sum += e.dot(q.inverse() * e);
-  }
-};
-
 struct Evaluated {
   std::string name;
-  Errors errors;
+  PlanarErrors errors;
   SonarLocaliserStats stats;
   double per_second = 0;
   std::vector<Measurement> log;
@@ -41,16 +31,16 @@ Evaluated Evaluate(const std::string& name, const SonarLocaliser& loc, const cam
   Evaluated e;
   e.name = name;
   const Eigen::Vector3d origin = run.config.sonar.Origin();
-  size_t j = 0;
-  for (const SonarReading& r : run.sonar) {
-    const auto fix = loc.Localise(r, &e.stats);
+  std::vector<double> times;
+  for (const SonarReading& r : run.sonar) times.push_back(r.t);
+  const std::vector<const TruthSample*> truth = TruthAtTimes(run.truth, times);
+  for (size_t k = 0; k < run.sonar.size(); ++k) {
+    const auto fix = loc.Localise(run.sonar[k], &e.stats);
     if (!fix) continue;
     e.log.push_back(ToMeasurement(*fix));
-    if (!run.has_truth) continue;
-    while (j < run.truth.size() && run.truth[j].t < r.t - 1e-9) ++j;
-    if (j >= run.truth.size() || std::abs(run.truth[j].t - r.t) > 1e-6) continue;
-    const Eigen::Vector2d truth = SonarMeasurementModel<double>(run.truth[j].position - origin);
-    e.errors.Add(fix->z - truth, fix->covariance);
+    if (!truth[k]) continue;
+    const Eigen::Vector2d z = SonarMeasurementModel<double>(truth[k]->position - origin);
+    e.errors.Add(fix->z - z, fix->covariance);
   }
   // Throughput: localise every reading repeatedly for at least 0.3 s.
   const auto t0 = std::chrono::steady_clock::now();
@@ -124,9 +114,8 @@ SonarEvalSummary EvalSonar(const std::string& run_dir, const std::string& model_
                 "unver", "loc/s");
   table += buf;
   for (const Evaluated& e : results) {
-    const double n = std::max<long>(1, e.errors.n);
-    const Eigen::Vector2d mae = e.errors.abs_sum / n;
-    const Eigen::Vector2d rmse = (e.errors.sq_sum / n).cwiseSqrt();
+    const Eigen::Vector2d mae = e.errors.Mae();
+    const Eigen::Vector2d rmse = e.errors.Rmse();
     json.Begin(e.name)
         .Number("fixes", e.stats.fixes)
         .Number("evaluated", e.errors.n)
@@ -138,7 +127,7 @@ SonarEvalSummary EvalSonar(const std::string& run_dir, const std::string& model_
         .Number("x_u", rmse.x())
         .Number("y_u", rmse.y())
         .End()
-        .Number("nees_mean", e.errors.nees_sum / n)
+        .Number("nees_mean", e.errors.MeanNees())
         .Number("dropped_outliers", e.stats.dropped_outliers)
         .Number("too_few_echoes", e.stats.too_few_echoes)
         .Number("rejected", e.stats.rejected)
@@ -148,7 +137,7 @@ SonarEvalSummary EvalSonar(const std::string& run_dir, const std::string& model_
         .End();
     std::snprintf(
         buf, sizeof buf, "%-14s %6ld %9.4f %9.4f %9.4f %9.4f %7.2f %7ld %7ld %7ld %10.0f\n",
-        e.name.c_str(), e.stats.fixes, mae.x(), mae.y(), rmse.x(), rmse.y(), e.errors.nees_sum / n,
+        e.name.c_str(), e.stats.fixes, mae.x(), mae.y(), rmse.x(), rmse.y(), e.errors.MeanNees(),
         e.stats.dropped_outliers, e.stats.too_few_echoes, e.stats.unverified, e.per_second);
     table += buf;
     WriteMeasurementLog(e.log, out.File("measurements_" + e.name + ".csv"));

@@ -4,21 +4,24 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "eval/pipeline_options.h"
+
 namespace camsonar {
 
+// Our runs: the tracker's prior. kTruth: the truth blurred by prior_sigma_px (0: no prior);
+// kEstimator: the sonar localiser and the paper's EKF, as `camsonar track` runs them; kNone.
+enum class EvalPrior { kTruth, kEstimator, kNone };
+const char* EvalPriorName(EvalPrior p);
+
 struct TrackerEvalOptions {
-  std::string
-      sequence;  // one of our runs (with truth.csv) or an OTB sequence (img/, groundtruth_rect.txt)
+  std::string sequence;  // one of our runs (with truth.csv) or an OTB sequence
   std::string out_dir;
-  std::string tracker_options;  // YAML of TrackerOptions; empty: defaults
-  // Our runs: the tracker's prior. "truth": the truth blurred by prior_sigma_px (0: no prior);
-  // "estimator": the sonar localiser and the paper's EKF, as `camsonar track` runs them;
-  // "none".
-  std::string prior = "truth";
+  EvalPrior prior = EvalPrior::kTruth;
   double prior_sigma_px = 10;
-  std::string sonar_model;  // for prior = estimator
-  int max_frames = 0;       // 0: all
-  bool peers = true;        // also run OpenCV's KCF, CSRT and MOSSE
+  std::string sonar_model;   // for the estimator's prior
+  int max_frames = 0;        // 0: all
+  bool peers = true;         // also run OpenCV's KCF, CSRT and MOSSE
+  PipelineOptions pipeline;  // the tracker's options; the front ends' for the estimator's prior
 };
 
 std::string EvalTracker(const TrackerEvalOptions& options);
@@ -27,6 +30,6 @@ std::string EvalTracker(const TrackerEvalOptions& options);
 // corner and size), written to out_dir/overlay.avi (box green when tracked, red when lost, PCE
 // and the lost flag in the corner) with out_dir/frames.csv (frame, u, v, w, h, pce, lost).
 std::string TrackVideo(const std::string& video, const cv::Rect2d& init,
-                       const std::string& tracker_options, const std::string& out_dir);
+                       const TrackerOptions& tracker_options, const std::string& out_dir);
 
 }  // namespace camsonar

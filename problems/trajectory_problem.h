@@ -29,6 +29,9 @@ struct GaussianPrior {
 };
 
 enum class RobustLoss { kNone, kHuber, kCauchy };
+inline const char* RobustLossName(RobustLoss l) {
+  return l == RobustLoss::kNone ? "none" : l == RobustLoss::kHuber ? "huber" : "cauchy";
+}
 
 struct TrajectorySolveOptions {
   RobustLoss loss = RobustLoss::kNone;

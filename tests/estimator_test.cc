@@ -15,7 +15,7 @@
 #include "estimator/ekf.h"
 #include "estimator/fixed_lag_smoother.h"
 #include "estimator/rts.h"
-#include "estimator/tracking_prior.h"
+#include "estimator/ekf_steering_filter.h"
 #include "sim/random.h"
 
 namespace camsonar {
@@ -271,7 +271,7 @@ TEST(Estimators, GatingRejectsInjectedOutliersAndNanIsNotFused) {
 // A camera latched onto a distractor at D agrees with the prior it is steered by; the sonar sees
 // the person at B. Without a reset the sonar stays gated and the prior stays at D; with one, the
 // prior follows the sonar once it has disagreed for 0.5 s, and a single stray fix resets nothing.
-TEST(TrackingPrior, RestartsOnTheIndependentSensorAfterItDisagreesForLong) {
+TEST(EkfSteeringFilter, RestartsOnTheIndependentSensorAfterItDisagreesForLong) {
   const SensorSuite sensors = LinearSensors();
   const Eigen::Vector3d D(3, 0, 0), B(3, 2, 0);
   auto measure = [&](Sensor s, double t, const Eigen::Vector3d& at) {
@@ -283,18 +283,18 @@ TEST(TrackingPrior, RestartsOnTheIndependentSensorAfterItDisagreesForLong) {
     m.covariance = 0.01 * Eigen::Matrix2d::Identity();
     return m;
   };
-  auto sonar_miss = [&](const TrackingPrior& p, double t) {  // |h_sonar(prior) - z_sonar(B)|
+  auto sonar_miss = [&](const EkfSteeringFilter& p, double t) {  // |h_sonar(prior) - z_sonar(B)|
     Eigen::Vector3d x;
     Eigen::Matrix3d P;
     EXPECT_TRUE(p.Predict(t, &x, &P));
     return (measure(Sensor::kSonar, t, x).z - measure(Sensor::kSonar, t, B).z).norm();
   };
-  TrackingPriorOptions o;
+  EkfSteeringOptions o;
   o.ekf.initial_position = D;
   o.ekf.motion.q = 0.05;
   for (double reset : {0.0, 0.5}) {
     o.reset_after_s = reset;
-    TrackingPrior p(sensors, o);
+    EkfSteeringFilter p(sensors, o);
     for (int k = 0; k < 100; ++k) {  // 2 s of agreement at D
       p.Add(measure(Sensor::kCamera, 0.02 * k, D));
       if (k % 10 == 5) p.Add(measure(Sensor::kSonar, 0.02 * k, D));

@@ -60,54 +60,21 @@ double Parabola(double left, double centre, double right) {
 }
 
 // YAML names of ColorNamesReduction, in the enum's order.
-const std::string kReductionNames[] = {"first_columns", "pca_init", "adaptive_pca"};
+const char* const kReductionNames[] = {"first_columns", "pca_init", "adaptive_pca"};
 
 }  // namespace
 
 TrackerOptions TrackerOptions::Load(const std::string& path) {
+  const cv::FileStorage fs = OpenYaml(path, "tracker options file");
+  return FromYaml(fs.root(), path, "");
+}
+
+TrackerOptions TrackerOptions::FromYaml(const cv::FileNode& node, const std::string& path,
+                                        const std::string& section) {
   TrackerOptions o;
-  cv::FileStorage fs = OpenYaml(path, "tracker options file");
-  auto num = [&](const char* key, double lo, double hi, double* v) {
-    const cv::FileNode n = fs[key];
-    if (!n.empty()) *v = YamlNumber(n, path, key, lo, hi);
-  };
-  auto integer = [&](const char* key, int lo, int hi, int* v) {
-    double x = *v;
-    num(key, lo, hi, &x);
-    *v = static_cast<int>(x);
-  };
-  integer("cell", 1, 16, &o.cell);
-  num("padding", 0, 5, &o.padding);
-  num("lambda", 0, 1, &o.lambda);
-  num("kernel_sigma", 0.01, 10, &o.kernel_sigma);
-  num("output_sigma_factor", 0.01, 1, &o.output_sigma_factor);
-  num("interp", 0, 1, &o.interp);
-  integer("template_max_cells", 8, 128, &o.template_max_cells);
-  double cn = o.color_names;
-  num("color_names", 0, 1, &cn);
-  o.color_names = cn != 0;
-  if (const cv::FileNode n = fs["color_names_reduction"]; !n.empty()) {
-    const std::string v = n.isString() ? static_cast<std::string>(n) : std::string();
-    const auto it = std::find(std::begin(kReductionNames), std::end(kReductionNames), v);
-    if (it == std::end(kReductionNames)) {
-      throw InputError(path, 0,
-                       "color_names_reduction must be first_columns, pca_init or adaptive_pca");
-    }
-    o.color_names_reduction = static_cast<ColorNamesReduction>(it - std::begin(kReductionNames));
-  }
-  num("color_names_pca_rate", 0, 1, &o.color_names_pca_rate);
-  num("pce_threshold", 0, 1, &o.pce_threshold);
-  num("reacquire_pce", 0, 1, &o.reacquire_pce);
-  num("reacquire_radius", 0, 100, &o.reacquire_radius);
-  integer("num_scales", 1, 65, &o.num_scales);
-  num("scale_step", 1.0, 1.5, &o.scale_step);
-  num("scale_sigma_factor", 0.01, 10, &o.scale_sigma_factor);
-  num("scale_lambda", 0, 1, &o.scale_lambda);
-  num("scale_interp", 0, 1, &o.scale_interp);
-  integer("scale_model_max_area", 64, 4096, &o.scale_model_max_area);
-  num("prior_gate", 0, 1e6, &o.prior_gate);
-  integer("redetect_grid", 1, 9, &o.redetect_grid);
-  num("q_c", 1e-9, 1, &o.q_c);
+  YamlFields f(node, path, section);
+  VisitFields(&o, &f);
+  f.RejectUnknown();
   return o;
 }
 

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "models/box_model.h"
@@ -63,8 +64,45 @@ struct TrackerOptions {
 
   // Reads a cv::FileStorage YAML file of the fields above (any subset); InputError on bad values.
   static TrackerOptions Load(const std::string& path);
+  // The same fields from one mapping of a larger file (`section` names it in messages).
+  static TrackerOptions FromYaml(const cv::FileNode& node, const std::string& path,
+                                 const std::string& section);
   std::string ToString() const;
+  // Every field by its YAML name, with its range: `v` reads them (io/yaml_file.h YamlFields) or
+  // records them (for the effective options printed and written into metrics.json).
+  template <typename Visitor>
+  static void VisitFields(TrackerOptions* o, Visitor* v);
 };
+
+template <typename Visitor>
+void TrackerOptions::VisitFields(TrackerOptions* o, Visitor* f) {
+  f->Integer("cell", 1, 16, &o->cell);
+  f->Number("padding", 0, 5, &o->padding);
+  f->Number("lambda", 0, 1, &o->lambda);
+  f->Number("kernel_sigma", 0.01, 10, &o->kernel_sigma);
+  f->Number("output_sigma_factor", 0.01, 1, &o->output_sigma_factor);
+  f->Number("interp", 0, 1, &o->interp);
+  f->Integer("template_max_cells", 8, 128, &o->template_max_cells);
+  f->Bool("color_names", &o->color_names);
+  f->Choice("color_names_reduction",
+            {{"first_columns", ColorNamesReduction::kFirstColumns},
+             {"pca_init", ColorNamesReduction::kPcaAtInit},
+             {"adaptive_pca", ColorNamesReduction::kAdaptivePca}},
+            &o->color_names_reduction);
+  f->Number("color_names_pca_rate", 0, 1, &o->color_names_pca_rate);
+  f->Number("pce_threshold", 0, 1, &o->pce_threshold);
+  f->Number("reacquire_pce", 0, 1, &o->reacquire_pce);
+  f->Number("reacquire_radius", 0, 100, &o->reacquire_radius);
+  f->Integer("num_scales", 1, 65, &o->num_scales);
+  f->Number("scale_step", 1.0, 1.5, &o->scale_step);
+  f->Number("scale_sigma_factor", 0.01, 10, &o->scale_sigma_factor);
+  f->Number("scale_lambda", 0, 1, &o->scale_lambda);
+  f->Number("scale_interp", 0, 1, &o->scale_interp);
+  f->Integer("scale_model_max_area", 64, 4096, &o->scale_model_max_area);
+  f->Number("prior_gate", 0, 1e6, &o->prior_gate);
+  f->Integer("redetect_grid", 1, 9, &o->redetect_grid);
+  f->Number("q_c", 1e-9, 1, &o->q_c);
+}
 
 // What the estimator may tell the tracker about the next frame.
 struct TrackerPrior {

@@ -1,4 +1,4 @@
-#include "apps/contact_sheet.h"
+#include "eval/contact_sheet.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,6 +7,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "eval/truth.h"
+#include "io/frame_reader.h"
 #include "io/input_error.h"
 
 namespace camsonar {
@@ -15,14 +17,7 @@ void WriteContactSheet(const Run& run, int count, const std::string& png_path) {
   if (run.config.frame_source == FrameSource::kNone)
     throw InputError(run.dir, 0, "run has no frames");
   if (!run.has_truth) throw InputError(run.dir, 0, "a contact sheet needs truth.csv");
-  // Truth at each frame time.
-  std::vector<const TruthSample*> truth(run.frames.size(), nullptr);
-  size_t j = 0;
-  for (size_t i = 0; i < run.frames.size(); ++i) {
-    while (j < run.truth.size() && run.truth[j].t < run.frames[i].t - 1e-9) ++j;
-    if (j < run.truth.size() && std::abs(run.truth[j].t - run.frames[i].t) < 1e-6)
-      truth[i] = &run.truth[j];
-  }
+  const std::vector<const TruthSample*> truth = TruthAtTimes(run.truth, FrameTimes(run));
   // A third hidden, a third partly hidden, a third clear, each spread over the run.
   std::vector<long> hidden, partial, clear;
   for (size_t i = 0; i < truth.size(); ++i) {
@@ -48,23 +43,10 @@ void WriteContactSheet(const Run& run, int count, const std::string& png_path) {
   const int tw = run.config.camera.width / 2, th = run.config.camera.height / 2, cols = 4;
   const int rows = static_cast<int>((pick.size() + cols - 1) / cols);
   cv::Mat sheet(std::max(1, rows) * th, cols * tw, CV_8UC3, cv::Scalar(30, 30, 30));
-  cv::VideoCapture cap;
-  if (run.config.frame_source == FrameSource::kVideo) {
-    cap.open(run.dir + "/" + run.config.video_file, cv::CAP_ANY);
-    if (!cap.isOpened())
-      throw InputError(run.dir + "/" + run.config.video_file, 0, "cannot open video");
-  }
-  long at = 0;
-  cv::Mat frame;
+  FrameReader frames(run);
   for (size_t k = 0; k < pick.size(); ++k) {
     const long idx = pick[k];
-    if (cap.isOpened()) {
-      while (at <= idx && cap.read(frame)) ++at;
-    } else {
-      frame = cv::imread(FrameImagePath(run, idx), cv::IMREAD_COLOR);
-    }
-    if (frame.empty()) throw InputError(run.dir, 0, "cannot read frame " + std::to_string(idx));
-    cv::Mat shown = frame.clone();
+    cv::Mat shown = frames.Read(static_cast<size_t>(idx));
     const TruthSample& s = *truth[idx];
     cv::rectangle(shown, cv::Rect2d(s.box.u - s.box.w / 2, s.box.v - s.box.h / 2, s.box.w, s.box.h),
                   cv::Scalar(0, 255, 0), 2);

@@ -1,15 +1,15 @@
-#include "estimator/tracking_prior.h"
+#include "estimator/ekf_steering_filter.h"
 
 #include <algorithm>
 
 namespace camsonar {
 
-TrackingPrior::TrackingPrior(const SensorSuite& sensors, const TrackingPriorOptions& options)
+EkfSteeringFilter::EkfSteeringFilter(const SensorSuite& sensors, const EkfSteeringOptions& options)
     : sensors_(sensors), o_(options) {
   ekf_.emplace(sensors_, o_.ekf);
 }
 
-void TrackingPrior::Add(const Measurement& m) {
+void EkfSteeringFilter::Add(const Measurement& m) {
   ekf_->Add(m);
   if (m.sensor != o_.independent || ekf_->steps().empty()) return;
   const Ekf::Step& st = ekf_->steps().back();
@@ -33,7 +33,7 @@ void TrackingPrior::Add(const Measurement& m) {
   ++resets_;
 }
 
-bool TrackingPrior::Predict(double t, Eigen::Vector3d* x, Eigen::Matrix3d* P) const {
+bool EkfSteeringFilter::Predict(double t, Eigen::Vector3d* x, Eigen::Matrix3d* P) const {
   if (ekf_->steps().empty()) return false;
   const Ekf::Step& last = ekf_->steps().back();
   const double dt = std::max(0.0, t - last.t);

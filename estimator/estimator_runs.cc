@@ -1,0 +1,73 @@
+#include "estimator/estimator_runs.h"
+
+#include <chrono>
+#include <stdexcept>
+
+#include "estimator/batch_smoother.h"
+#include "estimator/ekf.h"
+#include "estimator/rts.h"
+
+namespace camsonar {
+namespace {
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+}  // namespace
+
+const char* EstimatorKindName(EstimatorKind k) {
+  switch (k) {
+    case EstimatorKind::kEkf:
+      return "ekf";
+    case EstimatorKind::kRts:
+      return "rts";
+    case EstimatorKind::kFixedLag:
+      return "fixed_lag";
+    case EstimatorKind::kBatch:
+      return "batch";
+  }
+  return "?";
+}
+
+EstimatorKind ParseEstimatorKind(const std::string& name) {
+  for (EstimatorKind k :
+       {EstimatorKind::kEkf, EstimatorKind::kRts, EstimatorKind::kFixedLag, EstimatorKind::kBatch})
+    if (name == EstimatorKindName(k)) return k;
+  throw std::invalid_argument("unknown estimator '" + name + "' (ekf, rts, fixed_lag or batch)");
+}
+
+std::vector<EstimatorRun> RunEstimators(const std::vector<Measurement>& log,
+                                        const SensorSuite& sensors, const EstimatorRunOptions& o) {
+  const EstimatorOptions& eo = o.estimator;
+  auto want = [&](EstimatorKind k) { return o.which.count(k) > 0; };
+  std::vector<EstimatorRun> runs;
+  auto t0 = Clock::now();
+  Ekf ekf(sensors, eo);  // RTS and batch start from its steps (and its gate's decisions)
+  for (const Measurement& m : log) ekf.Add(m);
+  const double ekf_s = Since(t0);
+  if (want(EstimatorKind::kEkf))
+    runs.push_back({"ekf", ekf.Filtered(), ekf.counts(), ekf_s, false});
+  std::vector<StateEstimate> rts;
+  if (want(EstimatorKind::kRts) || want(EstimatorKind::kBatch)) {
+    t0 = Clock::now();
+    rts = RtsSmooth(ekf.steps(), eo.motion);
+    if (want(EstimatorKind::kRts)) runs.push_back({"rts", rts, ekf.counts(), Since(t0), true});
+  }
+  if (want(EstimatorKind::kBatch)) {
+    t0 = Clock::now();
+    BatchResult b = BatchSmooth(ekf.steps(), rts, sensors, eo, o.batch_solve);
+    runs.push_back({"batch", std::move(b.estimates), ekf.counts(), Since(t0), true});
+  }
+  if (want(EstimatorKind::kFixedLag)) {
+    t0 = Clock::now();
+    FixedLagSmoother fl(sensors, eo, o.lag_s, o.fixed_lag_solve);
+    for (const Measurement& m : log) fl.Add(m);
+    fl.Finish();
+    const double s = Since(t0);
+    runs.push_back({"fixed_lag", fl.lagged(), fl.counts(), s, true});
+    runs.push_back({"fixed_lag_head", fl.head(), fl.counts(), s, false});
+  }
+  return runs;
+}
+
+}  // namespace camsonar

@@ -1,0 +1,42 @@
+// Every estimator on one measurement log: the paper's EKF, RTS over its steps, the batch
+// smoother started from RTS, and the fixed-lag smoother (its lagged and real-time outputs),
+// each with its counts and wall time, for comparison against each other and the truth.
+#pragma once
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "estimator/estimate.h"
+#include "estimator/fixed_lag_smoother.h"
+#include "problems/trajectory_problem.h"
+
+namespace camsonar {
+
+enum class EstimatorKind { kEkf, kRts, kFixedLag, kBatch };
+const char* EstimatorKindName(EstimatorKind k);
+// "ekf", "rts", "fixed_lag", "batch"; std::invalid_argument otherwise.
+EstimatorKind ParseEstimatorKind(const std::string& name);
+
+struct EstimatorRunOptions {
+  std::set<EstimatorKind> which = {EstimatorKind::kEkf, EstimatorKind::kRts,
+                                   EstimatorKind::kFixedLag, EstimatorKind::kBatch};
+  EstimatorOptions estimator;
+  double lag_s = 2.0;  // the fixed-lag smoother's window
+  TrajectorySolveOptions batch_solve;
+  TrajectorySolveOptions fixed_lag_solve = FixedLagSmoother::FastSolveOptions();
+};
+
+struct EstimatorRun {
+  std::string name;  // ekf, rts, batch, fixed_lag, fixed_lag_head
+  std::vector<StateEstimate> track;
+  EstimatorCounts counts;
+  double seconds = 0;
+  bool smoothing = false;  // which Cramer-Rao bound it is held to
+};
+
+std::vector<EstimatorRun> RunEstimators(const std::vector<Measurement>& log,
+                                        const SensorSuite& sensors,
+                                        const EstimatorRunOptions& options);
+
+}  // namespace camsonar

@@ -1,0 +1,42 @@
+// How close an estimator's trajectory is to the truth: per-axis mean absolute error and RMSE,
+// the mean NEES (is its covariance honest?), and the RMSE over the Cramer-Rao bound at the same
+// times (how far from the best any estimator could do).
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "estimator/crlb.h"
+#include "estimator/estimator_runs.h"
+#include "eval/truth.h"
+
+namespace camsonar {
+
+struct AxisStats {
+  Eigen::Vector3d mae = Eigen::Vector3d::Constant(std::nan("")), rmse = mae, crlb_ratio = mae;
+  double nees = std::nan("");
+  long n = 0;  // estimates with truth at their time
+};
+
+// `bounds` may be null (no ratio); run.smoothing picks the smoothing or the filtering bound.
+AxisStats EvaluateTrajectory(const EstimatorRun& run, const TruthTrack& truth,
+                             const CramerRaoBounds* bounds);
+
+// The bounds along the true trajectory, at the log's measurement times; where the truth has no
+// sample, `fallback_position` stands in.
+CramerRaoBounds BoundsAlongTruth(const std::vector<Measurement>& log, const TruthTrack& truth,
+                                 const SensorSuite& sensors, const EstimatorOptions& options,
+                                 const Eigen::Vector3d& fallback_position);
+
+// Errors of 2-D fixes (the sonar's (x_U, y_U)) with their covariances.
+struct PlanarErrors {
+  long n = 0;
+  Eigen::Vector2d abs_sum = Eigen::Vector2d::Zero(), sq_sum = Eigen::Vector2d::Zero();
+  double nees_sum = 0;
+  void Add(const Eigen::Vector2d& error, const Eigen::Matrix2d& covariance);
+  Eigen::Vector2d Mae() const;
+  Eigen::Vector2d Rmse() const;
+  double MeanNees() const;
+};
+
+}  // namespace camsonar

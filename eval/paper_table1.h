@@ -1,0 +1,20 @@
+// The paper's Table 1 (mean absolute error per axis, metres), as data: what our figures are
+// printed beside. SI: simulation; SO: the robot experiment; C, U: camera, ultrasound.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace camsonar {
+
+struct PaperTableRow {
+  const char* setting;  // e.g. "SI(C+U)"
+  std::array<double, 3> mae_m;
+};
+
+const std::vector<PaperTableRow>& PaperTable1();
+// Two lines for the terminal, under our own table.
+std::string FormatPaperTable1();
+
+}  // namespace camsonar

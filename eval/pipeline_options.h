@@ -1,0 +1,42 @@
+// Everything a `track` run is configured by, in one struct and one YAML file (--config, a
+// cv::FileStorage YAML with a section per component; docs/configuration.md). Defaults live in
+// the component structs only; a section or field left out keeps them. The effective options
+// are printed at start (as a --config file) and written into metrics.json.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "estimator/ekf_steering_filter.h"
+#include "estimator/estimator_runs.h"
+#include "frontend/front_end.h"
+#include "io/json_writer.h"
+
+namespace camsonar {
+
+struct PipelineOptions {
+  FrontEndOptions front_end;       // sections front_end, tracker, sonar_localiser
+  EstimatorRunOptions estimators;  // sections estimator, fixed_lag, solve
+  // The tracker's steering filter (section steering): the estimators' motion model, process
+  // noise and gate unless set here.
+  struct Steering {
+    std::optional<MotionModel> motion;
+    std::optional<double> q, gate_probability;
+    double reset_after_s = EkfSteeringOptions().reset_after_s;
+  } steering;
+
+  // The steering filter's options: the estimator section's, with the steering section on top.
+  EkfSteeringOptions EffectiveSteering() const;
+};
+
+// Reads a --config file; InputError naming the file and field on a bad or unknown one.
+PipelineOptions LoadPipelineOptions(const std::string& path);
+// The effective options as a --config file, and as a JSON object ("options").
+std::string PipelineOptionsYaml(const PipelineOptions& o);
+void AddPipelineOptionsJson(JsonWriter* json, const PipelineOptions& o);
+
+// Default process noise of each motion model, per axis: 0.25 m^2/s (random walk), 0.05 m^2/s^3
+// (constant velocity).
+double DefaultProcessNoise(MotionModel m);
+
+}  // namespace camsonar

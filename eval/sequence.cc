@@ -1,0 +1,147 @@
+#include "eval/sequence.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "eval/truth.h"
+#include "io/input_error.h"
+
+namespace camsonar {
+
+const char* ViewName(View v) {
+  static const char* names[4] = {"clear", "partly_hidden", "fully_hidden", "out_of_view"};
+  return names[static_cast<int>(v)];
+}
+
+double Overlap(const PixelBox& a, const PixelBox& b) {
+  const double x0 = std::max(a.u - a.w / 2, b.u - b.w / 2),
+               x1 = std::min(a.u + a.w / 2, b.u + b.w / 2);
+  const double y0 = std::max(a.v - a.h / 2, b.v - b.h / 2),
+               y1 = std::min(a.v + a.h / 2, b.v + b.h / 2);
+  return std::max(0.0, x1 - x0) * std::max(0.0, y1 - y0);
+}
+
+double IoU(const PixelBox& a, const PixelBox& b) {
+  const double inter = Overlap(a, b);
+  const double uni = a.w * a.h + b.w * b.h - inter;
+  return uni > 0 ? inter / uni : 0;
+}
+
+View Classify(const PixelBox& b, double visible, int width, int height) {
+  if (!std::isfinite(b.u) || !(b.w > 0 && b.h > 0)) return View::kOutOfView;
+  if (visible > 0.9) return View::kClear;
+  if (visible >= 0.05) return View::kPartly;
+  const PixelBox image{width / 2.0, height / 2.0, static_cast<double>(width),
+                       static_cast<double>(height)};
+  const double inside = Overlap(b, image) / (b.w * b.h);
+  return inside >= 0.5 ? View::kOccluded : View::kOutOfView;
+}
+
+Sequence::Sequence(const std::string& dir) {
+  if (std::filesystem::exists(dir + "/groundtruth_rect.txt")) {
+    LoadOtb(dir);
+  } else {
+    run_ = std::make_unique<Run>(LoadRun(dir));
+    if (!run_->has_truth) throw InputError(dir, 0, "eval-tracker needs truth.csv");
+    reader_ = std::make_unique<FrameReader>(*run_);
+    const std::vector<const TruthSample*> truth = TruthAtTimes(run_->truth, FrameTimes(*run_));
+    for (size_t i = 0; i < run_->frames.size(); ++i) {
+      SequenceFrame fr;
+      fr.t = run_->frames[i].t;
+      if (truth[i]) {
+        fr.truth = truth[i]->box;
+        fr.visible = truth[i]->visible;
+      } else {
+        fr.truth = {std::nan(""), std::nan(""), std::nan(""), std::nan("")};
+        fr.visible = 0;
+      }
+      frames_.push_back(fr);
+    }
+    camera_ = run_->config.camera;
+  }
+  for (SequenceFrame& f : frames_)
+    f.view = Classify(f.truth, f.visible, camera_.width, camera_.height);
+}
+
+cv::Mat Sequence::Read(size_t i) {
+  if (reader_) return reader_->Read(i);
+  const cv::Mat f = cv::imread(otb_images_[i], cv::IMREAD_COLOR);
+  if (f.empty()) throw InputError(otb_images_[i], 0, "cannot be read as an image");
+  if (f.cols != camera_.width || f.rows != camera_.height) {
+    throw InputError(otb_images_[i], 0,
+                     "is " + std::to_string(f.cols) + "x" + std::to_string(f.rows) +
+                         ", the sequence's frames " + std::to_string(camera_.width) + "x" +
+                         std::to_string(camera_.height));
+  }
+  return f;
+}
+
+// OTB: one box per line, "x,y,w,h" (top-left corner and size, pixels) separated by commas,
+// tabs or spaces; a line of four NaN marks a frame without the target (as some benchmarks
+// write it). Frame k's image is img/%04d.jpg (k from 1); every one must exist and be
+// readable. Frames are taken 1/30 s apart (OTB gives no times).
+void Sequence::LoadOtb(const std::string& dir) {
+  const std::string gt = dir + "/groundtruth_rect.txt";
+  std::ifstream in(gt);
+  if (!in) throw InputError(gt, 0, "cannot be opened");
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find_first_not_of(" \t") == std::string::npos) {
+      // Trailing blank lines are common; a blank line inside is not.
+      std::string rest;
+      while (std::getline(in, rest))
+        if (rest.find_first_not_of(" \t\r") != std::string::npos)
+          throw InputError(gt, n, "blank line before more boxes");
+      break;
+    }
+    for (char& c : line)
+      if (c == ',' || c == '\t') c = ' ';
+    std::istringstream s(line);
+    std::vector<double> v;
+    std::string tok;
+    while (s >> tok) {
+      char* end = nullptr;
+      const double x = std::strtod(tok.c_str(), &end);
+      if (end == tok.c_str() || *end != '\0')
+        throw InputError(gt, n, "'" + tok + "' is not a number");
+      v.push_back(x);
+    }
+    if (v.size() != 4)
+      throw InputError(gt, n, "expected 4 values x,y,w,h, found " + std::to_string(v.size()));
+    SequenceFrame f;
+    f.t = (n - 1) / 30.0;
+    const int nans = std::isnan(v[0]) + std::isnan(v[1]) + std::isnan(v[2]) + std::isnan(v[3]);
+    if (nans == 4) {
+      f.truth = {std::nan(""), std::nan(""), std::nan(""), std::nan("")};
+      f.visible = 0;
+    } else if (nans > 0 || !std::isfinite(v[0] + v[1] + v[2] + v[3])) {
+      throw InputError(gt, n, "a box is four numbers, or four NaN for a frame without it");
+    } else if (!(v[2] > 0 && v[3] > 0)) {
+      throw InputError(gt, n, "width and height must be positive");
+    } else {
+      f.truth = {v[0] + v[2] / 2, v[1] + v[3] / 2, v[2], v[3]};
+    }
+    frames_.push_back(f);
+    char name[64];
+    std::snprintf(name, sizeof name, "/img/%04d.jpg", n);
+    otb_images_.push_back(dir + name);
+    if (!std::filesystem::exists(otb_images_.back()))
+      throw InputError(
+          otb_images_.back(), 0,
+          "missing: groundtruth_rect.txt has a box for it (line " + std::to_string(n) + ")");
+  }
+  if (frames_.empty()) throw InputError(gt, 0, "no boxes");
+  const cv::Mat first = cv::imread(otb_images_[0], cv::IMREAD_COLOR);
+  if (first.empty()) throw InputError(otb_images_[0], 0, "cannot be read as an image");
+  camera_.width = first.cols;
+  camera_.height = first.rows;
+  camera_.fx = camera_.fy = first.cols;  // unknown: only scales Q_C
+}
+
+}  // namespace camsonar

@@ -1,0 +1,68 @@
+#include "frontend/pixel_prior.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "models/box_model.h"
+#include "models/projections.h"
+
+namespace camsonar {
+namespace {
+
+// eq. (scale_3d): the person's projected height at x over the initial height, and its standard
+// deviation with P propagated through it (numerically).
+void PredictScale(const CameraModel& cam, const Eigen::Vector3d& x, const Eigen::Matrix3d& P,
+                  double height, double initial_h, double* s, double* sigma) {
+  auto scale_at = [&](const Eigen::Vector3d& p) {
+    const auto box = BoxFromPodPosition(cam, p, height);
+    return box ? box->h / initial_h : std::nan("");
+  };
+  *s = scale_at(x);
+  Eigen::RowVector3d J;
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    d(i) = 1e-4;
+    J(i) = (scale_at(x + d) - scale_at(x - d)) / 2e-4;
+  }
+  *sigma = std::sqrt(std::max(0.0, (J * P * J.transpose())(0, 0)));
+}
+
+}  // namespace
+
+const char* ScaleSigmaName(ScaleSigma s) {
+  return s == ScaleSigma::kPropagated ? "propagated" : "paper";
+}
+
+ScaleSigma ParseScaleSigma(const std::string& name) {
+  if (name == "propagated") return ScaleSigma::kPropagated;
+  if (name == "paper") return ScaleSigma::kPaper;
+  throw std::invalid_argument("sigma_3d must be propagated or paper, not '" + name + "'");
+}
+
+TrackerPrior PixelPriorFromPosition(const CameraModel& camera, const Eigen::Vector3d& x,
+                                    const Eigen::Matrix3d& P, double person_height_m,
+                                    double initial_box_h, ScaleSigma sigma_3d) {
+  TrackerPrior prior;
+  Eigen::Vector2d uv;
+  Eigen::Matrix<double, 2, 3> H;
+  if (!EvaluateWithJacobian(CameraProjection{camera}, x, &uv, &H)) return prior;
+  prior.valid = true;
+  prior.uv = uv;
+  prior.covariance = H * P * H.transpose();
+  PredictScale(camera, x, P, person_height_m, initial_box_h, &prior.scale, &prior.scale_sigma);
+  if (sigma_3d == ScaleSigma::kPaper) prior.scale_sigma = std::sqrt(P(2, 2));
+  if (!std::isfinite(prior.scale)) prior.scale_sigma = 0;
+  return prior;
+}
+
+Measurement CameraMeasurement(double t, const TrackerOutput& out) {
+  Measurement m;
+  m.t = m.arrival_t = t;
+  m.sensor = Sensor::kCamera;
+  m.z = out.z;
+  m.covariance = out.Q;
+  return m;
+}
+
+}  // namespace camsonar
