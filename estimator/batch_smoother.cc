@@ -18,7 +18,7 @@ BatchResult BatchSmooth(const std::vector<Ekf::Step>& steps,
       GaussianPrior::FromCovariance(InitialState(options), InitialCovariance(options));
   out.summary = SolveTrajectory(&states, prior, options.motion, sensors, solve);
   const std::vector<StateMatrix> cov =
-      MarginalCovariances(LineariseTrajectory(states, prior, options.motion, sensors));
+      MarginalCovariances(LineariseTrajectory(states, prior, options.motion, sensors, solve));
   out.estimates.resize(states.size());
   for (size_t k = 0; k < states.size(); ++k) out.estimates[k] = {states[k].t, states[k].x, cov[k]};
   return out;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "estimator/measurement_update.h"
+
 namespace camsonar {
 
 Ekf::Ekf(const SensorSuite& sensors, const EstimatorOptions& options)
@@ -9,20 +11,16 @@ Ekf::Ekf(const SensorSuite& sensors, const EstimatorOptions& options)
 
 bool Ekf::Update(const Measurement& m, StateVector* x, StateMatrix* P) const {
   // eq. (correction), with the Joseph form for the covariance.
-  Eigen::Vector2d h;
-  Eigen::Matrix<double, 2, 3> H3;
-  if (!sensors_.For(m.sensor).Predict(x->head<3>(), &h, &H3)) return false;
+  const Innovation in =
+      ComputeInnovation(sensors_.For(m.sensor), m, x->head<3>(), P->topLeftCorner<3, 3>(), gate_);
+  if (!in.passes) return false;
   const int d = static_cast<int>(x->size());
   Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, 6> H =
       Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, 6>::Zero(2, d);
-  H.leftCols<3>() = H3;
-  const Eigen::Vector2d y = m.z - h;
+  H.leftCols<3>() = in.H;
   const Eigen::Matrix<double, Eigen::Dynamic, 2, 0, 6, 2> PHt = (*P) * H.transpose();
-  const Eigen::Matrix2d S = H * PHt + m.covariance;
-  const Eigen::Matrix2d Sinv = S.inverse();
-  if (!(y.dot(Sinv * y) <= gate_)) return false;
-  const Eigen::Matrix<double, Eigen::Dynamic, 2, 0, 6, 2> K = PHt * Sinv;
-  *x += K * y;
+  const Eigen::Matrix<double, Eigen::Dynamic, 2, 0, 6, 2> K = PHt * in.S_inverse;
+  *x += K * in.y;
   StateMatrix IKH = StateMatrix::Identity(d, d) - K * H;
   *P = IKH * (*P) * IKH.transpose() + K * m.covariance * K.transpose();
   *P = 0.5 * (*P + P->transpose());
@@ -52,32 +50,18 @@ void Ekf::Apply(Step* step, const StateVector& x0, const StateMatrix& P0, double
 
 void Ekf::Add(const Measurement& m) {
   if (!Admit(m, sensors_, &counts_)) return;
-  if (steps_.empty()) {
+  const std::optional<size_t> k = PlaceInTime(&steps_, m.t, options_.history_s, [&](size_t) {
     Step s;
     s.t = m.t;
-    s.measurements.push_back(m);
-    Apply(&s, InitialState(options_), InitialCovariance(options_), m.t);
-    steps_.push_back(std::move(s));
-    return;
-  }
-  const double newest = steps_.back().t;
-  if (m.t < newest - options_.history_s || m.t < steps_.front().t) {
+    return s;
+  });
+  if (!k) {
     ++counts_.late_dropped;
     return;
   }
-  // The first step at or after m.t; everything from there on is re-applied.
-  auto it = std::lower_bound(steps_.begin(), steps_.end(), m.t,
-                             [](const Step& s, double t) { return s.t < t; });
-  size_t k = static_cast<size_t>(it - steps_.begin());
-  if (k < steps_.size() && steps_[k].t == m.t) {
-    steps_[k].measurements.push_back(m);
-  } else {
-    Step s;
-    s.t = m.t;
-    s.measurements.push_back(m);
-    steps_.insert(steps_.begin() + k, std::move(s));
-  }
-  for (size_t j = k; j < steps_.size(); ++j) {
+  steps_[*k].measurements.push_back(m);
+  // Everything from there on is re-applied.
+  for (size_t j = *k; j < steps_.size(); ++j) {
     if (j == 0) {
       Apply(&steps_[0], InitialState(options_), InitialCovariance(options_), steps_[0].t);
     } else {

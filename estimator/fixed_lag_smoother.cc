@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 
+#include "estimator/measurement_update.h"
+
 namespace camsonar {
 
 TrajectorySolveOptions FixedLagSmoother::FastSolveOptions() {
@@ -37,24 +39,18 @@ void FixedLagSmoother::Add(const Measurement& m) {
   const auto start = std::chrono::steady_clock::now();
   if (!Admit(m, sensors_, &counts_)) return;
   const MotionSpec& motion = options_.motion;
-  size_t k;
-  if (window_.empty()) {
-    window_.push_back({m.t, InitialState(options_), {}});
-    k = 0;
-  } else if (m.t < window_.front().t || m.t < window_.back().t - options_.history_s) {
+  const std::optional<size_t> placed =
+      PlaceInTime(&window_, m.t, options_.history_s, [&](size_t at) {
+        // A new state, started from its predecessor's prediction (the prior's mean if first).
+        if (at == 0) return TrajectoryState{m.t, InitialState(options_), {}};
+        const TrajectoryState& before = window_[at - 1];
+        return TrajectoryState{m.t, motion.Transition(m.t - before.t) * before.x, {}};
+      });
+  if (!placed) {
     ++counts_.late_dropped;  // its neighbours are already marginalised
     return;
-  } else {
-    auto it = std::lower_bound(window_.begin(), window_.end(), m.t,
-                               [](const TrajectoryState& s, double t) { return s.t < t; });
-    k = static_cast<size_t>(it - window_.begin());
-    if (k == window_.size() || window_[k].t != m.t) {
-      // A new state, started from its predecessor's prediction.
-      const TrajectoryState& before = window_[k - 1];
-      TrajectoryState s{m.t, motion.Transition(m.t - before.t) * before.x, {}};
-      window_.insert(window_.begin() + k, std::move(s));
-    }
   }
+  const size_t k = *placed;
   // Gate against the state's marginal given the window so far. For the newest state that is
   // the last head covariance carried forward by the motion model; a late measurement inside the
   // window needs the chain's marginal.
@@ -67,29 +63,21 @@ void FixedLagSmoother::Add(const Measurement& m) {
   } else if (k + 1 == window_.size()) {
     P = InitialCovariance(options_);
   } else {
-    P = MarginalCovariances(LineariseTrajectory(window_, prior_, motion, sensors_))[k];
+    P = MarginalCovariances(LineariseTrajectory(window_, prior_, motion, sensors_, solve_))[k];
   }
-  {
-    Eigen::Vector2d h;
-    Eigen::Matrix<double, 2, 3> H;
-    bool ok = sensors_.For(m.sensor).Predict(window_[k].x.head<3>(), &h, &H);
-    if (ok) {
-      const Eigen::Matrix2d S = H * P.topLeftCorner<3, 3>() * H.transpose() + m.covariance;
-      const Eigen::Vector2d y = m.z - h;
-      ok = y.dot(S.inverse() * y) <= gate_;
-    }
-    if (ok) {
-      window_[k].measurements.push_back(m);
-      ++counts_.fused;
-    } else {
-      ++counts_.gated;
-    }
+  if (ComputeInnovation(sensors_.For(m.sensor), m, window_[k].x.head<3>(), P.topLeftCorner<3, 3>(),
+                        gate_)
+          .passes) {
+    window_[k].measurements.push_back(m);
+    ++counts_.fused;
+  } else {
+    ++counts_.gated;
   }
   SolveTrajectory(&window_, prior_, motion, sensors_, solve_);
   // One linearisation at the solution gives every marginal: the newest state's for the real-time
   // output, the oldest's for the lagged output.
   std::vector<StateMatrix> cov =
-      MarginalCovariances(LineariseTrajectory(window_, prior_, motion, sensors_));
+      MarginalCovariances(LineariseTrajectory(window_, prior_, motion, sensors_, solve_));
   head_t_ = window_.back().t;
   head_P_ = cov.back();
   have_head_ = true;
@@ -117,7 +105,7 @@ void FixedLagSmoother::Marginalise() {
   // linearised at the current estimate, and the Schur complement onto state 1:
   //   H' = H11 - H10 H00^-1 H01,  g' = g1 - H10 H00^-1 g0,  prior mean x1 - H'^-1 g'.
   std::vector<TrajectoryState> pair = {window_[0], {window_[1].t, window_[1].x, {}}};
-  const ChainInformation info = LineariseTrajectory(pair, prior_, motion, sensors_);
+  const ChainInformation info = LineariseTrajectory(pair, prior_, motion, sensors_, solve_);
   const StateMatrix H00inv = info.diag[0].inverse();
   const StateMatrix& H01 = info.upper[0];
   StateMatrix Hm = info.diag[1] - H01.transpose() * H00inv * H01;
@@ -130,7 +118,8 @@ void FixedLagSmoother::Marginalise() {
 
 void FixedLagSmoother::Finish() {
   if (window_.empty()) return;
-  const ChainInformation info = LineariseTrajectory(window_, prior_, options_.motion, sensors_);
+  const ChainInformation info =
+      LineariseTrajectory(window_, prior_, options_.motion, sensors_, solve_);
   const std::vector<StateMatrix> cov = MarginalCovariances(info);
   for (size_t k = 0; k < window_.size(); ++k)
     Emit(&lagged_, on_lagged, {window_[k].t, window_[k].x, cov[k]});

@@ -15,17 +15,21 @@ GaussianPrior GaussianPrior::FromCovariance(const StateVector& mean,
   return p;
 }
 
+std::unique_ptr<ceres::LossFunction> MakeLoss(const TrajectorySolveOptions& options) {
+  if (options.loss == RobustLoss::kHuber)
+    return std::make_unique<ceres::HuberLoss>(options.loss_scale);
+  if (options.loss == RobustLoss::kCauchy)
+    return std::make_unique<ceres::CauchyLoss>(options.loss_scale);
+  return nullptr;
+}
+
 TrajectorySolveSummary SolveTrajectory(std::vector<TrajectoryState>* states,
                                        const GaussianPrior& prior, const MotionSpec& motion,
                                        const SensorSuite& sensors,
                                        const TrajectorySolveOptions& options) {
   TrajectorySolveSummary out;
   if (states->empty()) return out;
-  std::unique_ptr<ceres::LossFunction> loss;
-  if (options.loss == RobustLoss::kHuber)
-    loss = std::make_unique<ceres::HuberLoss>(options.loss_scale);
-  if (options.loss == RobustLoss::kCauchy)
-    loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale);
+  const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options);
   ceres::Problem::Options po;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
@@ -65,7 +69,9 @@ TrajectorySolveSummary SolveTrajectory(std::vector<TrajectoryState>* states,
 
 ChainInformation LineariseTrajectory(const std::vector<TrajectoryState>& s,
                                      const GaussianPrior& prior, const MotionSpec& motion,
-                                     const SensorSuite& sensors) {
+                                     const SensorSuite& sensors,
+                                     const TrajectorySolveOptions& loss_options) {
+  const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(loss_options);
   const int d = motion.dim();
   const size_t n = s.size();
   ChainInformation info;
@@ -86,8 +92,14 @@ ChainInformation LineariseTrajectory(const std::vector<TrajectoryState>& s,
       Eigen::Matrix<double, 2, 3> H;
       if (!sensors.For(m.sensor).Predict(s[k].x.head<3>(), &h, &H)) continue;
       const Eigen::Matrix2d Rinv = m.covariance.inverse();
-      info.diag[k].topLeftCorner<3, 3>() += H.transpose() * Rinv * H;
-      info.gradient[k].head<3>() -= H.transpose() * Rinv * (m.z - h);
+      double weight = 1.0;  // rho'(s), s = r^T r = (z - h)^T R^-1 (z - h)
+      if (loss) {
+        double rho[3];
+        loss->Evaluate((m.z - h).dot(Rinv * (m.z - h)), rho);
+        weight = rho[1];
+      }
+      info.diag[k].topLeftCorner<3, 3>() += weight * (H.transpose() * Rinv * H);
+      info.gradient[k].head<3>() -= weight * (H.transpose() * Rinv * (m.z - h));
     }
     if (k + 1 < n) {
       // r = W (x_{k+1} - F x_k): J_k = -W F, J_{k+1} = W.

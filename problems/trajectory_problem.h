@@ -7,6 +7,7 @@
 
 #include <ceres/ceres.h>
 
+#include <memory>
 #include <vector>
 
 #include "models/measurement.h"
@@ -47,6 +48,9 @@ struct TrajectorySolveSummary {
   double final_cost = 0;
 };
 
+// The measurement residuals' loss of `options` (null for kNone).
+std::unique_ptr<ceres::LossFunction> MakeLoss(const TrajectorySolveOptions& options);
+
 // Refines the states' x in place, from their current values.
 TrajectorySolveSummary SolveTrajectory(std::vector<TrajectoryState>* states,
                                        const GaussianPrior& prior, const MotionSpec& motion,
@@ -60,9 +64,15 @@ struct ChainInformation {
   std::vector<StateVector> gradient;
   std::vector<StateMatrix> forward_motion;  // the part of diag[k] from the factor (k, k+1)
 };
+// With a robust loss (as SolveTrajectory applies it to the measurement residuals), each
+// measurement's factor is weighted by rho'(|r|^2), the iteratively-reweighted form: the gradient
+// is exactly that of the robustified cost, and the information is rho' J^T J (the Gauss-Newton
+// part; Ceres's second-order correction is left out, which keeps it positive semi-definite). An
+// outlier far out in the loss's tail thus adds little information, as it adds little cost.
 ChainInformation LineariseTrajectory(const std::vector<TrajectoryState>& states,
                                      const GaussianPrior& prior, const MotionSpec& motion,
-                                     const SensorSuite& sensors);
+                                     const SensorSuite& sensors,
+                                     const TrajectorySolveOptions& loss = {});
 
 // Diagonal blocks of H^-1: each state's marginal covariance given everything in the chain.
 std::vector<StateMatrix> MarginalCovariances(const ChainInformation& info);

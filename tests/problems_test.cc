@@ -1,0 +1,191 @@
+// The Ceres side of the estimators: every residual's Jacobian against numeric differentiation
+// (ceres::GradientChecker), and the linearisation the covariances and the marginalisation come
+// from against Ceres's own Jacobian of the cost it solves, robust loss included.
+#include <ceres/ceres.h>
+#include <ceres/gradient_checker.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include "models/camera_model.h"
+#include "problems/motion_residuals.h"
+#include "problems/sensor_models.h"
+#include "problems/trajectory_problem.h"
+
+namespace camsonar {
+namespace {
+
+CameraModel TestCamera() {
+  CameraModel cam;
+  cam.distortion = {0.08, -0.2, 0.001, -0.002, 0.05};
+  SetForwardLookingExtrinsics(Eigen::Vector3d(0.1, 0.02, 1.1), 0.1, 0.05, &cam);
+  return cam;
+}
+
+SonarArray TestArray() {
+  SonarArray a;
+  for (int i = 0; i < kNumReceivers; ++i)
+    a.receivers[i] = Eigen::Vector3d(0.1, -0.3 + 0.2 * i, 0.05);
+  return a;
+}
+
+// Probes `cost` at `parameters` (one block per entry) and expects agreement to `tolerance`.
+void ExpectJacobiansMatch(const ceres::CostFunction& cost, std::vector<std::vector<double>> blocks,
+                          double tolerance = 1e-7) {
+  ceres::NumericDiffOptions numeric;
+  const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
+  ceres::GradientChecker checker(&cost, no_manifolds, numeric);
+  std::vector<double*> parameters;
+  for (auto& b : blocks) parameters.push_back(b.data());
+  ceres::GradientChecker::ProbeResults results;
+  EXPECT_TRUE(checker.Probe(parameters.data(), tolerance, &results)) << results.error_log;
+}
+
+Measurement MeasurementOf(Sensor s, const Eigen::Vector2d& z, const Eigen::Matrix2d& c) {
+  Measurement m;
+  m.sensor = s;
+  m.z = z;
+  m.covariance = c;
+  return m;
+}
+
+TEST(Residuals, MeasurementResidualsMatchNumericDifferentiation) {
+  const SensorSuite sensors = SensorSuite::FromModels(TestCamera(), TestArray());
+  Eigen::Matrix2d c;
+  c << 4.0, 0.7, 0.7, 2.5;
+  const Measurement cam = MeasurementOf(Sensor::kCamera, Eigen::Vector2d(300, 210), c);
+  const Measurement son = MeasurementOf(Sensor::kSonar, Eigen::Vector2d(3.1, 0.4), 0.01 * c / 4.0);
+  for (int dim : {3, 6}) {
+    for (const Measurement* m : {&cam, &son}) {
+      std::unique_ptr<ceres::CostFunction> cost(sensors.For(m->sensor).Residual(*m, dim));
+      std::vector<double> x = {3.2, 0.4, -0.2, 0.3, -0.1, 0.05};
+      x.resize(dim);
+      ExpectJacobiansMatch(*cost, {x});
+    }
+  }
+}
+
+TEST(Residuals, MotionAndPriorResidualsMatchNumericDifferentiation) {
+  for (MotionModel model : {MotionModel::kRandomWalk, MotionModel::kConstantVelocity}) {
+    MotionSpec motion;
+    motion.model = model;
+    motion.q = 0.3;
+    const int d = motion.dim();
+    std::vector<double> a = {3.0, 0.2, 0.1, 0.4, -0.3, 0.0}, b = {3.1, 0.25, 0.05, 0.35, -0.2, 0.1};
+    a.resize(d);
+    b.resize(d);
+    std::unique_ptr<ceres::CostFunction> motion_cost(CreateMotionResidual(motion, 0.04));
+    ExpectJacobiansMatch(*motion_cost, {a, b});
+    Eigen::MatrixXd cov = Eigen::MatrixXd::Identity(d, d) * 0.2;
+    cov(0, 1) = cov(1, 0) = 0.05;
+    const Eigen::MatrixXd U = SqrtOfInformation(Eigen::MatrixXd(cov.inverse()));
+    std::unique_ptr<ceres::CostFunction> prior_cost(
+        CreatePriorResidual(Eigen::VectorXd::Constant(d, 0.5), U));
+    ExpectJacobiansMatch(*prior_cost, {a});
+  }
+}
+
+// A short chain with camera and sonar measurements, one of them a gross outlier.
+struct Chain {
+  std::vector<TrajectoryState> states;
+  GaussianPrior prior;
+  MotionSpec motion;
+};
+
+Chain MakeChain(const SensorSuite& sensors) {
+  Chain c;
+  c.motion.q = 0.25;
+  const Eigen::Vector3d start(3, 0.2, 0.1);
+  c.prior = GaussianPrior::FromCovariance(StateVector(start), 0.25 * StateMatrix::Identity(3, 3));
+  for (int k = 0; k < 6; ++k) {
+    TrajectoryState s;
+    s.t = 0.1 * k;
+    const Eigen::Vector3d p = start + Eigen::Vector3d(0.05 * k, -0.03 * k, 0.01 * k);
+    s.x = StateVector(p + Eigen::Vector3d(0.02, -0.01, 0.03));
+    for (Sensor sensor : {Sensor::kCamera, Sensor::kSonar}) {
+      Eigen::Vector2d z;
+      sensors.For(sensor).Predict(p, &z, nullptr);
+      const Eigen::Matrix2d cov =
+          (sensor == Sensor::kCamera ? 9.0 : 0.0025) * Eigen::Matrix2d::Identity();
+      if (k == 3 && sensor == Sensor::kSonar) z += Eigen::Vector2d(0.6, -0.5);  // outlier
+      s.measurements.push_back(MeasurementOf(sensor, z, cov));
+    }
+    c.states.push_back(s);
+  }
+  return c;
+}
+
+// Ceres's gradient and Jacobian of the same cost SolveTrajectory builds.
+void CeresLinearisation(Chain* c, const SensorSuite& sensors, const TrajectorySolveOptions& o,
+                        Eigen::VectorXd* gradient, Eigen::MatrixXd* jtj) {
+  const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(o);
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  std::vector<TrajectoryState>& s = c->states;
+  problem.AddResidualBlock(CreatePriorResidual(c->prior.mean, c->prior.sqrt_information), nullptr,
+                           s[0].x.data());
+  for (size_t k = 0; k < s.size(); ++k) {
+    if (k > 0)
+      problem.AddResidualBlock(CreateMotionResidual(c->motion, s[k].t - s[k - 1].t), nullptr,
+                               s[k - 1].x.data(), s[k].x.data());
+    for (const Measurement& m : s[k].measurements)
+      problem.AddResidualBlock(sensors.For(m.sensor).Residual(m, 3), loss.get(), s[k].x.data());
+  }
+  ceres::Problem::EvaluateOptions eo;
+  for (TrajectoryState& st : s) eo.parameter_blocks.push_back(st.x.data());
+  double cost;
+  std::vector<double> g;
+  ceres::CRSMatrix J;
+  problem.Evaluate(eo, &cost, nullptr, &g, &J);
+  *gradient = Eigen::Map<Eigen::VectorXd>(g.data(), g.size());
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(J.num_rows, J.num_cols);
+  for (int r = 0; r < J.num_rows; ++r)
+    for (int i = J.rows[r]; i < J.rows[r + 1]; ++i) dense(r, J.cols[i]) = J.values[i];
+  *jtj = dense.transpose() * dense;
+}
+
+// Huber's rho'' is zero, so Ceres's corrected Jacobian is exactly sqrt(rho') J: gradient and
+// information must agree with ours to rounding, with the loss on or off.
+TEST(Linearisation, MatchesCeresOnTheRobustCost) {
+  const SensorSuite sensors = SensorSuite::FromModels(TestCamera(), TestArray());
+  for (RobustLoss l : {RobustLoss::kNone, RobustLoss::kHuber}) {
+    TrajectorySolveOptions o;
+    o.loss = l;
+    Chain c = MakeChain(sensors);
+    Eigen::VectorXd g;
+    Eigen::MatrixXd jtj;
+    CeresLinearisation(&c, sensors, o, &g, &jtj);
+    const ChainInformation info = LineariseTrajectory(c.states, c.prior, c.motion, sensors, o);
+    for (size_t k = 0; k < c.states.size(); ++k) {
+      EXPECT_NEAR((info.gradient[k] - g.segment<3>(3 * k)).norm(), 0, 1e-8 * (1 + g.norm()));
+      EXPECT_NEAR((info.diag[k] - jtj.block<3, 3>(3 * k, 3 * k)).norm(), 0, 1e-6 * jtj.norm());
+      if (k + 1 < c.states.size()) {
+        EXPECT_NEAR((info.upper[k] - jtj.block<3, 3>(3 * k, 3 * k + 3)).norm(), 0,
+                    1e-6 * jtj.norm());
+      }
+    }
+  }
+}
+
+// At the solution of the robust cost our gradient vanishes (it is the gradient of the cost
+// solved), and the outlier's state is less certain than the Gaussian linearisation claims.
+TEST(Linearisation, GradientVanishesAtTheRobustSolution) {
+  const SensorSuite sensors = SensorSuite::FromModels(TestCamera(), TestArray());
+  TrajectorySolveOptions o;
+  o.loss = RobustLoss::kCauchy;
+  o.max_iterations = 100;
+  o.function_tolerance = 1e-16;
+  Chain c = MakeChain(sensors);
+  const TrajectorySolveSummary summary = SolveTrajectory(&c.states, c.prior, c.motion, sensors, o);
+  ASSERT_TRUE(summary.converged);
+  const ChainInformation robust = LineariseTrajectory(c.states, c.prior, c.motion, sensors, o);
+  for (size_t k = 0; k < c.states.size(); ++k) EXPECT_LT(robust.gradient[k].norm(), 1e-6) << k;
+  const ChainInformation gaussian = LineariseTrajectory(c.states, c.prior, c.motion, sensors);
+  const auto cov_robust = MarginalCovariances(robust);
+  const auto cov_gaussian = MarginalCovariances(gaussian);
+  EXPECT_GT(cov_robust[3].trace(), 1.05 * cov_gaussian[3].trace());
+}
+
+}  // namespace
+}  // namespace camsonar
