@@ -55,10 +55,11 @@ SonarLocaliser::SonarLocaliser(const RangeModel& model, double speed_of_sound_mp
 double SonarLocaliser::Evaluate(const std::array<double, kNumReceivers>& range, unsigned mask,
                                 const Eigen::Vector2d& p, Eigen::Matrix2d* jtj,
                                 Eigen::Vector2d* jtr,
-                                std::array<double, kNumReceivers>* standardised) const {
+                                std::array<double, kNumReceivers>* standardised,
+                                double* log_det) const {
   const double common = model_.common_variance();
   // S^-1 = D^-1 - c D^-1 1 1^T D^-1 / (1 + c sum 1/d_i): accumulate the sums it needs.
-  double sum_w = 0, sum_wr = 0, sum_wrr = 0;
+  double sum_w = 0, sum_wr = 0, sum_wrr = 0, sum_log_d = 0;
   Eigen::Vector2d sum_wg = Eigen::Vector2d::Zero(), sum_wgr = Eigen::Vector2d::Zero();
   Eigen::Matrix2d sum_wgg = Eigen::Matrix2d::Zero();
   for (int i = 0; i < kNumReceivers; ++i) {
@@ -68,7 +69,9 @@ double SonarLocaliser::Evaluate(const std::array<double, kNumReceivers>& range, 
     const double r = range[i] - mean;
     if (standardised) (*standardised)[i] = r / std::sqrt(var);
     if (!(mask & (1u << i))) continue;
-    const double w = 1.0 / std::max(var - common, 1e-12);
+    const double d = std::max(var - common, 1e-12);
+    const double w = 1.0 / d;
+    sum_log_d += std::log(d);
     sum_w += w;
     sum_wr += w * r;
     sum_wrr += w * r * r;
@@ -79,6 +82,8 @@ double SonarLocaliser::Evaluate(const std::array<double, kNumReceivers>& range, 
     }
   }
   const double k = common / (1.0 + common * sum_w);
+  // det(D + c 1 1^T) = det(D) (1 + c sum 1/d_i).
+  if (log_det) *log_det = sum_log_d + std::log1p(common * sum_w);
   if (jtj) {
     *jtj = sum_wgg - k * sum_wg * sum_wg.transpose();
     *jtr = sum_wgr - k * sum_wg * sum_wr;
@@ -103,29 +108,38 @@ SonarLocaliser::Fit SonarLocaliser::Solve(const std::array<double, kNumReceivers
       best = g;
     }
   }
-  // Levenberg-Marquardt from there.
+  // Levenberg-Marquardt from there on the full negative log posterior. Its gradient is taken by
+  // central differences (the models give the means' gradients but not the variances'); the
+  // curvature is the Gauss-Newton part J^T S^-1 J.
   const SonarRegion& region = model_.region();
   Fit fit;
   fit.p = grid_[best];
   double lambda = 1e-3;
-  double chi2 = Evaluate(range, mask, fit.p, nullptr, nullptr, nullptr);
+  double cost = Cost(range, mask, fit.p);
+  const double h = 1e-5;
   for (int it = 0; it < options_.max_iterations; ++it) {
     Eigen::Matrix2d jtj;
     Eigen::Vector2d jtr;
     Evaluate(range, mask, fit.p, &jtj, &jtr, nullptr);
+    Eigen::Vector2d gradient;
+    for (int a = 0; a < 2; ++a) {
+      Eigen::Vector2d d = Eigen::Vector2d::Zero();
+      d(a) = h;
+      gradient(a) = (Cost(range, mask, fit.p + d) - Cost(range, mask, fit.p - d)) / (2 * h);
+    }
     Eigen::Matrix2d damped = jtj;
     damped.diagonal() *= 1.0 + lambda;
     damped.diagonal().array() += 1e-12;
-    const Eigen::Vector2d step = damped.inverse() * jtr;
+    const Eigen::Vector2d step = -(damped.inverse() * gradient);
     Eigen::Vector2d next = fit.p + step;
     next.x() = std::clamp(next.x(), region.x_min, region.x_max);
     next.y() = std::clamp(next.y(), region.y_min, region.y_max);
-    const double next_chi2 = Evaluate(range, mask, next, nullptr, nullptr, nullptr);
-    if (next_chi2 <= chi2) {
+    const double next_cost = Cost(range, mask, next);
+    if (next_cost <= cost) {
       fit.p = next;
       lambda = std::max(1e-6, lambda * 0.3);
-      const bool converged = step.norm() < 1e-5 || chi2 - next_chi2 < 1e-10;
-      chi2 = next_chi2;
+      const bool converged = step.norm() < 1e-5 || cost - next_cost < 0.5e-10;
+      cost = next_cost;
       if (converged) break;
     } else {
       lambda *= 10;
@@ -137,19 +151,39 @@ SonarLocaliser::Fit SonarLocaliser::Solve(const std::array<double, kNumReceivers
   return fit;
 }
 
+double SonarLocaliser::Cost(const std::array<double, kNumReceivers>& range, unsigned mask,
+                            const Eigen::Vector2d& p) const {
+  double log_det = 0;
+  const double chi2 = Evaluate(range, mask, p, nullptr, nullptr, nullptr, &log_det);
+  return 0.5 * chi2 + 0.5 * log_det;
+}
+
+unsigned SonarLocaliser::Ranges(const SonarReading& reading,
+                                std::array<double, kNumReceivers>* range) const {
+  unsigned mask = 0;
+  for (int i = 0; i < kNumReceivers; ++i) {
+    (*range)[i] = 0;
+    if (std::isfinite(reading.tof_s[i]) && reading.tof_s[i] > 0) {
+      (*range)[i] = reading.tof_s[i] * speed_of_sound_;
+      mask |= 1u << i;
+    }
+  }
+  return mask;
+}
+
+double SonarLocaliser::NegativeLogPosterior(const SonarReading& reading,
+                                            const Eigen::Vector2d& p) const {
+  std::array<double, kNumReceivers> range;
+  return Cost(range, Ranges(reading, &range), p);
+}
+
 std::optional<SonarFix> SonarLocaliser::Localise(const SonarReading& reading,
                                                  SonarLocaliserStats* stats) const {
   SonarLocaliserStats local;
   SonarLocaliserStats& s = stats ? *stats : local;
   ++s.readings;
   std::array<double, kNumReceivers> range{};
-  unsigned all = 0;
-  for (int i = 0; i < kNumReceivers; ++i) {
-    if (std::isfinite(reading.tof_s[i]) && reading.tof_s[i] > 0) {
-      range[i] = reading.tof_s[i] * speed_of_sound_;
-      all |= 1u << i;
-    }
-  }
+  const unsigned all = Ranges(reading, &range);
   if (Count(all) < 2) {
     ++s.too_few_echoes;
     return std::nullopt;

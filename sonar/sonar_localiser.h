@@ -3,8 +3,10 @@
 //   maximise prod_i N(U_i; mu_i(x, y), sigma_i^2(x, y)),
 // generalised to the error the receivers of one reading share (the model's common variance):
 // the readings' covariance is diag(sigma_i^2 - common) + common * 1 1^T.
-// A coarse grid finds the basin, Gauss-Newton (Levenberg-Marquardt damped) refines it, and
-// Q_U is the inverse Gauss-Newton Hessian of the negative log posterior at the optimum:
+// A coarse grid finds the basin, Levenberg-Marquardt refines it on the full negative log
+// posterior, 0.5 r^T S^-1 r + 0.5 log det S with S depending on the position through each
+// receiver's sigma_i (the Gauss-Newton Hessian of the first term as its curvature, the gradient
+// of both), and Q_U is the inverse Gauss-Newton Hessian at the optimum:
 //   Q_U = (J^T S^-1 J)^-1, J the rows grad mu_i, S the readings' covariance (with no common
 //   part: Q_U = (sum_i grad mu_i grad mu_i^T / sigma_i^2)^-1),
 // the Laplace approximation in which each receiver's GP predictive variance (latent variance
@@ -58,6 +60,9 @@ class SonarLocaliser {
   // NaN or a covariance that is not positive definite.
   std::optional<SonarFix> Localise(const SonarReading& reading,
                                    SonarLocaliserStats* stats = nullptr) const;
+  // The negative log posterior (up to a constant) of the reading's echoes at (x_U, y_U): what
+  // Localise minimises, for tests and studies.
+  double NegativeLogPosterior(const SonarReading& reading, const Eigen::Vector2d& p) const;
 
  private:
   struct Fit {
@@ -68,9 +73,15 @@ class SonarLocaliser {
   };
   // Chi-square, J^T S^-1 J and J^T S^-1 r at p over the receivers in `mask`, where
   // S = diag(independent variances) + common * 1 1^T (Sherman-Morrison, so no 4x4 solve).
+  // log_det (optional): log det S over the receivers in `mask`.
   double Evaluate(const std::array<double, kNumReceivers>& range, unsigned mask,
                   const Eigen::Vector2d& p, Eigen::Matrix2d* jtj, Eigen::Vector2d* jtr,
-                  std::array<double, kNumReceivers>* standardised) const;
+                  std::array<double, kNumReceivers>* standardised, double* log_det = nullptr) const;
+  // 0.5 chi^2 + 0.5 log det S.
+  double Cost(const std::array<double, kNumReceivers>& range, unsigned mask,
+              const Eigen::Vector2d& p) const;
+  // Echoes of a reading as ranges, and the mask of those present.
+  unsigned Ranges(const SonarReading& reading, std::array<double, kNumReceivers>* range) const;
   Fit Solve(const std::array<double, kNumReceivers>& range, unsigned mask) const;
 
   const RangeModel& model_;

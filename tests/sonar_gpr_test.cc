@@ -159,6 +159,37 @@ TEST_F(TrainedModel, LocalisesNoiseFreeReadings) {
   }
 }
 
+// The fix is the posterior's maximum, log sigma terms included (eq. GPR): the negative log
+// posterior's gradient vanishes there and no small move lowers it. (Refining on the chi-square
+// alone left gradients of 0.01-0.17 per metre here.)
+TEST_F(TrainedModel, FixIsThePosteriorMaximum) {
+  const SonarLocaliser loc(*model_, config_->sonar.speed_of_sound_mps);
+  Rng rng(5, 6);
+  int checked = 0;
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(2.0, 0.3), Eigen::Vector2d(4.5, -1.5),
+                                   Eigen::Vector2d(6.5, 2.5), Eigen::Vector2d(7.5, -4.0)}) {
+    SonarReading r = CleanReading(p);
+    for (int i = 0; i < kNumReceivers; ++i) r.tof_s[i] += rng.Normal(0, 2e-5);
+    const auto fix = loc.Localise(r);
+    if (!fix || fix->used != 4) continue;
+    ++checked;
+    const double at = loc.NegativeLogPosterior(r, fix->z);
+    for (int a = 0; a < 2; ++a) {
+      Eigen::Vector2d d = Eigen::Vector2d::Zero();
+      d(a) = 1e-5;
+      const double g = (loc.NegativeLogPosterior(r, fix->z + d) -
+                        loc.NegativeLogPosterior(r, fix->z - d)) /
+                       2e-5;
+      EXPECT_LT(std::abs(g), 1e-3) << p.transpose() << " axis " << a;
+    }
+    for (double a = 0; a < 2 * M_PI; a += M_PI / 4) {
+      const Eigen::Vector2d d = 2e-3 * Eigen::Vector2d(std::cos(a), std::sin(a));
+      EXPECT_GE(loc.NegativeLogPosterior(r, fix->z + d), at - 1e-9) << p.transpose();
+    }
+  }
+  EXPECT_GE(checked, 3);
+}
+
 TEST_F(TrainedModel, MissingEchoesUseTheRestOrGiveNothing) {
   const SonarLocaliser loc(*model_, config_->sonar.speed_of_sound_mps);
   SonarReading r = CleanReading({3.5, 0.5});
