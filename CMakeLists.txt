@@ -8,6 +8,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 add_compile_options(-Wall -Wextra)
+include(GNUInstallDirs)
 
 option(CAMSONAR_BUILD_TESTS "Build the GoogleTest suite and benchmarks" ON)
 

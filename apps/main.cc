@@ -99,9 +99,12 @@ struct Command {
   int (*run)();
 };
 
+// The shipped scenes and sonar model: $CAMSONAR_DATA, else the source tree this binary was built
+// from, else the install prefix's share/camsonar/data.
 std::string DataDir() {
   if (const char* env = std::getenv("CAMSONAR_DATA")) return env;
-  return CAMSONAR_DATA_DIR;
+  if (std::filesystem::is_directory(CAMSONAR_DATA_DIR)) return CAMSONAR_DATA_DIR;
+  return CAMSONAR_INSTALLED_DATA_DIR;
 }
 
 std::string ScenePath(const std::string& scene) {

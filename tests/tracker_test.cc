@@ -1,10 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "io/input_error.h"
+#include "tests/test_util.h"
 #include "vision/features.h"
 #include "vision/kcf_tracker.h"
 
@@ -189,6 +192,21 @@ TEST(Pce, SinglePeakIsOneAndFlatIsOneOverN) {
   r.setTo(0.7f);
   cv::minMaxLoc(r, nullptr, &peak);
   EXPECT_NEAR(peak * peak / cv::norm(r, cv::NORM_L2SQR), 1.0 / 256, 1e-9);
+}
+
+// An installed binary finds the table without the build tree: CAMSONAR_COLOR_NAMES first, and a
+// file of the wrong size is passed over.
+TEST(ColorNames, TableFoundAtRunTimeFromTheEnvironment) {
+  const std::string built = FindColorNamesTable();
+  ASSERT_FALSE(built.empty());
+  testing::TempDir dir;
+  std::filesystem::copy_file(built, dir.File("w2crs.bin"));
+  setenv("CAMSONAR_COLOR_NAMES", dir.File("w2crs.bin").c_str(), 1);
+  EXPECT_EQ(FindColorNamesTable(), dir.File("w2crs.bin"));
+  std::filesystem::resize_file(dir.File("w2crs.bin"), 1000);
+  EXPECT_EQ(FindColorNamesTable(), built);
+  EXPECT_EQ(ColorNamesTableCandidates().front(), dir.File("w2crs.bin"));
+  unsetenv("CAMSONAR_COLOR_NAMES");
 }
 
 }  // namespace

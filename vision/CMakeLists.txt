@@ -22,5 +22,8 @@ add_custom_target(color_names_table DEPENDS "${CAMSONAR_CN_TABLE}")
 add_library(camsonar_vision features.cc kcf_tracker.cc)
 add_dependencies(camsonar_vision color_names_table)
 target_include_directories(camsonar_vision PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(camsonar_vision PRIVATE CAMSONAR_CN_TABLE="${CAMSONAR_CN_TABLE}")
+target_compile_definitions(
+  camsonar_vision PRIVATE CAMSONAR_CN_TABLE="${CAMSONAR_CN_TABLE}"
+  CAMSONAR_INSTALLED_CN_TABLE="${CMAKE_INSTALL_FULL_DATADIR}/camsonar/color_names_w2crs.bin")
+install(FILES "${CAMSONAR_CN_TABLE}" DESTINATION "${CMAKE_INSTALL_DATADIR}/camsonar")
 target_link_libraries(camsonar_vision PUBLIC camsonar_models camsonar_io opencv_core opencv_imgproc)

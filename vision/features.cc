@@ -1,6 +1,8 @@
 #include "vision/features.h"
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <stdexcept>
@@ -104,18 +106,49 @@ std::vector<cv::Mat> ComputeFhog(const cv::Mat& bgr, int cell) {
   return out;
 }
 
+std::vector<std::string> ColorNamesTableCandidates() {
+  std::vector<std::string> c;
+  if (const char* env = std::getenv("CAMSONAR_COLOR_NAMES"); env && *env) c.push_back(env);
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec)
+    c.push_back(
+        (exe.parent_path().parent_path() / "share/camsonar/color_names_w2crs.bin").string());
+  c.push_back(CAMSONAR_INSTALLED_CN_TABLE);
+  c.push_back(CAMSONAR_CN_TABLE);
+  return c;
+}
+
+std::string FindColorNamesTable() {
+  for (const std::string& p : ColorNamesTableCandidates()) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(p, ec) &&
+        std::filesystem::file_size(p, ec) == 32768 * kColorNameDims * sizeof(float))
+      return p;
+  }
+  return "";
+}
+
 const float* ColorNamesTable() {
   static std::vector<float> table;
   static std::once_flag once;
   static std::string error;
   std::call_once(once, [] {
-    std::ifstream in(CAMSONAR_CN_TABLE, std::ios::binary);
+    const std::string path = FindColorNamesTable();
+    if (path.empty()) {
+      error = "Color Names table not found; looked for";
+      for (const std::string& p : ColorNamesTableCandidates()) error += " " + p;
+      error +=
+          " (it is extracted from libopencv_tracking at build time and installed with "
+          "camsonar; CAMSONAR_COLOR_NAMES names another copy)";
+      return;
+    }
+    std::ifstream in(path, std::ios::binary);
     std::vector<float> t(32768 * kColorNameDims);
     in.read(reinterpret_cast<char*>(t.data()),
             static_cast<std::streamsize>(t.size() * sizeof(float)));
     if (!in || in.peek() != EOF) {
-      error = std::string("Color Names table missing or truncated: ") + CAMSONAR_CN_TABLE +
-              " (it is extracted from libopencv_tracking at build time; rebuild)";
+      error = "Color Names table unreadable: " + path;
       return;
     }
     table = std::move(t);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <string>
 #include <vector>
 
 namespace camsonar {
@@ -19,6 +20,14 @@ std::vector<cv::Mat> ComputeFhog(const cv::Mat& bgr, int cell);
 // The 32768 x 10 w2crs table, extracted from the installed OpenCV contrib library at build time
 // (checksum verified there) and loaded on first use. Throws std::runtime_error if missing.
 const float* ColorNamesTable();
+
+// Where the table is read from: the first of these that exists with the table's size (1310720
+// bytes): $CAMSONAR_COLOR_NAMES; share/camsonar/color_names_w2crs.bin beside the running
+// executable's bin/ (an installed or relocated tree); the install prefix's share/camsonar; the
+// build tree's generated/ (found by a binary run from its build folder). Empty when none is.
+std::string FindColorNamesTable();
+// The same search's candidates, in order, for the error message.
+std::vector<std::string> ColorNamesTableCandidates();
 inline int ColorNamesRow(int r, int g, int b) { return (r >> 3) + 32 * (g >> 3) + 1024 * (b >> 3); }
 
 // Per cell, the mean over its pixels of each of the 10 Color Names dimensions: 10 CV_32F maps.
