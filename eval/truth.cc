@@ -27,7 +27,7 @@ std::vector<const TruthSample*> TruthAtTimes(const std::vector<TruthSample>& tru
   std::vector<const TruthSample*> out(times.size(), nullptr);
   size_t j = 0;
   for (size_t i = 0; i < times.size(); ++i) {
-    while (j < truth.size() && truth[j].t < times[i] - 1e-9) ++j;
+    while (j < truth.size() && truth[j].t < times[i] - 1e-6) ++j;
     if (j < truth.size() && std::abs(truth[j].t - times[i]) < 1e-6) out[i] = &truth[j];
   }
   return out;

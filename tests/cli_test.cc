@@ -32,6 +32,15 @@ Result RunCli(const std::string& args) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
+double JsonNumberAfter(const std::string& json, const std::string& section,
+                       const std::string& key) {
+  const size_t s = json.find("\"" + section + "\"");
+  if (s == std::string::npos) return std::nan("");
+  const size_t k = json.find("\"" + key + "\"", s);
+  if (k == std::string::npos) return std::nan("");
+  return std::strtod(json.c_str() + json.find(':', k) + 1, nullptr);
+}
+
 TEST(Cli, HelpExplainsEachCommand) {
   const Result top = RunCli("--help");
   EXPECT_EQ(top.status, 0);
@@ -155,6 +164,60 @@ TEST(Cli, TrackWritesEveryEstimatorAndRefusesWhatItCannotDo) {
       0);
 }
 
+// Flags: another command's, an unknown one and a bad value are exit 2 with a message (gflags
+// alone exits 1); --config sets every component, flags given override it, a bad or unknown field
+// names the file and field, and the effective options land in metrics.json.
+TEST(Cli, FlagsAndConfigFile) {
+  TempDir dir;
+  ASSERT_EQ(
+      RunCli("simulate --measurements_only --duration_s=5 --seed=3 --out=" + dir.File("m")).status,
+      0);
+  Result r = RunCli("track --run=" + dir.File("m") + " --sweep_step=2 --out=" + dir.File("t"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--sweep_step is not a flag of this command"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("simulate"), std::string::npos) << r.output;
+  r = RunCli("track --run=" + dir.File("m") + " --frobnicate --out=" + dir.File("t"));
+  EXPECT_EQ(r.status, 2);
+  r = RunCli("track --run=" + dir.File("m") + " --lag_s=abc --out=" + dir.File("t"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("'abc' is not a valid value"), std::string::npos) << r.output;
+  EXPECT_EQ(RunCli("simulate --seed=-4 --out=" + dir.File("s")).status, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir.File("t")));
+
+  testing::WriteText(dir.File("c.yaml"),
+                     "%YAML:1.0\nestimator:\n  motion: constant_velocity\n  gate_probability: "
+                     "0.99\nfixed_lag:\n  lag_s: 0.5\nsolve:\n  loss: huber\n");
+  r = RunCli("track --run=" + dir.File("m") + " --config=" + dir.File("c.yaml") +
+             " --lag_s=1.5 --estimators=ekf,fixed_lag --out=" + dir.File("t"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("effective options"), std::string::npos);
+  const std::string metrics = testing::ReadText(dir.File("t/metrics.json"));
+  EXPECT_NE(metrics.find("\"motion\": \"constant_velocity\""), std::string::npos) << metrics;
+  EXPECT_EQ(JsonNumberAfter(metrics, "options", "gate_probability"), 0.99) << metrics;
+  EXPECT_EQ(JsonNumberAfter(metrics, "fixed_lag", "lag_s"), 1.5) << metrics;  // the flag wins
+  EXPECT_EQ(JsonNumberAfter(metrics, "estimator", "q"), 0.05) << metrics;     // CV's default q
+  EXPECT_EQ(JsonNumberAfter(metrics, "options", "history_s"), 2) << metrics;
+  EXPECT_NE(metrics.find("\"loss\": \"huber\""), std::string::npos) << metrics;
+  // The steering filter follows the estimator section.
+  const size_t steering = metrics.find("\"steering\"");
+  ASSERT_NE(steering, std::string::npos);
+  EXPECT_NE(metrics.find("constant_velocity", steering), std::string::npos);
+
+  for (const std::string& bad :
+       {std::string("estimator:\n  gate_probabilty: 0.9\n"), std::string("solve:\n  loss: l1\n"),
+        std::string("tracker:\n  cell: 2.5\n"), std::string("trackr:\n  cell: 4\n"),
+        std::string("steering:\n  history_s: 3\n")}) {
+    testing::WriteText(dir.File("bad.yaml"), "%YAML:1.0\n" + bad);
+    r = RunCli("track --run=" + dir.File("m") + " --config=" + dir.File("bad.yaml") +
+               " --out=" + dir.File("t5"));
+    EXPECT_EQ(r.status, 2) << bad << r.output;
+    EXPECT_NE(r.output.find("bad.yaml"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("field '"), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir.File("t5")));
+  }
+}
+
 TEST(Cli, EvalTrackerOnARunAndOnAPlainVideo) {
   TempDir dir;
   ASSERT_EQ(RunCli("simulate --duration_s=4 --seed=2 --out=" + dir.File("r")).status, 0);
@@ -223,15 +286,6 @@ void WriteOtbSequence(const std::string& dir, int frames) {
     }
   }
   gt << "\n";  // a trailing blank line, as some sequences have
-}
-
-double JsonNumberAfter(const std::string& json, const std::string& section,
-                       const std::string& key) {
-  const size_t s = json.find("\"" + section + "\"");
-  if (s == std::string::npos) return std::nan("");
-  const size_t k = json.find("\"" + key + "\"", s);
-  if (k == std::string::npos) return std::nan("");
-  return std::strtod(json.c_str() + json.find(':', k) + 1, nullptr);
 }
 
 TEST(Cli, EvalTrackerReadsOtbSequences) {
