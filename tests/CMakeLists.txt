@@ -23,3 +23,8 @@ camsonar_test(estimator_test camsonar_estimator camsonar_sim)
 camsonar_test(problems_test camsonar_problems)
 camsonar_test(eval_test camsonar_eval)
 camsonar_test(tracker_test camsonar_vision)
+
+# The libraries' one-way flow (docs/architecture.md), read from the includes.
+add_test(NAME Layers.IncludesFollowTheFlow
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
