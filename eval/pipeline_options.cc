@@ -87,8 +87,6 @@ std::vector<OptionsRecorder::Entry> Entries(const PipelineOptions& o) {
 
 }  // namespace
 
-double DefaultProcessNoise(MotionModel m) { return m == MotionModel::kRandomWalk ? 0.25 : 0.05; }
-
 EkfSteeringOptions PipelineOptions::EffectiveSteering() const {
   EkfSteeringOptions s;
   s.ekf = estimators.estimator;

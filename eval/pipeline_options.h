@@ -35,8 +35,4 @@ PipelineOptions LoadPipelineOptions(const std::string& path);
 std::string PipelineOptionsYaml(const PipelineOptions& o);
 void AddPipelineOptionsJson(JsonWriter* json, const PipelineOptions& o);
 
-// Default process noise of each motion model, per axis: 0.25 m^2/s (random walk), 0.05 m^2/s^3
-// (constant velocity).
-double DefaultProcessNoise(MotionModel m);
-
 }  // namespace camsonar

@@ -15,9 +15,16 @@ using StateMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 
 
 enum class MotionModel { kRandomWalk, kConstantVelocity };
 
+// The default process noise of each model, per axis: 0.25 m^2/s (random walk), 0.05 m^2/s^3
+// (constant velocity).
+inline double DefaultProcessNoise(MotionModel m) {
+  return m == MotionModel::kRandomWalk ? 0.25 : 0.05;
+}
+
 struct MotionSpec {
   MotionModel model = MotionModel::kRandomWalk;
-  double q = 0.25;  // random walk: m^2/s per axis; constant velocity: m^2/s^3 per axis
+  // random walk: m^2/s per axis; constant velocity: m^2/s^3 per axis
+  double q = DefaultProcessNoise(MotionModel::kRandomWalk);
 
   int dim() const { return model == MotionModel::kRandomWalk ? 3 : 6; }
   StateMatrix Transition(double dt) const {
