@@ -87,6 +87,17 @@ DEFINE_string(video, "",
               "eval-tracker: a plain video to track without ground truth (with --init).");
 DEFINE_string(init, "",
               "eval-tracker --video: the person's box in the first frame, x,y,w,h (pixels).");
+DEFINE_string(mot_gt, "",
+              "eval-tracker --video=FILE: MOTChallenge ground truth (gt.txt: frame, id, left, top, "
+              "width, height, consider, ...; 1-based) of the video's people.");
+DEFINE_int64(id, -1, "eval-tracker --mot_gt: the track to evaluate.");
+DEFINE_string(ids, "",
+              "eval-tracker --mot_gt: 'all' for every track of at least --min_frames boxes.");
+DEFINE_int32(min_frames, camsonar::TrackerEvalOptions().min_frames,
+             "eval-tracker --ids=all: the fewest boxes a track must have.");
+DEFINE_string(sequences, "",
+              "eval-tracker: a folder of sequences (OTB folders or our runs), each evaluated, with "
+              "a summary table.");
 DEFINE_bool(peers, true, "eval-tracker: also run OpenCV's KCF, CSRT and MOSSE on the same frames.");
 DEFINE_string(sonar_model, "", "Sonar GPR model file (default: data/sonar/default_model.yaml).");
 
@@ -312,10 +323,20 @@ int CmdTrackVideo() {
 
 int CmdEvalTracker() {
   RequireFlag(FLAGS_out, "out");
-  if (!FLAGS_video.empty()) return CmdTrackVideo();
-  RequireFlag(FLAGS_sequence, "sequence");
+  if (!FLAGS_video.empty() && FLAGS_mot_gt.empty()) return CmdTrackVideo();
   camsonar::TrackerEvalOptions o;
   o.sequence = FLAGS_sequence;
+  o.sequences = FLAGS_sequences;
+  o.video = FLAGS_video;
+  o.mot_gt = FLAGS_mot_gt;
+  if (Given("id")) o.ids.push_back(FLAGS_id);
+  if (!FLAGS_ids.empty() && FLAGS_ids != "all") throw std::invalid_argument("--ids takes 'all'");
+  o.all_ids = FLAGS_ids == "all";
+  if (FLAGS_min_frames < 2) throw std::invalid_argument("--min_frames must be at least 2");
+  o.min_frames = FLAGS_min_frames;
+  if ((o.sequence.empty() ? 0 : 1) + (o.sequences.empty() ? 0 : 1) + (o.mot_gt.empty() ? 0 : 1) !=
+      1)
+    throw std::invalid_argument("give one of --sequence, --sequences and --video with --mot_gt");
   o.out_dir = FLAGS_out;
   const std::map<std::string, camsonar::EvalPrior> priors = {
       {"truth", camsonar::EvalPrior::kTruth},
@@ -416,8 +437,19 @@ const std::map<std::string, Command> kCommands = {
      {"our tracker beside OpenCV's KCF, CSRT and MOSSE on the same frames; metrics.json",
       "camsonar eval-tracker --sequence=DIR --out=DIR [--tracker_options=FILE] "
       "[--prior=truth|estimator|none] [--prior_sigma_px=10]\n"
+      "camsonar eval-tracker --sequences=DIR --out=DIR   every sequence folder in DIR, and a "
+      "summary\n"
+      "camsonar eval-tracker --video=FILE --mot_gt=gt.txt --id=N|--ids=all [--min_frames=50] "
+      "--out=DIR\n"
+      "   MOTChallenge ground truth (1-based; consider = 0 frames count as occluded); with "
+      "several\n"
+      "   sequences, OUT/NAME/ per sequence and OUT/summary.csv, summary.json (means per "
+      "tracker).\n"
+      "Every tracker is scored by the box it reports on each frame (a failed OpenCV update "
+      "keeps\n"
+      "its last box; ours reports its prediction while lost), from the same rounded first box.\n"
       "DIR is one of our runs (truth.csv) or an OTB sequence (img/0001.jpg..., "
-      "groundtruth_rect.txt:\n"
+      "groundtruth_rect.txt,\n"
       "x,y,w,h per line, commas, tabs or spaces; NaN,NaN,NaN,NaN for a frame without the "
       "target;\n"
       "frames taken 1/30 s apart). Frames are clear (>90% of the person visible), partly "
@@ -435,8 +467,9 @@ const std::map<std::string, Command> kCommands = {
       "up to 2 s. Also writes camsonar_frames.csv, camsonar_occlusions.csv, "
       "pce_histogram.png.\n"
       "With --video=FILE --init=x,y,w,h: a plain video, tracked, written as overlay.avi.",
-      {"sequence", "out", "config", "tracker_options", "prior", "prior_sigma_px", "sonar_model",
-       "max_frames", "peers", "video", "init"},
+      {"sequence", "sequences", "video", "mot_gt", "id", "ids", "min_frames", "init", "out",
+       "config", "tracker_options", "prior", "prior_sigma_px", "sonar_model", "max_frames",
+       "peers"},
       CmdEvalTracker}},
     {"demo",
      {"the main job: simulate the default run when none is given, track it with every estimator",

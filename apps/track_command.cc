@@ -79,6 +79,7 @@ void AddFrontEndJson(JsonWriter* json, const TrackInput& in, const FrontEndOptio
       .Number("lost_frames", st.lost_frames)
       .Number("redetections", st.redetections)
       .Number("prior_resets", st.prior_resets)
+      .Number("implausible_boxes", st.implausible)
       .String("sigma_3d", ScaleSigmaName(fo.sigma_3d))
       .Number("scale_abs_rel_error", e.scale_error)
       .Number("centre_error_px", e.centre_error_px)

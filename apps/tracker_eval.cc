@@ -3,12 +3,16 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <memory>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "estimator/ekf_steering_filter.h"
+#include "eval/mot.h"
 #include "eval/peer_trackers.h"
 #include "eval/tracker_report.h"
 #include "io/input_error.h"
@@ -69,10 +73,14 @@ std::vector<TrackerTrace> RunTrackers(Sequence& seq, const TrackerEvalOptions& o
                                       size_t n) {
   const std::vector<SequenceFrame>& frames = seq.frames();
   const TrackerOptions& to = o.pipeline.front_end.tracker;
-  const PixelBox init = frames[first].truth;
-  const cv::Rect init_rect(static_cast<int>(init.u - init.w / 2),
-                           static_cast<int>(init.v - init.h / 2), static_cast<int>(init.w),
-                           static_cast<int>(init.h));
+  // Every tracker starts from the same whole-pixel box: the truth's, rounded.
+  const PixelBox& tb = frames[first].truth;
+  const cv::Rect init_rect(static_cast<int>(std::lround(tb.u - tb.w / 2)),
+                           static_cast<int>(std::lround(tb.v - tb.h / 2)),
+                           static_cast<int>(std::max(1L, std::lround(tb.w))),
+                           static_cast<int>(std::max(1L, std::lround(tb.h))));
+  const PixelBox init{init_rect.x + init_rect.width / 2.0, init_rect.y + init_rect.height / 2.0,
+                      static_cast<double>(init_rect.width), static_cast<double>(init_rect.height)};
   const bool estimator_prior = o.prior == EvalPrior::kEstimator;
   const bool truth_prior = o.prior == EvalPrior::kTruth && seq.ours() && o.prior_sigma_px > 0;
   std::vector<TrackerTrace> traces(1);
@@ -112,7 +120,7 @@ std::vector<TrackerTrace> RunTrackers(Sequence& seq, const TrackerEvalOptions& o
       const bool ok = peers[k]->Update(frame, &box);
       traces[k + 1].seconds += Since(t0);
       ++traces[k + 1].updates;
-      traces[k + 1].Add(box, !ok);
+      traces[k + 1].AddUpdate(box, ok);
     }
     if ((i - first) % 250 == 0) std::fprintf(stderr, "  eval-tracker: frame %zu / %zu\n", i, n);
   }
@@ -125,45 +133,112 @@ const char* EvalPriorName(EvalPrior p) {
   return p == EvalPrior::kTruth ? "truth" : p == EvalPrior::kEstimator ? "estimator" : "none";
 }
 
-std::string EvalTracker(const TrackerEvalOptions& o) {
-  Sequence seq(o.sequence);
+namespace {
+
+// One sequence: every tracker from its first clear frame, scored, its files written into dir.
+SequenceScores EvaluateSequence(Sequence& seq, const TrackerEvalOptions& o,
+                                const std::string& dir) {
   const TrackerOptions& to = o.pipeline.front_end.tracker;
   const std::vector<SequenceFrame>& frames = seq.frames();
   size_t n = frames.size();
   if (o.max_frames > 0) n = std::min(n, static_cast<size_t>(o.max_frames));
-  // Start at the first frame where the person is clearly visible.
   size_t first = 0;
   while (first < n && frames[first].view != View::kClear) ++first;
-  if (first >= n) throw InputError(o.sequence, 0, "the person is never clearly visible");
-  std::fprintf(stderr, "  tracker options: %s\n", to.ToString().c_str());
+  if (first >= n) throw InputError(seq.name(), 0, "the person is never clearly visible");
   const std::vector<TrackerTrace> traces = RunTrackers(seq, o, first, n);
-
-  OutputDir out(o.out_dir);
   const bool truth_prior = o.prior == EvalPrior::kTruth && seq.ours() && o.prior_sigma_px > 0;
   JsonWriter json;
   json.Begin()
-      .String("sequence", o.sequence)
+      .String("sequence", seq.name())
       .Number("frames", n - first)
       .String("prior", seq.ours() && (truth_prior || o.prior == EvalPrior::kEstimator)
                            ? EvalPriorName(o.prior)
                            : "none")
       .Number("prior_sigma_px", truth_prior ? o.prior_sigma_px : 0);
   json.String("options", to.ToString());
-  std::string table = TrackerTableHeader();
+  SequenceScores result{seq.name(), static_cast<long>(n - first), {}, TrackerTableHeader()};
   for (const TrackerTrace& r : traces) {
     const TrackerScore s = ScoreTracker(r, frames, first);
     AddTrackerScore(&json, r.name, s);
-    table += TrackerTableRow(r.name, s);
-    if (&r == &traces[0]) WriteOcclusionsCsv(s, frames, out.File("camsonar_occlusions.csv"));
+    result.table += TrackerTableRow(r.name, s);
+    result.scores.push_back({r.name, s});
+    if (&r == &traces[0]) WriteOcclusionsCsv(s, frames, dir + "/camsonar_occlusions.csv");
   }
   const PceByView pce = CollectPce(traces[0], frames, first);
-  const std::string pce_table = AddPceByView(&json, pce, to.pce_threshold);
+  result.table += AddPceByView(&json, pce, to.pce_threshold);
   json.End();
-  std::ofstream(out.File("metrics.json")) << json.str() << "\n";
-  WriteTraceCsv(traces[0], frames, first, out.File("camsonar_frames.csv"));
-  WritePceHistogram(pce, to.pce_threshold, out.File("pce_histogram.png"));
+  std::ofstream(dir + "/metrics.json") << json.str() << "\n";
+  WriteTraceCsv(traces[0], frames, first, dir + "/camsonar_frames.csv");
+  WritePceHistogram(pce, to.pce_threshold, dir + "/pce_histogram.png");
+  return result;
+}
+
+// The sequences asked for, each made when its turn comes (a video is opened once per track).
+struct SequenceSource {
+  std::string label;  // the sub-folder its files go to
+  std::function<std::unique_ptr<Sequence>()> make;
+};
+
+std::vector<SequenceSource> Sources(const TrackerEvalOptions& o) {
+  std::vector<SequenceSource> out;
+  if (!o.mot_gt.empty()) {
+    if (o.video.empty()) throw std::invalid_argument("--mot_gt needs --video");
+    const auto tracks = std::make_shared<std::map<long, std::vector<MotBox>>>(
+        MotTracks(ReadMotGroundTruth(o.mot_gt)));
+    std::vector<long> ids = o.ids;
+    if (o.all_ids) {
+      for (const auto& [id, t] : *tracks)
+        if (static_cast<int>(t.size()) >= o.min_frames) ids.push_back(id);
+    }
+    if (ids.empty()) throw std::invalid_argument("give --id=N or --ids=all (with --min_frames)");
+    for (long id : ids) {
+      if (!tracks->count(id))
+        throw InputError(o.mot_gt, 0, "has no track with id " + std::to_string(id));
+      out.push_back({"id" + std::to_string(id), [tracks, id, &o] {
+                       return std::make_unique<Sequence>(o.video, tracks->at(id));
+                     }});
+    }
+  } else if (!o.sequences.empty()) {
+    std::vector<std::string> dirs;
+    for (const auto& e : std::filesystem::directory_iterator(o.sequences))
+      if (e.is_directory()) dirs.push_back(e.path().string());
+    std::sort(dirs.begin(), dirs.end());
+    if (dirs.empty()) throw InputError(o.sequences, 0, "holds no sequence folders");
+    for (const std::string& d : dirs)
+      out.push_back({std::filesystem::path(d).filename().string(),
+                     [d] { return std::make_unique<Sequence>(d); }});
+  } else {
+    if (o.sequence.empty())
+      throw std::invalid_argument("--sequence, --sequences or --mot_gt is required");
+    out.push_back({"", [&o] { return std::make_unique<Sequence>(o.sequence); }});
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string EvalTracker(const TrackerEvalOptions& o) {
+  std::fprintf(stderr, "  tracker options: %s\n", o.pipeline.front_end.tracker.ToString().c_str());
+  const std::vector<SequenceSource> sources = Sources(o);
+  OutputDir out(o.out_dir);
+  if (sources.size() == 1 && sources[0].label.empty()) {
+    std::unique_ptr<Sequence> seq = sources[0].make();
+    const SequenceScores r = EvaluateSequence(*seq, o, out.path());
+    out.Commit();
+    return r.table;
+  }
+  std::vector<SequenceScores> results;
+  for (size_t k = 0; k < sources.size(); ++k) {
+    std::fprintf(stderr, "  eval-tracker: sequence %zu / %zu: %s\n", k + 1, sources.size(),
+                 sources[k].label.c_str());
+    std::filesystem::create_directory(out.File(sources[k].label));
+    std::unique_ptr<Sequence> seq = sources[k].make();
+    results.push_back(EvaluateSequence(*seq, o, out.File(sources[k].label)));
+    results.back().name = sources[k].label;
+  }
+  const std::string summary = WriteTrackerSummary(results, out.path());
   out.Commit();
-  return table + pce_table;
+  return summary;
 }
 
 std::string TrackVideo(const std::string& video, const cv::Rect2d& init, const TrackerOptions& to,

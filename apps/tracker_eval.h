@@ -3,6 +3,7 @@
 
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "eval/pipeline_options.h"
 
@@ -14,7 +15,13 @@ enum class EvalPrior { kTruth, kEstimator, kNone };
 const char* EvalPriorName(EvalPrior p);
 
 struct TrackerEvalOptions {
-  std::string sequence;  // one of our runs (with truth.csv) or an OTB sequence
+  std::string sequence;   // one of our runs (with truth.csv) or an OTB sequence
+  std::string sequences;  // or a folder of them, each evaluated and summarised
+  std::string video;      // or a video with MOTChallenge ground truth ...
+  std::string mot_gt;
+  std::vector<long> ids;  // ... of these tracks, or every one of at least min_frames boxes
+  bool all_ids = false;
+  int min_frames = 50;
   std::string out_dir;
   EvalPrior prior = EvalPrior::kTruth;
   double prior_sigma_px = 10;

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
+#include <stdexcept>
 
 #include "eval/truth.h"
 #include "io/input_error.h"
@@ -40,7 +41,45 @@ View Classify(const PixelBox& b, double visible, int width, int height) {
   return inside >= 0.5 ? View::kOccluded : View::kOutOfView;
 }
 
-Sequence::Sequence(const std::string& dir) {
+Sequence::Sequence(const std::string& video, const std::vector<MotBox>& track)
+    : name_("id " + std::to_string(track.empty() ? 0 : track.front().id)) {
+  if (track.empty()) throw std::invalid_argument("an empty MOT track");
+  video_.open(video, cv::CAP_ANY);
+  if (!video_.isOpened()) throw InputError(video, 0, "cannot be opened as a video");
+  camera_.width = static_cast<int>(video_.get(cv::CAP_PROP_FRAME_WIDTH));
+  camera_.height = static_cast<int>(video_.get(cv::CAP_PROP_FRAME_HEIGHT));
+  if (camera_.width <= 0 || camera_.height <= 0) throw InputError(video, 0, "has no frame size");
+  camera_.fx = camera_.fy = camera_.width;  // unknown: only scales Q_C
+  const double fps = video_.get(cv::CAP_PROP_FPS) > 0 ? video_.get(cv::CAP_PROP_FPS) : 25.0;
+  const long n_video = static_cast<long>(video_.get(cv::CAP_PROP_FRAME_COUNT));
+  video_offset_ = track.front().frame - 1;
+  const long last = track.back().frame - 1;
+  if (n_video > 0 && last >= n_video)
+    throw InputError(video, 0,
+                     "has " + std::to_string(n_video) +
+                         " frames; the ground truth "
+                         "has a box in frame " +
+                         std::to_string(last + 1));
+  size_t k = 0;
+  for (long f = video_offset_; f <= last; ++f) {
+    SequenceFrame fr;
+    fr.t = f / fps;
+    fr.truth = {std::nan(""), std::nan(""), std::nan(""), std::nan("")};
+    fr.visible = 0;
+    fr.view = View::kOutOfView;
+    if (k < track.size() && track[k].frame - 1 == f) {
+      const MotBox& b = track[k++];
+      fr.truth = b.box;
+      const bool inside =
+          b.box.u >= 0 && b.box.v >= 0 && b.box.u < camera_.width && b.box.v < camera_.height;
+      fr.visible = b.consider ? 1.0 : 0.0;
+      fr.view = !inside ? View::kOutOfView : b.consider ? View::kClear : View::kOccluded;
+    }
+    frames_.push_back(fr);
+  }
+}
+
+Sequence::Sequence(const std::string& dir) : name_(dir) {
   if (std::filesystem::exists(dir + "/groundtruth_rect.txt")) {
     LoadOtb(dir);
   } else {
@@ -68,6 +107,15 @@ Sequence::Sequence(const std::string& dir) {
 
 cv::Mat Sequence::Read(size_t i) {
   if (reader_) return reader_->Read(i);
+  if (video_.isOpened()) {
+    const long want = video_offset_ + static_cast<long>(i);
+    if (want < video_next_) throw std::logic_error("video frames are read forward only");
+    cv::Mat f;
+    while (video_next_ <= want && video_.read(f)) ++video_next_;
+    if (video_next_ <= want || f.empty())
+      throw InputError(name_, 0, "video ends before frame " + std::to_string(want + 1));
+    return f;
+  }
   const cv::Mat f = cv::imread(otb_images_[i], cv::IMREAD_COLOR);
   if (f.empty()) throw InputError(otb_images_[i], 0, "cannot be read as an image");
   if (f.cols != camera_.width || f.rows != camera_.height) {
@@ -125,7 +173,8 @@ void Sequence::LoadOtb(const std::string& dir) {
     } else if (!(v[2] > 0 && v[3] > 0)) {
       throw InputError(gt, n, "width and height must be positive");
     } else {
-      f.truth = {v[0] + v[2] / 2, v[1] + v[3] / 2, v[2], v[3]};
+      // OTB's x, y are 1-based: the image's first pixel is at 1.
+      f.truth = {v[0] - 1 + v[2] / 2, v[1] - 1 + v[3] / 2, v[2], v[3]};
     }
     frames_.push_back(f);
     char name[64];

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "eval/mot.h"
 #include "io/frame_reader.h"
 #include "io/run.h"
 
@@ -36,6 +37,11 @@ class Sequence {
  public:
   // A directory with groundtruth_rect.txt is read as OTB, any other as one of our runs.
   explicit Sequence(const std::string& dir);
+  // One MOTChallenge track (eval/mot.h) in `video`: the frames from its first box to its last.
+  // A frame whose box has consider = 0 counts as occluded, one without a box (or with its
+  // centre outside the image) as out of view.
+  Sequence(const std::string& video, const std::vector<MotBox>& track);
+  const std::string& name() const { return name_; }
   const std::vector<SequenceFrame>& frames() const { return frames_; }
   const Run* run() const { return run_.get(); }  // null for OTB
   bool ours() const { return run_ != nullptr; }
@@ -45,7 +51,10 @@ class Sequence {
 
  private:
   void LoadOtb(const std::string& dir);
+  std::string name_;
   std::unique_ptr<Run> run_;
+  cv::VideoCapture video_;
+  long video_offset_ = 0, video_next_ = 0;  // MOT: video frame of frames_[0]; next to decode
   std::unique_ptr<FrameReader> reader_;
   std::vector<SequenceFrame> frames_;
   std::vector<std::string> otb_images_;

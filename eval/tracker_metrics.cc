@@ -19,6 +19,10 @@ void TrackerTrace::Add(const PixelBox& box, bool is_lost, double pce_value, doub
   peak.push_back(peak_value);
 }
 
+void TrackerTrace::AddUpdate(const PixelBox& box, bool ok) {
+  Add(ok || boxes.empty() ? box : boxes.back(), !ok);
+}
+
 void ReacquireCounts::Add(double when) {
   ++ended;
   fast += std::isfinite(when) && when <= 0.5;
@@ -89,7 +93,7 @@ TrackerScore ScoreTracker(const TrackerTrace& r, const std::vector<SequenceFrame
     ++eval;
     const double d = std::hypot(r.boxes[k].u - f.truth.u, r.boxes[k].v - f.truth.v);
     within += d <= 20;
-    ious.push_back(r.lost[k] ? 0.0 : IoU(r.boxes[k], f.truth));
+    ious.push_back(IoU(r.boxes[k], f.truth));  // the box reported, as OTB scores it
   }
   double auc = 0;
   for (int th = 0; th <= 20; ++th) {

@@ -19,6 +19,9 @@ struct TrackerTrace {
   double seconds = 0;             // in update calls
   long updates = 0;
   void Add(const PixelBox& box, bool is_lost, double pce_value = 0, double peak_value = 0);
+  // An OpenCV tracker's update: a failed one writes no box, so its report is its last box, and
+  // the failure is counted as a lost frame.
+  void AddUpdate(const PixelBox& box, bool ok);
 };
 
 // An absence of the person, as someone watching would count it: a stretch of frames of one kind

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <map>
 
 #include "eval/plot.h"
 #include "io/csv.h"
@@ -138,6 +140,78 @@ void WriteOcclusionsCsv(const TrackerScore& s, const std::vector<SequenceFrame>&
     w.EndRow();
   }
   w.Close();
+}
+
+std::string WriteTrackerSummary(const std::vector<SequenceScores>& sequences,
+                                const std::string& dir) {
+  CsvWriter csv(dir + "/summary.csv", {"sequence", "tracker", "frames", "precision_20px",
+                                       "success_auc", "fps", "lost_flag_on_clear", "lost_frames"});
+  struct Mean {
+    double precision = 0, auc = 0, fps = 0, lost_clear = 0;
+    int n = 0, lost_clear_n = 0;
+  };
+  std::vector<std::string> names;
+  std::map<std::string, Mean> means;
+  char buf[256];
+  std::string table;
+  std::snprintf(buf, sizeof buf, "%-12s %-13s %6s %9s %9s %8s %10s %6s\n", "sequence", "tracker",
+                "frames", "prec@20px", "succ_auc", "fps", "lost_clear", "lost");
+  table += buf;
+  int ours_ge_csrt = 0, with_csrt = 0;
+  for (const SequenceScores& q : sequences) {
+    double ours_auc = std::nan(""), csrt_auc = std::nan("");
+    for (const auto& [name, s] : q.scores) {
+      if (!means.count(name)) names.push_back(name);
+      Mean& m = means[name];
+      m.precision += s.precision_20px;
+      m.auc += s.success_auc;
+      m.fps += s.fps;
+      ++m.n;
+      if (std::isfinite(s.lost_flag_on_clear)) {
+        m.lost_clear += s.lost_flag_on_clear;
+        ++m.lost_clear_n;
+      }
+      if (&name == &q.scores.front().first) ours_auc = s.success_auc;
+      if (name == "opencv_csrt") csrt_auc = s.success_auc;
+      csv.Field(q.name).Field(name).Field(q.frames).Field(s.precision_20px, 4);
+      csv.Field(s.success_auc, 4).Field(s.fps, 1).Field(s.lost_flag_on_clear, 4);
+      csv.Field(s.lost_frames).EndRow();
+      std::snprintf(buf, sizeof buf, "%-12s %-13s %6ld %9.3f %9.3f %8.1f %10.3f %6ld\n",
+                    q.name.c_str(), name.c_str(), q.frames, s.precision_20px, s.success_auc, s.fps,
+                    s.lost_flag_on_clear, s.lost_frames);
+      table += buf;
+    }
+    if (std::isfinite(csrt_auc)) {
+      ++with_csrt;
+      ours_ge_csrt += ours_auc >= csrt_auc;
+    }
+  }
+  csv.Close();
+  JsonWriter json;
+  json.Begin().Number("sequences", sequences.size()).Begin("mean");
+  table += "mean over " + std::to_string(sequences.size()) + " sequences:\n";
+  for (const std::string& name : names) {
+    const Mean& m = means[name];
+    const double lost = m.lost_clear_n ? m.lost_clear / m.lost_clear_n : std::nan("");
+    json.Begin(name)
+        .Number("precision_20px", m.precision / m.n)
+        .Number("success_auc", m.auc / m.n)
+        .Number("fps", m.fps / m.n)
+        .Number("lost_flag_on_clear", lost)
+        .End();
+    std::snprintf(buf, sizeof buf, "%-12s %-13s %6s %9.3f %9.3f %8.1f %10.3f\n", "mean",
+                  name.c_str(), "", m.precision / m.n, m.auc / m.n, m.fps / m.n, lost);
+    table += buf;
+  }
+  json.End();
+  if (with_csrt > 0) {
+    json.Number("ours_auc_at_least_csrt", ours_ge_csrt);
+    table += "camsonar's success AUC >= CSRT's on " + std::to_string(ours_ge_csrt) + " of " +
+             std::to_string(with_csrt) + " sequences\n";
+  }
+  json.End();
+  std::ofstream(dir + "/summary.json") << json.str() << "\n";
+  return table;
 }
 
 }  // namespace camsonar

@@ -26,6 +26,19 @@ std::string AddPceByView(JsonWriter* json, const PceByView& pce, double threshol
 // Histograms over [0, 0.6] of the clear, partly and fully hidden classes, with the threshold.
 void WritePceHistogram(const PceByView& pce, double threshold, const std::string& path);
 
+// One sequence's scores, every tracker's (ours first), and its terminal table.
+struct SequenceScores {
+  std::string name;
+  long frames = 0;
+  std::vector<std::pair<std::string, TrackerScore>> scores;
+  std::string table;
+};
+// summary.csv (sequence, tracker, frames, precision_20px, success_auc, fps, lost_flag_on_clear,
+// lost_frames) and summary.json over many sequences, with each tracker's mean; returns the
+// terminal table (per-sequence rows, means, and how often ours is at least CSRT's AUC).
+std::string WriteTrackerSummary(const std::vector<SequenceScores>& sequences,
+                                const std::string& dir);
+
 // camsonar_frames.csv: t, visible, view, pce, peak, lost, iou.
 void WriteTraceCsv(const TrackerTrace& trace, const std::vector<SequenceFrame>& frames,
                    size_t first, const std::string& path);

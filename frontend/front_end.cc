@@ -87,7 +87,11 @@ std::vector<Measurement> RunFrontEnds(const Run& run, const std::string& sonar_m
     Eigen::Matrix3d P;
     if (steering->Predict(t, &x, &P))
       prior = PixelPriorFromPosition(c.camera, x, P, c.person_height_m, init_box->h, o.sigma_3d);
-    const TrackerOutput out = tracker.Update(frame, prior.valid ? &prior : nullptr);
+    TrackerOutput out = tracker.Update(frame, prior.valid ? &prior : nullptr);
+    if (!out.lost && !PlausibleBox(out.box, c.camera, prior, init_box->h)) {
+      out.lost = true;
+      ++stats->implausible;
+    }
     stats->tracker_seconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     stats->per_frame.push_back({t, out});

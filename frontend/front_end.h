@@ -26,6 +26,7 @@ struct FrontEndOptions {
 struct FrontEndStats {
   long frames = 0, camera_measurements = 0, lost_frames = 0, redetections = 0;
   long prior_resets = 0;  // the steering filter restarted
+  long implausible = 0;   // tracked boxes refused by PlausibleBox (counted as lost)
   SonarLocaliserStats sonar;
   double tracker_seconds = 0;
   // The tracker's output at every frame (the first: the initial box), for tracker.csv.

@@ -52,8 +52,22 @@ TrackerPrior PixelPriorFromPosition(const CameraModel& camera, const Eigen::Vect
   prior.covariance = H * P * H.transpose();
   PredictScale(camera, x, P, person_height_m, initial_box_h, &prior.scale, &prior.scale_sigma);
   if (sigma_3d == ScaleSigma::kPaper) prior.scale_sigma = std::sqrt(P(2, 2));
-  if (!std::isfinite(prior.scale)) prior.scale_sigma = 0;
+  // A scale that would make the box implausible (the estimate collapsed towards the camera, or
+  // ran far off) is not fused into the tracker's.
+  const double h = prior.scale * initial_box_h;
+  if (!std::isfinite(prior.scale) || !(h >= 8 && h <= 1.5 * camera.height)) prior.scale_sigma = 0;
   return prior;
+}
+
+bool PlausibleBox(const PixelBox& box, const CameraModel& camera, const TrackerPrior& prior,
+                  double initial_box_h) {
+  if (!(box.u >= 0 && box.u < camera.width && box.v >= 0 && box.v < camera.height)) return false;
+  if (!(box.h >= 8 && box.h <= 1.5 * camera.height)) return false;
+  if (prior.valid && prior.scale_sigma > 0) {
+    const double predicted = prior.scale * initial_box_h;
+    if (!(box.h <= 2 * predicted && box.h >= 0.5 * predicted)) return false;
+  }
+  return true;
 }
 
 Measurement CameraMeasurement(double t, const TrackerOutput& out) {

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include "models/box_model.h"
 #include "models/camera_model.h"
 #include "models/measurement.h"
 #include "vision/kcf_tracker.h"
@@ -26,6 +27,13 @@ ScaleSigma ParseScaleSigma(const std::string& name);
 TrackerPrior PixelPriorFromPosition(const CameraModel& camera, const Eigen::Vector3d& x,
                                     const Eigen::Matrix3d& P, double person_height_m,
                                     double initial_box_h, ScaleSigma sigma_3d);
+
+// Whether a tracked box may be fused: its centre inside the image, its height between 8 px and
+// 1.5 image heights and, when the prior predicts the person's height (scale s_3D), within a
+// factor 2 of it. Rendered runs showed boxes of 100-355 x 430-1550 px reported (and fused) while
+// the person was out of view; such a frame is lost, not a measurement.
+bool PlausibleBox(const PixelBox& box, const CameraModel& camera, const TrackerPrior& prior,
+                  double initial_box_h);
 
 // The camera measurement of a tracked frame taken at t: the box centre with Q_C (eq. Q-Ck).
 Measurement CameraMeasurement(double t, const TrackerOutput& out);

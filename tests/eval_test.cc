@@ -3,12 +3,18 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "eval/estimator_metrics.h"
+#include "eval/mot.h"
 #include "eval/paper_table1.h"
 #include "eval/pipeline_options.h"
 #include "eval/tracker_metrics.h"
 #include "eval/truth.h"
+#include "frontend/pixel_prior.h"
 #include "io/input_error.h"
 #include "tests/test_util.h"
 
@@ -67,8 +73,8 @@ std::vector<SequenceFrame> Frames(const std::vector<View>& views) {
   return f;
 }
 
-// Four scored frames: exact, 10 px off, 30 px off, lost (box exact): precision@20 counts the
-// box whatever the flag says (3 of 4), success counts a lost frame as IoU 0.
+// Scored frames: exact, exact, 10 px off, 30 px off, lost (box exact): precision and success
+// both score the box reported, whatever the lost flag says; the flag is scored on its own.
 TEST(TrackerMetrics, PrecisionSuccessAndLostFlagByHand) {
   const auto frames = Frames(
       {View::kClear, View::kClear, View::kClear, View::kClear, View::kClear, View::kOccluded});
@@ -81,8 +87,8 @@ TEST(TrackerMetrics, PrecisionSuccessAndLostFlagByHand) {
   t.Add({100, 100, 40, 80}, true);
   const TrackerScore s = ScoreTracker(t, frames, 0);
   EXPECT_NEAR(s.precision_20px, 4.0 / 5, 1e-12);
-  // IoUs: 1, 1, 30*80/(2*3200-2400)=0.6, 10*80/(6400-800)=1/7, 0 (lost).
-  std::vector<double> ious = {1, 1, 0.6, 1.0 / 7, 0};
+  // IoUs: 1, 1, 30*80/(2*3200-2400)=0.6, 10*80/(6400-800)=1/7, 1 (lost, but the box is right).
+  std::vector<double> ious = {1, 1, 0.6, 1.0 / 7, 1};
   double auc = 0;
   for (int th = 0; th <= 20; ++th) {
     int above = 0;
@@ -134,6 +140,124 @@ TEST(PipelineOptions, PrintedOptionsReadBack) {
             PipelineOptionsYaml(o));
   testing::WriteText(dir.File("bad.yaml"), "%YAML:1.0\nfixed_lag: 3\n");
   EXPECT_THROW(LoadPipelineOptions(dir.File("bad.yaml")), InputError);
+}
+
+}  // namespace
+}  // namespace camsonar
+
+namespace camsonar {
+namespace {
+
+// A failed OpenCV update keeps the last box (OTB scores what a tracker reports), and a lost
+// frame of ours is scored by the box it reports, not as IoU 0.
+TEST(TrackerMetrics, FailedUpdateKeepsTheLastBox) {
+  const auto frames = Frames({View::kClear, View::kClear, View::kClear});
+  TrackerTrace t;
+  t.AddUpdate({100, 100, 40, 80}, true);
+  t.AddUpdate({0, 0, 0, 0}, false);  // what cv::Tracker leaves in the rect on failure
+  t.AddUpdate({100, 100, 40, 80}, false);
+  EXPECT_EQ(t.boxes[1].u, 100);
+  EXPECT_EQ(t.boxes[2].w, 40);
+  const TrackerScore s = ScoreTracker(t, frames, 0);
+  EXPECT_EQ(s.lost_frames, 2);
+  EXPECT_NEAR(s.precision_20px, 1.0, 1e-12);
+  EXPECT_NEAR(s.success_auc, 20.0 / 21, 1e-12);  // IoU 1 on every frame: above all but 1.0
+}
+
+// OTB's x, y and MOT's left, top are 1-based: a box at (1, 1) starts at the first pixel.
+TEST(Sequences, OneBasedGroundTruthIsConverted) {
+  testing::TempDir dir;
+  std::filesystem::create_directories(dir.File("otb/img"));
+  for (int k = 1; k <= 2; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "otb/img/%04d.jpg", k);
+    cv::imwrite(dir.File(name), cv::Mat(60, 80, CV_8UC3, cv::Scalar(k, 2, 3)));
+  }
+  testing::WriteText(dir.File("otb/groundtruth_rect.txt"), "1,1,10,20\n11\t21\t30\t40\n");
+  const Sequence otb(dir.File("otb"));
+  ASSERT_EQ(otb.frames().size(), 2u);
+  EXPECT_DOUBLE_EQ(otb.frames()[0].truth.u, 5.0);  // pixels 0..9
+  EXPECT_DOUBLE_EQ(otb.frames()[0].truth.v, 10.0);
+  EXPECT_DOUBLE_EQ(otb.frames()[1].truth.u, 10 + 15.0);
+  testing::WriteText(dir.File("gt.txt"),
+                     "1,7,1,1,10,20,1,-1,-1,-1\n2,7,3,1,10,20,0,-1,-1,-1\n4,7,5,1,10,20,1\n");
+  const std::vector<MotBox> boxes = ReadMotGroundTruth(dir.File("gt.txt"));
+  ASSERT_EQ(boxes.size(), 3u);
+  EXPECT_DOUBLE_EQ(boxes[0].box.u, 5.0);
+  EXPECT_FALSE(boxes[1].consider);
+  const auto tracks = MotTracks(boxes);
+  ASSERT_EQ(tracks.at(7).size(), 3u);
+}
+
+// A MOT track over a video: consider = 0 is occluded (not scored for precision), a frame with
+// no box out of view.
+TEST(Sequences, MotConsiderFlagAndGaps) {
+  testing::TempDir dir;
+  cv::VideoWriter w(dir.File("v.avi"), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10,
+                    cv::Size(80, 60));
+  ASSERT_TRUE(w.isOpened());
+  for (int k = 0; k < 5; ++k) w.write(cv::Mat(60, 80, CV_8UC3, cv::Scalar(40 * k, 9, 9)));
+  w.release();
+  testing::WriteText(dir.File("gt.txt"),
+                     "2,3,11,11,10,20,1\n3,3,12,11,10,20,0\n5,3,14,11,10,20,1\n");
+  Sequence seq(dir.File("v.avi"), MotTracks(ReadMotGroundTruth(dir.File("gt.txt"))).at(3));
+  ASSERT_EQ(seq.frames().size(), 4u);  // frames 2..5
+  EXPECT_EQ(seq.frames()[0].view, View::kClear);
+  EXPECT_EQ(seq.frames()[1].view, View::kOccluded);
+  EXPECT_EQ(seq.frames()[2].view, View::kOutOfView);
+  EXPECT_EQ(seq.frames()[3].view, View::kClear);
+  EXPECT_EQ(seq.Read(0).cols, 80);
+  EXPECT_EQ(seq.Read(3).rows, 60);
+}
+
+// Every class of bad MOT row: file and line named.
+TEST(Sequences, MotReaderRejectsBadRows) {
+  testing::TempDir dir;
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"1,1,10,10,5,5\n", "expected 7 to 10 values"},
+      {"1,1,10,10,5,5,1,0,0,0,9\n", "expected 7 to 10 values"},
+      {"1,1,1O,10,5,5,1\n", "is not a number"},
+      {"0,1,10,10,5,5,1\n", "frame must be"},
+      {"1.5,1,10,10,5,5,1\n", "frame must be"},
+      {"1,1,10,10,0,5,1\n", "width and height"},
+      {"1,1,10,10,5,1e9,1\n", "width and height"},
+      {"1,1,10,nan,5,5,1\n", "not finite"},
+      {"1,1,10,10,5,5,2\n", "consider must be"},
+      {"1,1,10,10,5,5,1\n1,1,11,10,5,5,1\n", "a second box"},
+      {"", "no boxes"},
+  };
+  for (const auto& [text, message] : bad) {
+    testing::WriteText(dir.File("gt.txt"), "2,1,10,10,5,5,1\n" + text);
+    try {
+      ReadMotGroundTruth(dir.File("gt.txt"));
+      if (!text.empty()) ADD_FAILURE() << "accepted " << text;
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(message), std::string::npos) << what;
+      const bool second_row = text.find('\n') + 1 < text.size();
+      if (!text.empty()) {
+        EXPECT_NE(what.find(second_row ? "gt.txt:3" : "gt.txt:2"), std::string::npos) << what;
+      }
+    }
+  }
+  EXPECT_THROW(ReadMotGroundTruth(dir.File("missing.txt")), InputError);
+}
+
+// Boxes far off the image or of a size no person at the predicted depth has are not fused.
+TEST(FrontEnd, ImplausibleBoxesAreNotMeasurements) {
+  CameraModel cam;
+  TrackerPrior none;
+  EXPECT_TRUE(PlausibleBox({320, 240, 40, 100}, cam, none, 100));
+  EXPECT_FALSE(PlausibleBox({-5, 240, 40, 100}, cam, none, 100));
+  EXPECT_FALSE(PlausibleBox({320, 500, 40, 100}, cam, none, 100));
+  EXPECT_FALSE(PlausibleBox({320, 240, 355, 1550}, cam, none, 100));
+  TrackerPrior prior;
+  prior.valid = true;
+  prior.scale = 1.2;
+  prior.scale_sigma = 0.05;
+  EXPECT_TRUE(PlausibleBox({320, 240, 40, 150}, cam, prior, 100));
+  EXPECT_FALSE(PlausibleBox({320, 240, 100, 430}, cam, prior, 100));
+  EXPECT_FALSE(PlausibleBox({320, 240, 10, 50}, cam, prior, 100));
 }
 
 }  // namespace

@@ -85,6 +85,10 @@ std::string TrackerOptions::ToString() const {
     << ", template_max_cells " << template_max_cells << ", color_names " << color_names
     << ", color_names_reduction " << kReductionNames[static_cast<int>(color_names_reduction)]
     << ", color_names_pca_rate " << color_names_pca_rate << ", pce_threshold " << pce_threshold
+    << (pce_relative ? " (relative: lost ratio " + std::to_string(pce_lost_ratio).substr(0, 4) +
+                           ", learn ratio " + std::to_string(pce_learn_ratio).substr(0, 4) +
+                           ", floor " + std::to_string(pce_floor).substr(0, 4) + ")"
+                     : std::string(" (fixed)"))
     << ", reacquire_pce " << reacquire_pce << ", reacquire_radius " << reacquire_radius
     << ", scales " << num_scales << " x " << scale_step << ", prior_gate " << prior_gate << ", q_c "
     << q_c;
@@ -362,6 +366,7 @@ void KcfTracker::Init(const cv::Mat& frame, const PixelBox& box) {
     cn_projection_.convertTo(cn_projection_, CV_32F);
   }
   model_xf_.clear();
+  recent_pce_.clear();
   Train(frame, centre_, 1.0);
   // DSST.
   const int S = o_.num_scales;
@@ -379,6 +384,22 @@ void KcfTracker::Init(const cv::Mat& frame, const PixelBox& box) {
   cv::Mat xsf;
   cv::dft(ScaleSample(frame, centre_), xsf, cv::DFT_ROWS | cv::DFT_COMPLEX_OUTPUT);
   TrainScale(xsf, (S - 1) / 2.0, 1.0);
+}
+
+double KcfTracker::LostThreshold() const {
+  if (!o_.pce_relative) return o_.pce_threshold;
+  if (recent_pce_.empty()) return o_.pce_floor;  // the first update sets the reference
+  std::vector<double> v = recent_pce_;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return std::clamp(o_.pce_lost_ratio * v[v.size() / 2], o_.pce_floor, o_.pce_threshold);
+}
+
+double KcfTracker::LearnThreshold() const {
+  if (!o_.pce_relative) return o_.pce_threshold;
+  if (recent_pce_.empty()) return o_.pce_floor;
+  std::vector<double> v = recent_pce_;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return std::clamp(o_.pce_learn_ratio * v[v.size() / 2], o_.pce_floor, o_.pce_threshold);
 }
 
 TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior) {
@@ -400,9 +421,10 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
   // reacquire_radius box widths of the prediction: when the prior is wide, a weak peak
   // somewhere in its gate is more likely clutter than the person.
   const double weak_radius = o_.reacquire_radius * target_.width * scale_;
+  const double lost_threshold = LostThreshold(), learn_threshold = LearnThreshold();
   auto accepted = [&](const Detection& d) {
     if (!gated_in(d.centre)) return false;
-    if (d.pce >= o_.pce_threshold) return true;
+    if (d.pce >= lost_threshold) return true;
     if (!use_prior || d.pce < o_.reacquire_pce) return false;
     return std::hypot(d.centre.x - prior->uv.x(), d.centre.y - prior->uv.y()) <= weak_radius;
   };
@@ -452,7 +474,12 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
       out.sk = (out.s2d / q2 + s3 / q3) * q2 * q3 / (q2 + q3);
     }
     scale_ = std::clamp(out.sk, 0.2, 5.0);
-    const bool learn = det.pce >= o_.pce_threshold;  // eq. (PCE): no update under occlusion
+    const bool learn = det.pce >= learn_threshold;  // eq. (PCE): no update under occlusion
+    if (det.pce >= lost_threshold) {
+      recent_pce_.push_back(det.pce);
+      if (static_cast<int>(recent_pce_.size()) > o_.pce_reference_frames)
+        recent_pce_.erase(recent_pce_.begin());
+    }
     if (learn) Train(frame, centre_, o_.interp);
     // The scale filter learns from the sample it just searched, labelled at the scale found.
     if (learn) TrainScale(scale_sample_f, peak_index, o_.scale_interp);

@@ -41,7 +41,18 @@ struct TrackerOptions {
   // Adaptive PCA: weight of the current appearance against the smoothed past (Danelljan's
   // "compression learning rate").
   double color_names_pca_rate = 0.15;
-  double pce_threshold = 0.2;  // below it: no update, frame reported lost (eq. PCE)
+  double pce_threshold = 0.2;  // fixed mode: below it, no update and the frame is lost (eq. PCE)
+  // Relative mode: the thresholds follow the track's own PCE, the median over its last
+  // pce_reference_frames tracked frames (started from the first update's): lost below
+  // pce_lost_ratio of it, no model update below pce_learn_ratio of it, never above
+  // pce_threshold nor below pce_floor. Real footage's response maps are flatter than rendered
+  // ones (clear frames: PCE 0.1-0.3 on PETS 2009 against 0.34-0.43 rendered), so one fixed
+  // value cannot serve both; the ratio to the track's own confident frames can.
+  bool pce_relative = true;
+  double pce_lost_ratio = 0.5;
+  double pce_learn_ratio = 0.6;
+  int pce_reference_frames = 20;
+  double pce_floor = 0.05;
   // With a prior, a detection inside its gate is accepted (not lost, no model update) from this
   // PCE: fully hidden frames measure mostly below 0.09 here, clear ones above 0.22; chosen on the
   // simulated runs of docs/vision.md (0.10 re-acquires more, flags fewer hidden frames).
@@ -91,6 +102,11 @@ void TrackerOptions::VisitFields(TrackerOptions* o, Visitor* f) {
             &o->color_names_reduction);
   f->Number("color_names_pca_rate", 0, 1, &o->color_names_pca_rate);
   f->Number("pce_threshold", 0, 1, &o->pce_threshold);
+  f->Bool("pce_relative", &o->pce_relative);
+  f->Number("pce_lost_ratio", 0, 1, &o->pce_lost_ratio);
+  f->Number("pce_learn_ratio", 0, 1, &o->pce_learn_ratio);
+  f->Integer("pce_reference_frames", 1, 1000, &o->pce_reference_frames);
+  f->Number("pce_floor", 0, 1, &o->pce_floor);
   f->Number("reacquire_pce", 0, 1, &o->reacquire_pce);
   f->Number("reacquire_radius", 0, 100, &o->reacquire_radius);
   f->Integer("num_scales", 1, 65, &o->num_scales);
@@ -131,6 +147,9 @@ class KcfTracker {
   TrackerOutput Update(const cv::Mat& frame, const TrackerPrior* prior = nullptr);
   // The last response map (cells), for studies of the PCE.
   const cv::Mat& response() const { return response_; }
+  // The PCE below which the next frame is lost, and below which the model does not learn.
+  double LostThreshold() const;
+  double LearnThreshold() const;
 
  private:
   struct Detection {
@@ -176,6 +195,7 @@ class KcfTracker {
   std::vector<cv::Mat> cn_appearance_;
   Eigen::Matrix<double, 10, 10> cn_covariance_ = Eigen::Matrix<double, 10, 10>::Zero();
   cv::Size scale_model_px_;
+  std::vector<double> recent_pce_;  // PCE of the last tracked frames (relative mode)
 };
 
 }  // namespace camsonar
