@@ -367,6 +367,7 @@ void KcfTracker::Init(const cv::Mat& frame, const PixelBox& box) {
   }
   model_xf_.clear();
   recent_pce_.clear();
+  velocity_ = cv::Point2d(0, 0);
   Train(frame, centre_, 1.0);
   // DSST.
   const int S = o_.num_scales;
@@ -414,7 +415,8 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
     return e.dot(gate_info * e) <= o_.prior_gate;
   };
   TrackerOutput out;
-  Detection det = Detect(frame, centre_, &response_);
+  const cv::Point2d predicted = use_prior ? centre_ : centre_ + velocity_;
+  Detection det = Detect(frame, predicted, &response_);
   // With a prior to confirm it, a detection inside the gate counts from the lower re-acquisition
   // threshold (a person emerging from behind an occluder); models learn only above pce_threshold.
   // A weak detection (reacquire_pce <= PCE < pce_threshold) must also lie within
@@ -432,7 +434,7 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
   if (!ok) {
     // Re-detection: a grid of windows around the prior's prediction (spread by its
     // uncertainty) or, without one, around the last position.
-    const cv::Point2d around = use_prior ? cv::Point2d(prior->uv.x(), prior->uv.y()) : centre_;
+    const cv::Point2d around = use_prior ? cv::Point2d(prior->uv.x(), prior->uv.y()) : predicted;
     const double sx = use_prior
                           ? std::max(0.5 * window_.width * scale_,
                                      2 * std::sqrt(prior->covariance(0, 0)) / o_.redetect_grid)
@@ -461,6 +463,9 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
   out.pce = det.pce;
   out.peak = det.peak;
   if (ok) {
+    if (o_.velocity_smoothing > 0)
+      velocity_ =
+          (1 - o_.velocity_smoothing) * velocity_ + o_.velocity_smoothing * (det.centre - centre_);
     centre_ = det.centre;
     double spread = 0;
     cv::Mat scale_sample_f;

@@ -28,7 +28,12 @@ enum class ColorNamesReduction {
 
 struct TrackerOptions {
   int cell = 4;                      // HOG cell, pixels
-  double padding = 1.5;              // search window = target * (1 + padding)
+  // search window = target * (1 + padding). 1.0, not KCF's 1.5: a walking person is a tall,
+  // narrow target, and a window 2.5 widths wide is mostly background, which the filter learns
+  // and then sticks to (static cones and kerbs on PETS 2009). Measured in docs/vision.md: mean
+  // success AUC on the real development set 0.239 (1.5) -> 0.311 (1.0), rendered runs with the
+  // estimator's prior 0.642 -> 0.649.
+  double padding = 1.0;
   double lambda = 1e-4;              // eq. (squared_error) regularisation
   double kernel_sigma = 0.5;         // Gaussian kernel
   double output_sigma_factor = 0.1;  // regression target's width, relative to the target
@@ -60,9 +65,19 @@ struct TrackerOptions {
   // ... and only within this many box widths of the prior's prediction (the gate alone grows
   // with the prior's uncertainty). Large: the gate alone decides.
   double reacquire_radius = 0.5;
+  // Without a prior, search where the target's recent motion puts it: the window is centred on
+  // the last position plus its velocity (pixels per frame, smoothed with this weight on the
+  // newest displacement; 0: no prediction). People walk at nearly constant speed; at 10 frames/s
+  // a walker moves a fifth of its width per frame, enough to drag a window onto the background.
+  // Measured on the development set: precision 0.506 either way, mean AUC 0.291 with 0.5 against
+  // 0.311 without, so off by default.
+  double velocity_smoothing = 0.0;
   // DSST scale filter.
-  int num_scales = 33;
-  double scale_step = 1.02;
+  // 17 scales 4% apart span the same range as DSST's 33 at 2% (x0.73-1.37) at half the cost;
+  // on the real development set the coarser steps also drift less (mean AUC 0.311 -> 0.334);
+  // rendered runs unchanged (0.649).
+  int num_scales = 17;
+  double scale_step = 1.04;
   double scale_sigma_factor = 0.25;
   double scale_lambda = 1e-2;
   double scale_interp = 0.025;
@@ -107,6 +122,7 @@ void TrackerOptions::VisitFields(TrackerOptions* o, Visitor* f) {
   f->Number("pce_learn_ratio", 0, 1, &o->pce_learn_ratio);
   f->Integer("pce_reference_frames", 1, 1000, &o->pce_reference_frames);
   f->Number("pce_floor", 0, 1, &o->pce_floor);
+  f->Number("velocity_smoothing", 0, 1, &o->velocity_smoothing);
   f->Number("reacquire_pce", 0, 1, &o->reacquire_pce);
   f->Number("reacquire_radius", 0, 100, &o->reacquire_radius);
   f->Integer("num_scales", 1, 65, &o->num_scales);
@@ -196,6 +212,7 @@ class KcfTracker {
   Eigen::Matrix<double, 10, 10> cn_covariance_ = Eigen::Matrix<double, 10, 10>::Zero();
   cv::Size scale_model_px_;
   std::vector<double> recent_pce_;  // PCE of the last tracked frames (relative mode)
+  cv::Point2d velocity_;            // px per frame, from tracked frames
 };
 
 }  // namespace camsonar
