@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "tests/test_util.h"
 
@@ -357,6 +359,43 @@ TEST(Cli, EvalTrackerReadsOtbSequences) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("100x100"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir.File("bad")));
+}
+
+// Real footage: the first 21 frames of PETS 2009 S2L1 view 1 as Debian's opencv-doc ships it
+// (or $CAMSONAR_VTEST), cut at test time into an OTB sequence, with three boxes of one walker
+// annotated by hand for this test (frames 1, 11, 21; the frames between carry no box). Our
+// tracker, started from the first box without a prior, must still be on the walker 1 and 2 s
+// later. Skipped with a message where the video is not installed.
+TEST(Cli, RealFootageRegression) {
+  std::string video = "/usr/share/doc/opencv-doc/examples/data/vtest.avi";
+  if (const char* env = std::getenv("CAMSONAR_VTEST")) video = env;
+  if (!std::filesystem::exists(video))
+    GTEST_SKIP() << "no " << video << " (apt-get install opencv-doc, or set CAMSONAR_VTEST)";
+  TempDir dir;
+  std::filesystem::create_directories(dir.File("otb/img"));
+  cv::VideoCapture cap(video);
+  ASSERT_TRUE(cap.isOpened());
+  cv::Mat f;
+  for (int k = 1; k <= 21; ++k) {
+    ASSERT_TRUE(cap.read(f));
+    char name[32];
+    std::snprintf(name, sizeof name, "otb/img/%04d.jpg", k);
+    cv::imwrite(dir.File(name), f);
+  }
+  std::string gt;
+  for (int k = 1; k <= 21; ++k) {
+    gt += k == 1    ? "640,241,44,80\n"  // x, y 1-based, as OTB writes them
+          : k == 11 ? "550,239,35,85\n"
+          : k == 21 ? "439,234,42,87\n"
+                    : "NaN,NaN,NaN,NaN\n";
+  }
+  testing::WriteText(dir.File("otb/groundtruth_rect.txt"), gt);
+  const Result r = RunCli("eval-tracker --sequence=" + dir.File("otb") + " --out=" + dir.File("e"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string metrics = testing::ReadText(dir.File("e/metrics.json"));
+  EXPECT_EQ(JsonNumberAfter(metrics, "camsonar", "precision_20px"), 1.0) << metrics;
+  EXPECT_GE(JsonNumberAfter(metrics, "camsonar", "success_auc"), 0.5) << metrics;
+  EXPECT_EQ(JsonNumberAfter(metrics, "camsonar", "lost_flag_on_clear"), 0.0) << metrics;
 }
 
 }  // namespace
