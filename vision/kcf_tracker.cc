@@ -387,21 +387,16 @@ void KcfTracker::Init(const cv::Mat& frame, const PixelBox& box) {
   TrainScale(xsf, (S - 1) / 2.0, 1.0);
 }
 
-double KcfTracker::LostThreshold() const {
+double KcfTracker::RelativeThreshold(double ratio) const {
   if (!o_.pce_relative) return o_.pce_threshold;
   if (recent_pce_.empty()) return o_.pce_floor;  // the first update sets the reference
   std::vector<double> v = recent_pce_;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return std::clamp(o_.pce_lost_ratio * v[v.size() / 2], o_.pce_floor, o_.pce_threshold);
+  return std::clamp(ratio * v[v.size() / 2], o_.pce_floor, o_.pce_threshold);
 }
 
-double KcfTracker::LearnThreshold() const {
-  if (!o_.pce_relative) return o_.pce_threshold;
-  if (recent_pce_.empty()) return o_.pce_floor;
-  std::vector<double> v = recent_pce_;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return std::clamp(o_.pce_learn_ratio * v[v.size() / 2], o_.pce_floor, o_.pce_threshold);
-}
+double KcfTracker::LostThreshold() const { return RelativeThreshold(o_.pce_lost_ratio); }
+double KcfTracker::LearnThreshold() const { return RelativeThreshold(o_.pce_learn_ratio); }
 
 TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior) {
   const bool use_prior = prior && prior->valid;

@@ -27,7 +27,7 @@ enum class ColorNamesReduction {
 };
 
 struct TrackerOptions {
-  int cell = 4;                      // HOG cell, pixels
+  int cell = 4;  // HOG cell, pixels
   // search window = target * (1 + padding). 1.0, not KCF's 1.5: a walking person is a tall,
   // narrow target, and a window 2.5 widths wide is mostly background, which the filter learns
   // and then sticks to (static cones and kerbs on PETS 2009). Measured in docs/vision.md: mean
@@ -189,6 +189,8 @@ class KcfTracker {
   void TrainScale(const cv::Mat& sample_f, double peak_index, double rate);
   double DetectScale(const cv::Mat& frame, const cv::Point2d& centre, double* spread,
                      cv::Mat* sample_f, double* peak_index) const;
+  // `ratio` of the median of recent_pce_, within [pce_floor, pce_threshold] (relative mode).
+  double RelativeThreshold(double ratio) const;
 
   TrackerOptions o_;
   CameraModel camera_;
