@@ -84,7 +84,8 @@ DEFINE_double(prior_sigma_px, camsonar::TrackerEvalOptions().prior_sigma_px,
               "(0: none).");
 DEFINE_int32(max_frames, 0, "Evaluate at most this many frames (0: all).");
 DEFINE_string(video, "",
-              "eval-tracker: a plain video to track without ground truth (with --init).");
+              "eval-tracker: a video: with --mot_gt, its MOTChallenge tracks are evaluated; with "
+              "--init, tracked without ground truth.");
 DEFINE_string(init, "",
               "eval-tracker --video: the person's box in the first frame, x,y,w,h (pixels).");
 DEFINE_string(mot_gt, "",
