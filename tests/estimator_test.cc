@@ -13,9 +13,9 @@
 #include "estimator/batch_smoother.h"
 #include "estimator/crlb.h"
 #include "estimator/ekf.h"
+#include "estimator/ekf_steering_filter.h"
 #include "estimator/fixed_lag_smoother.h"
 #include "estimator/rts.h"
-#include "estimator/ekf_steering_filter.h"
 #include "sim/random.h"
 
 namespace camsonar {

@@ -177,9 +177,9 @@ TEST_F(TrainedModel, FixIsThePosteriorMaximum) {
     for (int a = 0; a < 2; ++a) {
       Eigen::Vector2d d = Eigen::Vector2d::Zero();
       d(a) = 1e-5;
-      const double g = (loc.NegativeLogPosterior(r, fix->z + d) -
-                        loc.NegativeLogPosterior(r, fix->z - d)) /
-                       2e-5;
+      const double g =
+          (loc.NegativeLogPosterior(r, fix->z + d) - loc.NegativeLogPosterior(r, fix->z - d)) /
+          2e-5;
       EXPECT_LT(std::abs(g), 1e-3) << p.transpose() << " axis " << a;
     }
     for (double a = 0; a < 2 * M_PI; a += M_PI / 4) {
