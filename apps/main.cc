@@ -216,13 +216,14 @@ int CmdEvalSonar() {
   return 0;
 }
 
+// The comma-separated items of a flag, each one of `allowed` unless that is empty.
 std::set<std::string> SplitList(const std::string& s, const std::set<std::string>& allowed,
                                 const char* flag) {
   std::set<std::string> out;
   std::string item;
   std::stringstream in(s);
   while (std::getline(in, item, ',')) {
-    if (!allowed.count(item))
+    if (!allowed.empty() && !allowed.count(item))
       throw std::invalid_argument(std::string("--") + flag + ": unknown '" + item + "'");
     out.insert(item);
   }
@@ -238,13 +239,7 @@ camsonar::PipelineOptions PipelineOptionsFromFlags() {
     p.front_end.tracker = camsonar::TrackerOptions::Load(FLAGS_tracker_options);
   camsonar::EstimatorOptions& eo = p.estimators.estimator;
   if (Given("motion")) {
-    if (FLAGS_motion == "random_walk") {
-      eo.motion.model = camsonar::MotionModel::kRandomWalk;
-    } else if (FLAGS_motion == "constant_velocity") {
-      eo.motion.model = camsonar::MotionModel::kConstantVelocity;
-    } else {
-      throw std::invalid_argument("--motion must be random_walk or constant_velocity");
-    }
+    eo.motion.model = camsonar::ParseName(camsonar::MotionModelNames(), FLAGS_motion, "--motion");
     eo.motion.q = camsonar::DefaultProcessNoise(eo.motion.model);
   }
   if (Given("q") && FLAGS_q != 0) {
@@ -261,15 +256,12 @@ camsonar::PipelineOptions PipelineOptionsFromFlags() {
     eo.gate_probability = FLAGS_gate;
   }
   if (Given("loss")) {
-    const std::map<std::string, camsonar::RobustLoss> losses = {
-        {"none", camsonar::RobustLoss::kNone},
-        {"huber", camsonar::RobustLoss::kHuber},
-        {"cauchy", camsonar::RobustLoss::kCauchy}};
-    if (!losses.count(FLAGS_loss))
-      throw std::invalid_argument("--loss must be none, huber or cauchy");
-    p.estimators.batch_solve.loss = p.estimators.fixed_lag_solve.loss = losses.at(FLAGS_loss);
+    p.estimators.batch_solve.loss = p.estimators.fixed_lag_solve.loss =
+        camsonar::ParseName(camsonar::RobustLossNames(), FLAGS_loss, "--loss");
   }
-  if (Given("sigma_3d")) p.front_end.sigma_3d = camsonar::ParseScaleSigma(FLAGS_sigma_3d);
+  if (Given("sigma_3d"))
+    p.front_end.sigma_3d =
+        camsonar::ParseName(camsonar::ScaleSigmaNames(), FLAGS_sigma_3d, "--sigma_3d");
   if (Given("sensors")) {
     const auto sensors = SplitList(FLAGS_sensors, {"camera", "sonar"}, "sensors");
     p.front_end.camera = sensors.count("camera");
@@ -277,9 +269,9 @@ camsonar::PipelineOptions PipelineOptionsFromFlags() {
   }
   if (Given("estimators")) {
     p.estimators.which.clear();
-    for (const std::string& e :
-         SplitList(FLAGS_estimators, {"ekf", "rts", "fixed_lag", "batch"}, "estimators"))
-      p.estimators.which.insert(camsonar::ParseEstimatorKind(e));
+    for (const std::string& e : SplitList(FLAGS_estimators, {}, "estimators"))
+      p.estimators.which.insert(
+          camsonar::ParseName(camsonar::EstimatorKindNames(), e, "--estimators"));
   }
   return p;
 }
@@ -339,13 +331,7 @@ int CmdEvalTracker() {
       1)
     throw std::invalid_argument("give one of --sequence, --sequences and --video with --mot_gt");
   o.out_dir = FLAGS_out;
-  const std::map<std::string, camsonar::EvalPrior> priors = {
-      {"truth", camsonar::EvalPrior::kTruth},
-      {"estimator", camsonar::EvalPrior::kEstimator},
-      {"none", camsonar::EvalPrior::kNone}};
-  if (!priors.count(FLAGS_prior))
-    throw std::invalid_argument("--prior must be truth, estimator or none");
-  o.prior = priors.at(FLAGS_prior);
+  o.prior = camsonar::ParseName(camsonar::EvalPriorNames(), FLAGS_prior, "--prior");
   o.prior_sigma_px = FLAGS_prior_sigma_px;
   o.sonar_model = SonarModelPath();
   o.max_frames = FLAGS_max_frames;

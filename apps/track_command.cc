@@ -50,10 +50,7 @@ TrackInput LoadRunAndFrontEnds(const TrackOptions& o, const SensorSuite& sensors
     return in;
   }
   const FrontEndOptions& fo = o.pipeline.front_end;
-  EkfSteeringOptions so = o.pipeline.EffectiveSteering();
-  so.ekf.initial_position = run.config.initial_position;
-  EkfSteeringFilter steering(sensors, so);
-  in.log = RunFrontEnds(run, o.sonar_model, fo, &steering, &in.stats);
+  in.log = RunSteeredFrontEnds(run, o.sonar_model, o.pipeline, fo, sensors, &in.stats);
   in.ran_front_ends = true;
   in.front_end = std::string(fo.camera ? "vision tracker" : "") +
                  (fo.camera && fo.sonar ? " + " : "") + (fo.sonar ? "sonar GPR localiser" : "");

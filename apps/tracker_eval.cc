@@ -11,7 +11,6 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "estimator/ekf_steering_filter.h"
 #include "eval/mot.h"
 #include "eval/peer_trackers.h"
 #include "eval/tracker_report.h"
@@ -40,11 +39,8 @@ TrackerTrace OursWithEstimatorPrior(const Sequence& seq, const TrackerEvalOption
   FrontEndOptions fo = o.pipeline.front_end;
   fo.camera = fo.sonar = true;
   const SensorSuite sensors = SensorSuite::FromModels(run.config.camera, run.config.sonar);
-  EkfSteeringOptions so = o.pipeline.EffectiveSteering();
-  so.ekf.initial_position = run.config.initial_position;
-  EkfSteeringFilter steering(sensors, so);
   FrontEndStats stats;
-  RunFrontEnds(run, o.sonar_model, fo, &steering, &stats);
+  RunSteeredFrontEnds(run, o.sonar_model, o.pipeline, fo, sensors, &stats);
   TrackerTrace ours{"camsonar", {}, {}, {}, {}, 0, 0};
   for (size_t i = first; i < n; ++i) {
     const TrackerOutput& out = stats.per_frame[i].out;
@@ -53,6 +49,11 @@ TrackerTrace OursWithEstimatorPrior(const Sequence& seq, const TrackerEvalOption
   ours.seconds = stats.tracker_seconds;  // the front end's own timing, over every frame
   ours.updates = static_cast<long>(stats.per_frame.size()) - 1;
   return ours;
+}
+
+// Whether our tracker is given the blurred truth as its prior (our runs only).
+bool UsesTruthPrior(const Sequence& seq, const TrackerEvalOptions& o) {
+  return o.prior == EvalPrior::kTruth && seq.ours() && o.prior_sigma_px > 0;
 }
 
 // The prior an estimator would give, here the truth blurred by its uncertainty.
@@ -82,7 +83,7 @@ std::vector<TrackerTrace> RunTrackers(Sequence& seq, const TrackerEvalOptions& o
   const PixelBox init{init_rect.x + init_rect.width / 2.0, init_rect.y + init_rect.height / 2.0,
                       static_cast<double>(init_rect.width), static_cast<double>(init_rect.height)};
   const bool estimator_prior = o.prior == EvalPrior::kEstimator;
-  const bool truth_prior = o.prior == EvalPrior::kTruth && seq.ours() && o.prior_sigma_px > 0;
+  const bool truth_prior = UsesTruthPrior(seq, o);
   std::vector<TrackerTrace> traces(1);
   if (estimator_prior) traces[0] = OursWithEstimatorPrior(seq, o, first, n);
   traces[0].name = "camsonar";
@@ -129,8 +130,11 @@ std::vector<TrackerTrace> RunTrackers(Sequence& seq, const TrackerEvalOptions& o
 
 }  // namespace
 
-const char* EvalPriorName(EvalPrior p) {
-  return p == EvalPrior::kTruth ? "truth" : p == EvalPrior::kEstimator ? "estimator" : "none";
+const EnumNames<EvalPrior>& EvalPriorNames() {
+  static const EnumNames<EvalPrior> names = {{"truth", EvalPrior::kTruth},
+                                             {"estimator", EvalPrior::kEstimator},
+                                             {"none", EvalPrior::kNone}};
+  return names;
 }
 
 namespace {
@@ -146,7 +150,7 @@ SequenceScores EvaluateSequence(Sequence& seq, const TrackerEvalOptions& o,
   while (first < n && frames[first].view != View::kClear) ++first;
   if (first >= n) throw InputError(seq.name(), 0, "the person is never clearly visible");
   const std::vector<TrackerTrace> traces = RunTrackers(seq, o, first, n);
-  const bool truth_prior = o.prior == EvalPrior::kTruth && seq.ours() && o.prior_sigma_px > 0;
+  const bool truth_prior = UsesTruthPrior(seq, o);
   JsonWriter json;
   json.Begin()
       .String("sequence", seq.name())

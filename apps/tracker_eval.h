@@ -12,7 +12,8 @@ namespace camsonar {
 // Our runs: the tracker's prior. kTruth: the truth blurred by prior_sigma_px (0: no prior);
 // kEstimator: the sonar localiser and the paper's EKF, as `camsonar track` runs them; kNone.
 enum class EvalPrior { kTruth, kEstimator, kNone };
-const char* EvalPriorName(EvalPrior p);
+const EnumNames<EvalPrior>& EvalPriorNames();  // truth, estimator, none
+inline const char* EvalPriorName(EvalPrior p) { return NameOf(EvalPriorNames(), p); }
 
 struct TrackerEvalOptions {
   std::string sequence;   // one of our runs (with truth.csv) or an OTB sequence

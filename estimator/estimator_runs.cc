@@ -1,7 +1,6 @@
 #include "estimator/estimator_runs.h"
 
 #include <chrono>
-#include <stdexcept>
 
 #include "estimator/batch_smoother.h"
 #include "estimator/ekf.h"
@@ -15,25 +14,12 @@ double Since(Clock::time_point t0) {
 }
 }  // namespace
 
-const char* EstimatorKindName(EstimatorKind k) {
-  switch (k) {
-    case EstimatorKind::kEkf:
-      return "ekf";
-    case EstimatorKind::kRts:
-      return "rts";
-    case EstimatorKind::kFixedLag:
-      return "fixed_lag";
-    case EstimatorKind::kBatch:
-      return "batch";
-  }
-  return "?";
-}
-
-EstimatorKind ParseEstimatorKind(const std::string& name) {
-  for (EstimatorKind k :
-       {EstimatorKind::kEkf, EstimatorKind::kRts, EstimatorKind::kFixedLag, EstimatorKind::kBatch})
-    if (name == EstimatorKindName(k)) return k;
-  throw std::invalid_argument("unknown estimator '" + name + "' (ekf, rts, fixed_lag or batch)");
+const EnumNames<EstimatorKind>& EstimatorKindNames() {
+  static const EnumNames<EstimatorKind> names = {{"ekf", EstimatorKind::kEkf},
+                                                 {"rts", EstimatorKind::kRts},
+                                                 {"fixed_lag", EstimatorKind::kFixedLag},
+                                                 {"batch", EstimatorKind::kBatch}};
+  return names;
 }
 
 std::vector<EstimatorRun> RunEstimators(const std::vector<Measurement>& log,

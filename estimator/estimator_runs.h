@@ -9,14 +9,14 @@
 
 #include "estimator/estimate.h"
 #include "estimator/fixed_lag_smoother.h"
+#include "io/enum_names.h"
 #include "problems/trajectory_problem.h"
 
 namespace camsonar {
 
 enum class EstimatorKind { kEkf, kRts, kFixedLag, kBatch };
-const char* EstimatorKindName(EstimatorKind k);
-// "ekf", "rts", "fixed_lag", "batch"; std::invalid_argument otherwise.
-EstimatorKind ParseEstimatorKind(const std::string& name);
+const EnumNames<EstimatorKind>& EstimatorKindNames();  // ekf, rts, fixed_lag, batch
+inline const char* EstimatorKindName(EstimatorKind k) { return NameOf(EstimatorKindNames(), k); }
 
 struct EstimatorRunOptions {
   std::set<EstimatorKind> which = {EstimatorKind::kEkf, EstimatorKind::kRts,

@@ -5,19 +5,12 @@
 namespace camsonar {
 namespace {
 
-const std::vector<std::pair<const char*, MotionModel>> kMotionNames = {
-    {"random_walk", MotionModel::kRandomWalk},
-    {"constant_velocity", MotionModel::kConstantVelocity}};
-const std::vector<std::pair<const char*, RobustLoss>> kLossNames = {
-    {"none", RobustLoss::kNone}, {"huber", RobustLoss::kHuber}, {"cauchy", RobustLoss::kCauchy}};
-
 // One list of fields per section, for reading (YamlFields) and recording (OptionsRecorder).
 template <typename V, typename O>
 void FrontEndFields(O* o, V* f) {
   f->Bool("camera", &o->camera);
   f->Bool("sonar", &o->sonar);
-  f->Choice("sigma_3d", {{"propagated", ScaleSigma::kPropagated}, {"paper", ScaleSigma::kPaper}},
-            &o->sigma_3d);
+  f->Choice("sigma_3d", ScaleSigmaNames(), &o->sigma_3d);
 }
 template <typename V, typename O>
 void LocaliserFields(O* o, V* f) {
@@ -29,7 +22,7 @@ void LocaliserFields(O* o, V* f) {
 }
 template <typename V, typename O>
 void EstimatorFields(O* o, V* f) {
-  f->Choice("motion", kMotionNames, &o->motion.model);
+  f->Choice("motion", MotionModelNames(), &o->motion.model);
   f->Number("q", 1e-9, 1e3, &o->motion.q);
   f->Number("initial_sigma_m", 1e-6, 1e3, &o->initial_sigma_m);
   f->Number("initial_velocity_sigma_mps", 1e-6, 1e3, &o->initial_velocity_sigma_mps);
@@ -38,7 +31,7 @@ void EstimatorFields(O* o, V* f) {
 }
 template <typename V, typename O>
 void SolveFields(O* o, V* f) {
-  f->Choice("loss", kLossNames, &o->loss);
+  f->Choice("loss", RobustLossNames(), &o->loss);
   f->Number("loss_scale", 1e-6, 1e6, &o->loss_scale);
 }
 
@@ -76,7 +69,7 @@ std::vector<OptionsRecorder::Entry> Entries(const PipelineOptions& o) {
   const EkfSteeringOptions s = o.EffectiveSteering();
   {
     OptionsRecorder r("steering");
-    r.Choice("motion", kMotionNames, &s.ekf.motion.model);
+    r.Choice("motion", MotionModelNames(), &s.ekf.motion.model);
     r.Number("q", 0, 0, &s.ekf.motion.q);
     r.Number("gate_probability", 0, 0, &s.ekf.gate_probability);
     r.Number("reset_after_s", 0, 0, &s.reset_after_s);
@@ -98,6 +91,16 @@ EkfSteeringOptions PipelineOptions::EffectiveSteering() const {
   if (steering.gate_probability) s.ekf.gate_probability = *steering.gate_probability;
   s.reset_after_s = steering.reset_after_s;
   return s;
+}
+
+std::vector<Measurement> RunSteeredFrontEnds(const Run& run, const std::string& sonar_model,
+                                             const PipelineOptions& options,
+                                             const FrontEndOptions& front_end,
+                                             const SensorSuite& sensors, FrontEndStats* stats) {
+  EkfSteeringOptions so = options.EffectiveSteering();
+  so.ekf.initial_position = run.config.initial_position;
+  EkfSteeringFilter steering(sensors, so);
+  return RunFrontEnds(run, sonar_model, front_end, &steering, stats);
 }
 
 PipelineOptions LoadPipelineOptions(const std::string& path) {

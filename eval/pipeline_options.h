@@ -29,6 +29,14 @@ struct PipelineOptions {
   EkfSteeringOptions EffectiveSteering() const;
 };
 
+// The front ends as `track` runs them: the tracker steered by the paper's EKF
+// (EkfSteeringFilter with EffectiveSteering(), started at the run's initial position) over
+// `sensors`. `front_end` says which front ends run and how.
+std::vector<Measurement> RunSteeredFrontEnds(const Run& run, const std::string& sonar_model,
+                                             const PipelineOptions& options,
+                                             const FrontEndOptions& front_end,
+                                             const SensorSuite& sensors, FrontEndStats* stats);
+
 // Reads a --config file; InputError naming the file and field on a bad or unknown one.
 PipelineOptions LoadPipelineOptions(const std::string& path);
 // The effective options as a --config file, and as a JSON object ("options").

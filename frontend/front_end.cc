@@ -28,11 +28,6 @@ std::vector<Measurement> LocaliseAll(const Run& run, const std::string& sonar_mo
 
 }  // namespace
 
-std::string FrontEndOptions::ToString() const {
-  return std::string("camera=") + (camera ? "1" : "0") + " sonar=" + (sonar ? "1" : "0") +
-         " sigma_3d=" + ScaleSigmaName(sigma_3d);
-}
-
 void WriteTrackerFrames(const std::vector<FrontEndStats::Frame>& frames, const std::string& path) {
   CsvWriter w(path, {"t", "u", "v", "w", "h", "pce", "s2d", "sigma2d", "sk", "lost", "redetected"});
   for (const FrontEndStats::Frame& fr : frames) {

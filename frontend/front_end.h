@@ -20,7 +20,6 @@ struct FrontEndOptions {
   ScaleSigma sigma_3d = ScaleSigma::kPropagated;
   TrackerOptions tracker;
   SonarLocaliserOptions localiser;
-  std::string ToString() const;  // the front end's own fields (tracker and localiser have theirs)
 };
 
 struct FrontEndStats {

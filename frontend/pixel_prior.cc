@@ -30,14 +30,10 @@ void PredictScale(const CameraModel& cam, const Eigen::Vector3d& x, const Eigen:
 
 }  // namespace
 
-const char* ScaleSigmaName(ScaleSigma s) {
-  return s == ScaleSigma::kPropagated ? "propagated" : "paper";
-}
-
-ScaleSigma ParseScaleSigma(const std::string& name) {
-  if (name == "propagated") return ScaleSigma::kPropagated;
-  if (name == "paper") return ScaleSigma::kPaper;
-  throw std::invalid_argument("sigma_3d must be propagated or paper, not '" + name + "'");
+const EnumNames<ScaleSigma>& ScaleSigmaNames() {
+  static const EnumNames<ScaleSigma> names = {{"propagated", ScaleSigma::kPropagated},
+                                              {"paper", ScaleSigma::kPaper}};
+  return names;
 }
 
 TrackerPrior PixelPriorFromPosition(const CameraModel& camera, const Eigen::Vector3d& x,

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include "io/enum_names.h"
 #include "models/box_model.h"
 #include "models/camera_model.h"
 #include "models/measurement.h"
@@ -17,9 +18,8 @@ enum class ScaleSigma {
   kPropagated,  // P propagated through s_3D(x)
   kPaper,       // sqrt(P(3,3)), the paper's choice
 };
-const char* ScaleSigmaName(ScaleSigma s);
-// "propagated" or "paper"; std::invalid_argument otherwise.
-ScaleSigma ParseScaleSigma(const std::string& name);
+const EnumNames<ScaleSigma>& ScaleSigmaNames();  // propagated, paper
+inline const char* ScaleSigmaName(ScaleSigma s) { return NameOf(ScaleSigmaNames(), s); }
 
 // The prior for a frame from the position x and covariance P predicted at its time: the pod's
 // pixel h_C(x), its covariance H P H^T, and the scale s_3D(x) (eq. scale_3d) relative to the

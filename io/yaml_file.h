@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "io/enum_names.h"
 #include "io/input_error.h"
 
 namespace camsonar {
@@ -81,18 +82,16 @@ class YamlFields {
   }
   // One of `names` (each with its enum value).
   template <typename E>
-  void Choice(const char* key, const std::vector<std::pair<const char*, E>>& names, E* v) {
+  void Choice(const char* key, const EnumNames<E>& names, E* v) {
     if (!Take(key)) return;
     const std::string s = node_[key].isString() ? static_cast<std::string>(node_[key]) : "";
-    std::string list;
     for (const auto& [name, value] : names) {
       if (s == name) {
         *v = value;
         return;
       }
-      list += (list.empty() ? "" : ", ") + std::string(name);
     }
-    throw Fail(Name(key), "must be one of " + list);
+    throw Fail(Name(key), "must be one of " + ListNames(names));
   }
   cv::FileNode Child(const char* key) {
     Take(key);
@@ -132,9 +131,8 @@ class OptionsRecorder {
   void Bool(const char* key, const bool* v) { Add(key, *v ? "1" : "0", false); }
   void String(const char* key, const std::string* v) { Add(key, *v, true); }
   template <typename E>
-  void Choice(const char* key, const std::vector<std::pair<const char*, E>>& names, const E* v) {
-    for (const auto& [name, value] : names)
-      if (value == *v) Add(key, name, true);
+  void Choice(const char* key, const EnumNames<E>& names, const E* v) {
+    Add(key, NameOf(names, *v), true);
   }
   const std::vector<Entry>& entries() const { return entries_; }
 

@@ -7,6 +7,8 @@
 #include <Eigen/LU>
 #include <string>
 
+#include "io/enum_names.h"
+
 namespace camsonar {
 
 // State vectors and matrices of at most 6 entries per side: no heap allocation in the filter.
@@ -45,8 +47,12 @@ struct MotionSpec {
   }
 };
 
-inline const char* MotionName(MotionModel m) {
-  return m == MotionModel::kRandomWalk ? "random_walk" : "constant_velocity";
+inline const EnumNames<MotionModel>& MotionModelNames() {
+  static const EnumNames<MotionModel> names = {
+      {"random_walk", MotionModel::kRandomWalk},
+      {"constant_velocity", MotionModel::kConstantVelocity}};
+  return names;
 }
+inline const char* MotionName(MotionModel m) { return NameOf(MotionModelNames(), m); }
 
 }  // namespace camsonar

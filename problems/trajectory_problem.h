@@ -10,6 +10,7 @@
 #include <memory>
 #include <vector>
 
+#include "io/enum_names.h"
 #include "models/measurement.h"
 #include "problems/motion_model.h"
 #include "problems/sensor_models.h"
@@ -30,9 +31,12 @@ struct GaussianPrior {
 };
 
 enum class RobustLoss { kNone, kHuber, kCauchy };
-inline const char* RobustLossName(RobustLoss l) {
-  return l == RobustLoss::kNone ? "none" : l == RobustLoss::kHuber ? "huber" : "cauchy";
+inline const EnumNames<RobustLoss>& RobustLossNames() {
+  static const EnumNames<RobustLoss> names = {
+      {"none", RobustLoss::kNone}, {"huber", RobustLoss::kHuber}, {"cauchy", RobustLoss::kCauchy}};
+  return names;
 }
+inline const char* RobustLossName(RobustLoss l) { return NameOf(RobustLossNames(), l); }
 
 struct TrajectorySolveOptions {
   RobustLoss loss = RobustLoss::kNone;

@@ -60,7 +60,6 @@ double Parabola(double left, double centre, double right) {
 }
 
 // YAML names of ColorNamesReduction, in the enum's order.
-const char* const kReductionNames[] = {"first_columns", "pca_init", "adaptive_pca"};
 
 }  // namespace
 
@@ -83,7 +82,7 @@ std::string TrackerOptions::ToString() const {
   s << "cell " << cell << ", padding " << padding << ", lambda " << lambda << ", kernel_sigma "
     << kernel_sigma << ", output_sigma_factor " << output_sigma_factor << ", interp " << interp
     << ", template_max_cells " << template_max_cells << ", color_names " << color_names
-    << ", color_names_reduction " << kReductionNames[static_cast<int>(color_names_reduction)]
+    << ", color_names_reduction " << NameOf(ColorNamesReductionNames(), color_names_reduction)
     << ", color_names_pca_rate " << color_names_pca_rate << ", pce_threshold " << pce_threshold
     << (pce_relative ? " (relative: lost ratio " + std::to_string(pce_lost_ratio).substr(0, 4) +
                            ", learn ratio " + std::to_string(pce_learn_ratio).substr(0, 4) +
@@ -387,16 +386,18 @@ void KcfTracker::Init(const cv::Mat& frame, const PixelBox& box) {
   TrainScale(xsf, (S - 1) / 2.0, 1.0);
 }
 
-double KcfTracker::RelativeThreshold(double ratio) const {
-  if (!o_.pce_relative) return o_.pce_threshold;
-  if (recent_pce_.empty()) return o_.pce_floor;  // the first update sets the reference
+double KcfTracker::ReferencePce() const {
+  if (!o_.pce_relative || recent_pce_.empty()) return 0;
   std::vector<double> v = recent_pce_;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return std::clamp(ratio * v[v.size() / 2], o_.pce_floor, o_.pce_threshold);
+  return v[v.size() / 2];
 }
 
-double KcfTracker::LostThreshold() const { return RelativeThreshold(o_.pce_lost_ratio); }
-double KcfTracker::LearnThreshold() const { return RelativeThreshold(o_.pce_learn_ratio); }
+double KcfTracker::PceThreshold(double ratio, double reference) const {
+  if (!o_.pce_relative) return o_.pce_threshold;
+  if (reference <= 0) return o_.pce_floor;  // the first update sets the reference
+  return std::clamp(ratio * reference, o_.pce_floor, o_.pce_threshold);
+}
 
 TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior) {
   const bool use_prior = prior && prior->valid;
@@ -418,7 +419,9 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
   // reacquire_radius box widths of the prediction: when the prior is wide, a weak peak
   // somewhere in its gate is more likely clutter than the person.
   const double weak_radius = o_.reacquire_radius * target_.width * scale_;
-  const double lost_threshold = LostThreshold(), learn_threshold = LearnThreshold();
+  const double reference = ReferencePce();
+  const double lost_threshold = PceThreshold(o_.pce_lost_ratio, reference),
+               learn_threshold = PceThreshold(o_.pce_learn_ratio, reference);
   auto accepted = [&](const Detection& d) {
     if (!gated_in(d.centre)) return false;
     if (d.pce >= lost_threshold) return true;

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "io/enum_names.h"
 #include "models/box_model.h"
 #include "models/camera_model.h"
 
@@ -25,6 +26,14 @@ enum class ColorNamesReduction {
   // every model update from the learned appearance's covariance, smoothed over time.
   kAdaptivePca,
 };
+
+inline const EnumNames<ColorNamesReduction>& ColorNamesReductionNames() {
+  static const EnumNames<ColorNamesReduction> names = {
+      {"first_columns", ColorNamesReduction::kFirstColumns},
+      {"pca_init", ColorNamesReduction::kPcaAtInit},
+      {"adaptive_pca", ColorNamesReduction::kAdaptivePca}};
+  return names;
+}
 
 struct TrackerOptions {
   int cell = 4;  // HOG cell, pixels
@@ -110,11 +119,7 @@ void TrackerOptions::VisitFields(TrackerOptions* o, Visitor* f) {
   f->Number("interp", 0, 1, &o->interp);
   f->Integer("template_max_cells", 8, 128, &o->template_max_cells);
   f->Bool("color_names", &o->color_names);
-  f->Choice("color_names_reduction",
-            {{"first_columns", ColorNamesReduction::kFirstColumns},
-             {"pca_init", ColorNamesReduction::kPcaAtInit},
-             {"adaptive_pca", ColorNamesReduction::kAdaptivePca}},
-            &o->color_names_reduction);
+  f->Choice("color_names_reduction", ColorNamesReductionNames(), &o->color_names_reduction);
   f->Number("color_names_pca_rate", 0, 1, &o->color_names_pca_rate);
   f->Number("pce_threshold", 0, 1, &o->pce_threshold);
   f->Bool("pce_relative", &o->pce_relative);
@@ -163,9 +168,6 @@ class KcfTracker {
   TrackerOutput Update(const cv::Mat& frame, const TrackerPrior* prior = nullptr);
   // The last response map (cells), for studies of the PCE.
   const cv::Mat& response() const { return response_; }
-  // The PCE below which the next frame is lost, and below which the model does not learn.
-  double LostThreshold() const;
-  double LearnThreshold() const;
 
  private:
   struct Detection {
@@ -189,8 +191,10 @@ class KcfTracker {
   void TrainScale(const cv::Mat& sample_f, double peak_index, double rate);
   double DetectScale(const cv::Mat& frame, const cv::Point2d& centre, double* spread,
                      cv::Mat* sample_f, double* peak_index) const;
-  // `ratio` of the median of recent_pce_, within [pce_floor, pce_threshold] (relative mode).
-  double RelativeThreshold(double ratio) const;
+  // Relative mode: the median PCE of the last tracked frames (0 before the first), and `ratio` of
+  // it within [pce_floor, pce_threshold]; the fixed pce_threshold otherwise.
+  double ReferencePce() const;
+  double PceThreshold(double ratio, double reference) const;
 
   TrackerOptions o_;
   CameraModel camera_;
