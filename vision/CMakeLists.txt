@@ -21,6 +21,9 @@ add_custom_target(color_names_table DEPENDS "${CAMSONAR_CN_TABLE}")
 # The tracker front end: features, KCF with PCE, DSST scale, re-detection.
 add_library(camsonar_vision features.cc kcf_tracker.cc)
 add_dependencies(camsonar_vision color_names_table)
+# Lets GCC vectorise the per-pixel gradient loops (sqrt without errno, selects evaluated
+# unconditionally); neither changes a finite result, unlike -ffast-math.
+set_source_files_properties(features.cc PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 target_include_directories(camsonar_vision PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(
   camsonar_vision PRIVATE CAMSONAR_CN_TABLE="${CAMSONAR_CN_TABLE}"

@@ -13,13 +13,13 @@ namespace {
 // atan2 to about 1e-3 rad (a fifth-order minimax polynomial on [0, 1]): far finer than the
 // 20-degree orientation bins, and several times faster than std::atan2 per pixel.
 inline float FastAtan2(float y, float x) {
-  const float ax = std::abs(x), ay = std::abs(y);
+  const float ax = std::fabs(x), ay = std::fabs(y);
   const float lo = std::min(ax, ay), hi = std::max(ax, ay);
-  const float a = hi > 0 ? lo / hi : 0.0f;
+  const float a = lo / std::max(hi, 1e-30f);  // 0 when both are
   const float a2 = a * a;
   float r = ((-0.0464964749f * a2 + 0.15931422f) * a2 - 0.327622764f) * a2 * a + a;
-  if (ay > ax) r = 1.57079637f - r;
-  if (x < 0) r = 3.14159274f - r;
+  r = ay > ax ? 1.57079637f - r : r;
+  r = x < 0 ? 3.14159274f - r : r;
   return y < 0 ? -r : r;
 }
 
@@ -29,54 +29,85 @@ std::vector<cv::Mat> ComputeFhog(const cv::Mat& bgr, int cell) {
   CV_Assert(bgr.type() == CV_8UC3 && bgr.rows % cell == 0 && bgr.cols % cell == 0);
   const int rows = bgr.rows, cols = bgr.cols, hc = rows / cell, wc = cols / cell;
   constexpr int kBins = 18;
+  constexpr float kBinsPerRadian = kBins / (2.0f * static_cast<float>(M_PI));
   std::vector<float> hist(static_cast<size_t>(hc) * wc * kBins, 0.0f);
+  // Whole-image passes over contiguous memory, which the compiler vectorises (patches are small,
+  // 16-128 px wide, so per-row loops would be mostly set-up): centred differences of every
+  // colour channel, borders replicated; per pixel the channel of largest gradient (the first of
+  // equals), its magnitude and orientation; then the scatter into the cells' histograms.
+  const cv::Mat img = bgr.isContinuous() ? bgr : bgr.clone();
+  const uchar* __restrict a = img.ptr<uchar>();
+  const int n = rows * cols, stride = 3 * cols, total = 3 * n;
+  std::vector<float> buffer(static_cast<size_t>(8) * n);
+  float* __restrict dx = buffer.data();
+  float* __restrict dy = dx + total;
+  float* __restrict mag = dy + total;
+  float* __restrict bin = mag + n;
+  for (int i = 3; i + 3 < total; ++i) dx[i] = static_cast<float>(a[i + 3]) - a[i - 3];
   for (int y = 0; y < rows; ++y) {
-    const cv::Vec3b* up = bgr.ptr<cv::Vec3b>(std::max(0, y - 1));
-    const cv::Vec3b* mid = bgr.ptr<cv::Vec3b>(y);
-    const cv::Vec3b* down = bgr.ptr<cv::Vec3b>(std::min(rows - 1, y + 1));
-    float* hrow = hist.data() + static_cast<size_t>(y / cell) * wc * kBins;
-    for (int x = 0; x < cols; ++x) {
-      const cv::Vec3b& l = mid[std::max(0, x - 1)];
-      const cv::Vec3b& r = mid[std::min(cols - 1, x + 1)];
-      float best = -1, gx = 0, gy = 0;
-      for (int c = 0; c < 3; ++c) {
-        const float dx = static_cast<float>(r[c]) - l[c],
-                    dy = static_cast<float>(down[x][c]) - up[x][c];
-        const float m = dx * dx + dy * dy;
-        if (m > best) {
-          best = m;
-          gx = dx;
-          gy = dy;
-        }
-      }
-      if (best <= 0) continue;
-      const float mag = std::sqrt(best);
-      float b = FastAtan2(gy, gx) * (kBins / (2.0f * static_cast<float>(M_PI)));
-      if (b < 0) b += kBins;
-      const int b0 = static_cast<int>(b) % kBins, b1 = (b0 + 1) % kBins;
-      const float w1 = b - std::floor(b);
-      float* h = hrow + (x / cell) * kBins;
-      h[b0] += mag * (1 - w1);
-      h[b1] += mag * w1;
+    const int row = y * stride, last = row + stride - 3;
+    for (int c = 0; c < 3; ++c) {
+      dx[row + c] = static_cast<float>(a[std::min(row + 3, last) + c]) - a[row + c];
+      dx[last + c] = static_cast<float>(a[last + c]) - a[std::max(last - 3, row) + c];
     }
   }
-  // Energy of each cell's unsigned histogram.
-  std::vector<float> energy(static_cast<size_t>(hc) * wc);
-  for (int i = 0; i < hc * wc; ++i) {
-    const float* h = hist.data() + static_cast<size_t>(i) * kBins;
-    float e = 0;
-    for (int o = 0; o < 9; ++o) e += (h[o] + h[o + 9]) * (h[o] + h[o + 9]);
-    energy[i] = e;
+  for (int i = stride; i + stride < total; ++i)
+    dy[i] = static_cast<float>(a[i + stride]) - a[i - stride];
+  const int last_row = total - stride;
+  for (int i = 0; i < stride; ++i) {
+    dy[i] = static_cast<float>(a[std::min(i + stride, last_row + i)]) - a[i];
+    dy[last_row + i] = static_cast<float>(a[last_row + i]) - a[std::max(last_row + i - stride, i)];
   }
-  auto E = [&](int cy, int cx) {
-    cy = std::clamp(cy, 0, hc - 1);
-    cx = std::clamp(cx, 0, wc - 1);
-    return energy[static_cast<size_t>(cy) * wc + cx];
-  };
+  for (int j = 0; j < n; ++j) {
+    const float* ddx = dx + 3 * j;
+    const float* ddy = dy + 3 * j;
+    float e = ddx[0] * ddx[0] + ddy[0] * ddy[0], gx = ddx[0], gy = ddy[0];
+    for (int c = 1; c < 3; ++c) {
+      const float ec = ddx[c] * ddx[c] + ddy[c] * ddy[c];
+      gx = ec > e ? ddx[c] : gx;
+      gy = ec > e ? ddy[c] : gy;
+      e = ec > e ? ec : e;
+    }
+    mag[j] = std::sqrt(e);
+    const float o = FastAtan2(gy, gx) * kBinsPerRadian;
+    bin[j] = o < 0 ? o + kBins : o;
+  }
+  std::vector<int> cell_offset(cols);  // no division per pixel: cell is a run-time value
+  for (int x = 0; x < cols; ++x) cell_offset[x] = (x / cell) * kBins;
+  for (int y = 0; y < rows; ++y) {
+    float* hrow = hist.data() + static_cast<size_t>(y / cell) * wc * kBins;
+    const float* m = mag + y * cols;
+    const float* o = bin + y * cols;
+    for (int x = 0; x < cols; ++x) {
+      if (m[x] <= 0) continue;
+      const int whole = static_cast<int>(o[x]);  // o is in [0, 18]: 18 is bin 0
+      const float w1 = o[x] - static_cast<float>(whole);
+      const int b0 = whole >= kBins ? whole - kBins : whole, b1 = b0 + 1 == kBins ? 0 : b0 + 1;
+      float* h = hrow + cell_offset[x];
+      h[b0] += m[x] * (1 - w1);
+      h[b1] += m[x] * w1;
+    }
+  }
+  // Energy of each cell's unsigned histogram, with a border of replicated cells so every cell
+  // has its four 2x2 blocks.
+  const int ew = wc + 2;
+  std::vector<float> energy(static_cast<size_t>(hc + 2) * ew);
+  for (int cy = -1; cy <= hc; ++cy)
+    for (int cx = -1; cx <= wc; ++cx) {
+      const float* h =
+          hist.data() +
+          (static_cast<size_t>(std::clamp(cy, 0, hc - 1)) * wc + std::clamp(cx, 0, wc - 1)) * kBins;
+      float e = 0;
+      for (int o = 0; o < 9; ++o) e += (h[o] + h[o + 9]) * (h[o] + h[o + 9]);
+      energy[static_cast<size_t>(cy + 1) * ew + cx + 1] = e;
+    }
+  auto E = [&](int cy, int cx) { return energy[static_cast<size_t>(cy + 1) * ew + cx + 1]; };
   std::vector<cv::Mat> out(kFhogChannels);
-  for (auto& m : out) m = cv::Mat::zeros(hc, wc, CV_32F);
+  for (auto& m : out) m.create(hc, wc, CV_32F);
   constexpr float kEps = 1e-4f, kTrunc = 0.2f;
+  float* dst[kFhogChannels];
   for (int cy = 0; cy < hc; ++cy) {
+    for (int c = 0; c < kFhogChannels; ++c) dst[c] = out[c].ptr<float>(cy);
     for (int cx = 0; cx < wc; ++cx) {
       float n[4];
       int k = 0;
@@ -93,14 +124,14 @@ std::vector<cv::Mat> ComputeFhog(const cv::Mat& bgr, int cell) {
           s += v;
           texture[i] += v;
         }
-        out[o].at<float>(cy, cx) = 0.5f * s;
+        dst[o][cx] = 0.5f * s;
       }
       for (int o = 0; o < 9; ++o) {
         float s = 0;
         for (int i = 0; i < 4; ++i) s += std::min((h[o] + h[o + 9]) * n[i], kTrunc);
-        out[kBins + o].at<float>(cy, cx) = 0.5f * s;
+        dst[kBins + o][cx] = 0.5f * s;
       }
-      for (int i = 0; i < 4; ++i) out[27 + i].at<float>(cy, cx) = 0.2357f * texture[i];
+      for (int i = 0; i < 4; ++i) dst[27 + i][cx] = 0.2357f * texture[i];
     }
   }
   return out;

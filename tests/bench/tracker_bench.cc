@@ -7,6 +7,7 @@
 
 #include "sim/render.h"
 #include "sim/world.h"
+#include "vision/features.h"
 #include "vision/kcf_tracker.h"
 
 namespace camsonar {
@@ -89,6 +90,21 @@ void BM_OpenCvCsrt(benchmark::State& state) {
 void BM_OpenCvKcf(benchmark::State& state) {
   RunOpenCv(state, [] { return cv::TrackerKCF::create(); });
 }
+
+// The feature extractor alone, on the two patch sizes one update computes: the KCF window
+// (resampled to at most 128 px a side; 40x128 for the benchmark's person) and a DSST scale
+// sample (about 512 px of target, 16x36; 17 of them per update). Args: width, height.
+void BM_Fhog(benchmark::State& state) {
+  const Frames& f = Data();
+  const PixelBox& b = f.truth[0];
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
+  const cv::Mat patch =
+      f.images[0](cv::Rect(static_cast<int>(b.u - w / 2), static_cast<int>(b.v - h / 2), w, h))
+          .clone();
+  for (auto _ : state) benchmark::DoNotOptimize(ComputeFhog(patch, 4));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Fhog)->Args({40, 128})->Args({16, 36})->Unit(benchmark::kMicrosecond);
 
 BENCHMARK(BM_CamsonarTracker)->Arg(1)->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OpenCvCsrt)->Unit(benchmark::kMillisecond);
