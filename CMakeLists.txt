@@ -13,7 +13,7 @@ include(GNUInstallDirs)
 option(CAMSONAR_BUILD_TESTS "Build the GoogleTest suite and benchmarks" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio tracking)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio tracking objdetect)
 find_package(Ceres 2 REQUIRED)
 find_package(gflags REQUIRED)
 find_package(glog REQUIRED)

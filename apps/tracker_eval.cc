@@ -199,7 +199,7 @@ std::vector<SequenceSource> Sources(const TrackerEvalOptions& o) {
       if (!tracks->count(id))
         throw InputError(o.mot_gt, 0, "has no track with id " + std::to_string(id));
       out.push_back({"id" + std::to_string(id), [tracks, id, &o] {
-                       return std::make_unique<Sequence>(o.video, tracks->at(id));
+                       return std::make_unique<Sequence>(o.video, tracks->at(id), tracks.get());
                      }});
     }
   } else if (!o.sequences.empty()) {

@@ -41,7 +41,8 @@ View Classify(const PixelBox& b, double visible, int width, int height) {
   return inside >= 0.5 ? View::kOccluded : View::kOutOfView;
 }
 
-Sequence::Sequence(const std::string& video, const std::vector<MotBox>& track)
+Sequence::Sequence(const std::string& video, const std::vector<MotBox>& track,
+                   const std::map<long, std::vector<MotBox>>* everyone)
     : name_("id " + std::to_string(track.empty() ? 0 : track.front().id)) {
   if (track.empty()) throw std::invalid_argument("an empty MOT track");
   video_.open(video, cv::CAP_ANY);
@@ -76,6 +77,15 @@ Sequence::Sequence(const std::string& video, const std::vector<MotBox>& track)
       fr.view = !inside ? View::kOutOfView : b.consider ? View::kClear : View::kOccluded;
     }
     frames_.push_back(fr);
+  }
+  if (everyone) {
+    for (const auto& [id, other] : *everyone) {
+      if (id == track.front().id) continue;
+      for (const MotBox& b : other) {
+        const long i = b.frame - 1 - video_offset_;
+        if (i >= 0 && i < static_cast<long>(frames_.size())) frames_[i].others.push_back(b.box);
+      }
+    }
   }
 }
 

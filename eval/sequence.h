@@ -2,6 +2,7 @@
 // sequence (img/0001.jpg..., groundtruth_rect.txt). Frames are read in order.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
@@ -23,6 +24,9 @@ struct SequenceFrame {
   PixelBox truth;  // NaN when not projectable, or absent
   double visible = 1;
   View view = View::kClear;
+  // Other annotated people in this frame (MOT ground truth): a box that sits on one of them
+  // rather than on the target counts as a capture by a look-alike.
+  std::vector<PixelBox> others;
 };
 
 // Area shared by two boxes, px^2, and their intersection over union.
@@ -39,8 +43,10 @@ class Sequence {
   explicit Sequence(const std::string& dir);
   // One MOTChallenge track (eval/mot.h) in `video`: the frames from its first box to its last.
   // A frame whose box has consider = 0 counts as occluded, one without a box (or with its
-  // centre outside the image) as out of view.
-  Sequence(const std::string& video, const std::vector<MotBox>& track);
+  // centre outside the image) as out of view. `everyone` (all tracks of the file, optional)
+  // gives each frame the other people's boxes.
+  Sequence(const std::string& video, const std::vector<MotBox>& track,
+           const std::map<long, std::vector<MotBox>>* everyone = nullptr);
   const std::string& name() const { return name_; }
   const std::vector<SequenceFrame>& frames() const { return frames_; }
   const Run* run() const { return run_.get(); }  // null for OTB

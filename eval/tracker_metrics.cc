@@ -71,7 +71,8 @@ TrackerScore ScoreTracker(const TrackerTrace& r, const std::vector<SequenceFrame
   for (size_t i = first + 1; i < end; ++i)
     if (Hidden(frames[i - 1]) && Shown(frames[i])) strict_ends.push_back(i);
   long eval = 0, within = 0, hidden = 0, hidden_flagged = 0, clear = 0, clear_flagged = 0, lost = 0,
-       away = 0, away_flagged = 0;
+       away = 0, away_flagged = 0, on_target = 0, on_target_flagged = 0, captured = 0, captures = 0;
+  bool was_captured = false;
   std::vector<double> ious;
   for (size_t k = 0; k < r.boxes.size(); ++k) {
     const SequenceFrame& f = frames[first + k];
@@ -86,14 +87,25 @@ TrackerScore ScoreTracker(const TrackerTrace& r, const std::vector<SequenceFrame
       away_flagged += r.lost[k];
       continue;
     }
+    const double iou = IoU(r.boxes[k], f.truth);
     if (f.view == View::kClear) {
       ++clear;
       clear_flagged += r.lost[k];
+      if (iou >= 0.5) {
+        ++on_target;
+        on_target_flagged += r.lost[k];
+      }
     }
+    double on_other = 0;
+    for (const PixelBox& o : f.others) on_other = std::max(on_other, IoU(r.boxes[k], o));
+    const bool now_captured = on_other >= 0.5 && on_other > iou;
+    captured += now_captured;
+    captures += now_captured && !was_captured;
+    was_captured = now_captured;
     ++eval;
     const double d = std::hypot(r.boxes[k].u - f.truth.u, r.boxes[k].v - f.truth.v);
     within += d <= 20;
-    ious.push_back(IoU(r.boxes[k], f.truth));  // the box reported, as OTB scores it
+    ious.push_back(iou);  // the box reported, as OTB scores it
   }
   double auc = 0;
   for (int th = 0; th <= 20; ++th) {
@@ -143,6 +155,10 @@ TrackerScore ScoreTracker(const TrackerTrace& r, const std::vector<SequenceFrame
   out.lost_flag_recall = hidden ? static_cast<double>(hidden_flagged) / hidden : std::nan("");
   out.lost_flag_on_clear = clear ? static_cast<double>(clear_flagged) / clear : std::nan("");
   out.out_of_view_frames = away;
+  out.lost_flag_on_target =
+      on_target ? static_cast<double>(on_target_flagged) / on_target : std::nan("");
+  out.captured_frames = captured;
+  out.captures = captures;
   out.lost_flag_out_of_view = away ? static_cast<double>(away_flagged) / away : std::nan("");
   return out;
 }

@@ -50,6 +50,12 @@ struct TrackerScore {
   ReacquireCounts all, up_to_2s, strict, reentry;
   double lost_flag_recall = 0, lost_flag_on_clear = 0, lost_flag_out_of_view = 0;
   long out_of_view_frames = 0;
+  // Clear frames whose box is on the person (IoU >= 0.5) yet flagged lost, over such frames:
+  // the lost flag's false alarms, apart from the frames a drifted track rightly flags.
+  double lost_flag_on_target = 0;
+  // Shown frames whose box overlaps another annotated person (IoU >= 0.5) more than the
+  // target, and the number of such runs (look-alike captures); 0 without others' boxes.
+  long captured_frames = 0, captures = 0;
   std::vector<Absence> occlusions;
   std::vector<double> reacquire_per_occlusion;  // NaN: not within 5 s
 };

@@ -48,6 +48,9 @@ void AddTrackerScore(JsonWriter* json, const std::string& name, const TrackerSco
       .Number("lost_flag_on_clear", s.lost_flag_on_clear)
       .Number("out_of_view_frames", s.out_of_view_frames)
       .Number("lost_flag_out_of_view", s.lost_flag_out_of_view)
+      .Number("lost_flag_on_target", s.lost_flag_on_target)
+      .Number("captured_frames", s.captured_frames)
+      .Number("captures", s.captures)
       .End();
 }
 
@@ -145,17 +148,20 @@ void WriteOcclusionsCsv(const TrackerScore& s, const std::vector<SequenceFrame>&
 std::string WriteTrackerSummary(const std::vector<SequenceScores>& sequences,
                                 const std::string& dir) {
   CsvWriter csv(dir + "/summary.csv", {"sequence", "tracker", "frames", "precision_20px",
-                                       "success_auc", "fps", "lost_flag_on_clear", "lost_frames"});
+                                       "success_auc", "fps", "lost_flag_on_clear", "lost_frames",
+                                       "lost_flag_on_target", "captures", "captured_frames"});
   struct Mean {
-    double precision = 0, auc = 0, fps = 0, lost_clear = 0;
-    int n = 0, lost_clear_n = 0;
+    double precision = 0, auc = 0, fps = 0, lost_clear = 0, on_target = 0;
+    int n = 0, lost_clear_n = 0, on_target_n = 0;
+    long captures = 0, captured = 0;
   };
   std::vector<std::string> names;
   std::map<std::string, Mean> means;
   char buf[256];
   std::string table;
-  std::snprintf(buf, sizeof buf, "%-12s %-13s %6s %9s %9s %8s %10s %6s\n", "sequence", "tracker",
-                "frames", "prec@20px", "succ_auc", "fps", "lost_clear", "lost");
+  std::snprintf(buf, sizeof buf, "%-12s %-13s %6s %9s %9s %8s %10s %6s %11s %8s %8s\n", "sequence",
+                "tracker", "frames", "prec@20px", "succ_auc", "fps", "lost_clear", "lost",
+                "lost_on_tgt", "captures", "captured");
   table += buf;
   int ours_ge_csrt = 0, with_csrt = 0;
   for (const SequenceScores& q : sequences) {
@@ -171,14 +177,23 @@ std::string WriteTrackerSummary(const std::vector<SequenceScores>& sequences,
         m.lost_clear += s.lost_flag_on_clear;
         ++m.lost_clear_n;
       }
+      if (std::isfinite(s.lost_flag_on_target)) {
+        m.on_target += s.lost_flag_on_target;
+        ++m.on_target_n;
+      }
+      m.captures += s.captures;
+      m.captured += s.captured_frames;
       if (&name == &q.scores.front().first) ours_auc = s.success_auc;
       if (name == "opencv_csrt") csrt_auc = s.success_auc;
       csv.Field(q.name).Field(name).Field(q.frames).Field(s.precision_20px, 4);
       csv.Field(s.success_auc, 4).Field(s.fps, 1).Field(s.lost_flag_on_clear, 4);
-      csv.Field(s.lost_frames).EndRow();
-      std::snprintf(buf, sizeof buf, "%-12s %-13s %6ld %9.3f %9.3f %8.1f %10.3f %6ld\n",
+      csv.Field(s.lost_frames).Field(s.lost_flag_on_target, 4).Field(s.captures);
+      csv.Field(s.captured_frames).EndRow();
+      std::snprintf(buf, sizeof buf,
+                    "%-12s %-13s %6ld %9.3f %9.3f %8.1f %10.3f %6ld %11.3f %8ld %8ld\n",
                     q.name.c_str(), name.c_str(), q.frames, s.precision_20px, s.success_auc, s.fps,
-                    s.lost_flag_on_clear, s.lost_frames);
+                    s.lost_flag_on_clear, s.lost_frames, s.lost_flag_on_target, s.captures,
+                    s.captured_frames);
       table += buf;
     }
     if (std::isfinite(csrt_auc)) {
@@ -193,14 +208,20 @@ std::string WriteTrackerSummary(const std::vector<SequenceScores>& sequences,
   for (const std::string& name : names) {
     const Mean& m = means[name];
     const double lost = m.lost_clear_n ? m.lost_clear / m.lost_clear_n : std::nan("");
+    const double on_target = m.on_target_n ? m.on_target / m.on_target_n : std::nan("");
     json.Begin(name)
         .Number("precision_20px", m.precision / m.n)
         .Number("success_auc", m.auc / m.n)
         .Number("fps", m.fps / m.n)
         .Number("lost_flag_on_clear", lost)
+        .Number("lost_flag_on_target", on_target)
+        .Number("captures", m.captures)
+        .Number("captured_frames", m.captured)
         .End();
-    std::snprintf(buf, sizeof buf, "%-12s %-13s %6s %9.3f %9.3f %8.1f %10.3f\n", "mean",
-                  name.c_str(), "", m.precision / m.n, m.auc / m.n, m.fps / m.n, lost);
+    std::snprintf(buf, sizeof buf,
+                  "%-12s %-13s %6s %9.3f %9.3f %8.1f %10.3f %6s %11.3f %8ld %8ld\n", "mean",
+                  name.c_str(), "", m.precision / m.n, m.auc / m.n, m.fps / m.n, lost, "",
+                  on_target, m.captures, m.captured);
     table += buf;
   }
   json.End();

@@ -73,6 +73,28 @@ std::vector<SequenceFrame> Frames(const std::vector<View>& views) {
   return f;
 }
 
+// A look-alike walks beside the target (40 px right); the tracker's box moves onto it for two
+// frames, comes back, and goes onto it again: two captures, three captured frames. The lost
+// flag's false alarms count only frames whose box is on the target.
+TEST(TrackerMetrics, CapturesByAnotherPersonAndLostOnTargetByHand) {
+  auto frames = Frames(std::vector<View>(7, View::kClear));
+  for (SequenceFrame& f : frames) f.others = {{140, 100, 40, 80}};
+  TrackerTrace t;
+  t.Add({100, 100, 40, 80}, false);  // initial
+  t.Add({100, 100, 40, 80}, true);   // on target, flagged: a false alarm
+  t.Add({140, 100, 40, 80}, false);  // on the other
+  t.Add({135, 100, 40, 80}, true);   // IoU 0.778 with the other, 0.067 with the target
+  t.Add({102, 100, 40, 80}, false);  // back
+  t.Add({120, 100, 40, 80}, false);  // halfway: IoU 1/3 with both, neither
+  t.Add({140, 100, 40, 80}, false);  // captured again
+  const TrackerScore s = ScoreTracker(t, frames, 0);
+  EXPECT_EQ(s.captures, 2);
+  EXPECT_EQ(s.captured_frames, 3);
+  // On target (IoU >= 0.5): frames 0, 1, 4; one of them flagged.
+  EXPECT_NEAR(s.lost_flag_on_target, 1.0 / 3, 1e-12);
+  EXPECT_NEAR(s.lost_flag_on_clear, 2.0 / 7, 1e-12);
+}
+
 // Scored frames: exact, exact, 10 px off, 30 px off, lost (box exact): precision and success
 // both score the box reported, whatever the lost flag says; the flag is scored on its own.
 TEST(TrackerMetrics, PrecisionSuccessAndLostFlagByHand) {

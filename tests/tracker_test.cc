@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 #include <vector>
 
 #include "io/input_error.h"
@@ -180,6 +181,57 @@ TEST(KcfTracker, PriorGateRefusesAFarDistractor) {
   prior.covariance = 16 * Eigen::Matrix2d::Identity();
   const TrackerOutput o = t.Update(Scene(130, 120), &prior);
   EXPECT_TRUE(o.lost || std::abs(o.z.x() - 100) < 15);
+}
+
+// The patch's memory layout must not matter: a view into a larger image gives the same
+// features as its copy (the extractor reads contiguous memory).
+TEST(Fhog, AViewGivesTheSameFeaturesAsItsCopy) {
+  cv::Mat image(64, 96, CV_8UC3);
+  cv::randu(image, 0, 255);
+  const cv::Mat view = image(cv::Rect(9, 5, 40, 48));
+  ASSERT_FALSE(view.isContinuous());
+  const std::vector<cv::Mat> a = ComputeFhog(view, 4), b = ComputeFhog(view.clone(), 4);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t c = 0; c < a.size(); ++c) EXPECT_EQ(cv::norm(a[c], b[c], cv::NORM_INF), 0) << c;
+  // One cell, and one pixel row of cells, are valid patches too.
+  EXPECT_EQ(ComputeFhog(image(cv::Rect(0, 0, 4, 4)).clone(), 4)[0].size(), cv::Size(1, 1));
+  EXPECT_EQ(ComputeFhog(image(cv::Rect(0, 0, 96, 4)).clone(), 4)[0].size(), cv::Size(24, 1));
+}
+
+// Re-detection without a prior on real footage: PETS 2009 S2L1 as Debian's opencv-doc ships it
+// (or $CAMSONAR_VTEST; skipped otherwise). The walker of frame 1 (boxes annotated by hand) is
+// tracked to frame 4, hidden for six grey frames and shows again in frame 11, 70 px (1.7 box
+// widths) further left, beyond the one window the search is limited to here: only the people
+// detector's candidate, verified by the filter and by Color Names, can find him.
+TEST(KcfTracker, PeopleDetectorRefindsAWalkerWithoutAPrior) {
+  std::string video = "/usr/share/doc/opencv-doc/examples/data/vtest.avi";
+  if (const char* env = std::getenv("CAMSONAR_VTEST")) video = env;
+  if (!std::filesystem::exists(video))
+    GTEST_SKIP() << "no " << video << " (apt-get install opencv-doc, or set CAMSONAR_VTEST)";
+  cv::VideoCapture cap(video);
+  ASSERT_TRUE(cap.isOpened());
+  std::vector<cv::Mat> frames(11);
+  for (cv::Mat& f : frames) ASSERT_TRUE(cap.read(f));
+  const cv::Mat grey(frames[0].size(), CV_8UC3, cv::Scalar(128, 128, 128));
+  const PixelBox first{653, 282, 42, 81}, later{591, 282, 40, 84};
+  for (const bool detector : {true, false}) {
+    TrackerOptions o;
+    o.redetect_grid = 1;
+    o.people_detector = detector;
+    KcfTracker t(o, CameraModel());
+    t.Init(frames[0], first);
+    for (int k = 1; k < 3; ++k) EXPECT_FALSE(t.Update(frames[k]).lost) << k;
+    for (int k = 0; k < 5; ++k) EXPECT_TRUE(t.Update(grey).lost) << k;
+    const TrackerOutput out = t.Update(frames[7]);
+    const double error = std::hypot(out.box.u - later.u, out.box.v - later.v);
+    if (detector) {
+      EXPECT_FALSE(out.lost);
+      EXPECT_TRUE(out.redetected);
+      EXPECT_LT(error, 10) << out.box.u << " " << out.box.v;
+    } else {
+      EXPECT_TRUE(out.lost || error > 20) << out.box.u << " " << out.box.v;
+    }
+  }
 }
 
 TEST(Pce, SinglePeakIsOneAndFlatIsOneOverN) {

@@ -29,4 +29,5 @@ target_compile_definitions(
   camsonar_vision PRIVATE CAMSONAR_CN_TABLE="${CAMSONAR_CN_TABLE}"
   CAMSONAR_INSTALLED_CN_TABLE="${CMAKE_INSTALL_FULL_DATADIR}/camsonar/color_names_w2crs.bin")
 install(FILES "${CAMSONAR_CN_TABLE}" DESTINATION "${CMAKE_INSTALL_DATADIR}/camsonar")
-target_link_libraries(camsonar_vision PUBLIC camsonar_models camsonar_io opencv_core opencv_imgproc)
+target_link_libraries(camsonar_vision PUBLIC camsonar_models camsonar_io opencv_core opencv_imgproc
+                      opencv_objdetect)

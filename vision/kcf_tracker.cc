@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/objdetect.hpp>
 #include <sstream>
 
 #include "io/input_error.h"
@@ -89,13 +90,80 @@ std::string TrackerOptions::ToString() const {
                            ", floor " + std::to_string(pce_floor).substr(0, 4) + ")"
                      : std::string(" (fixed)"))
     << ", reacquire_pce " << reacquire_pce << ", reacquire_radius " << reacquire_radius
+    << ", people_detector " << people_detector << " (after " << people_after_lost
+    << " lost frames, radius " << people_search_radius << ", " << people_detector_px << " px, hit "
+    << people_hit_threshold << "), color_names_max_distance " << color_names_max_distance
     << ", scales " << num_scales << " x " << scale_step << ", prior_gate " << prior_gate << ", q_c "
     << q_c;
   return s.str();
 }
 
+struct KcfTracker::PeopleDetector {
+  cv::HOGDescriptor hog;
+  PeopleDetector() { hog.setSVMDetector(cv::HOGDescriptor::getDefaultPeopleDetector()); }
+};
+
 KcfTracker::KcfTracker(const TrackerOptions& options, const CameraModel& camera)
     : o_(options), camera_(camera) {}
+KcfTracker::~KcfTracker() = default;
+KcfTracker::KcfTracker(KcfTracker&&) noexcept = default;
+
+std::vector<cv::Point2d> KcfTracker::PeopleCandidates(const cv::Mat& frame,
+                                                      const cv::Point2d& around) {
+  if (!people_) people_ = std::make_unique<PeopleDetector>();
+  const cv::Size win = people_->hog.winSize;  // 64 x 128
+  const double w = target_.width * scale_, h = target_.height * scale_;
+  const double f = o_.people_detector_px / h;  // resampling that makes the target that tall
+  const double r = o_.people_search_radius * w;
+  const cv::Rect roi = cv::Rect(cv::Point(static_cast<int>(std::floor(around.x - w / 2 - r)),
+                                          static_cast<int>(std::floor(around.y - h / 2 - r))),
+                                cv::Point(static_cast<int>(std::ceil(around.x + w / 2 + r)),
+                                          static_cast<int>(std::ceil(around.y + h / 2 + r)))) &
+                       cv::Rect(0, 0, frame.cols, frame.rows);
+  if (roi.width < 2 || roi.height < 2) return {};
+  cv::Size size(static_cast<int>(std::lround(roi.width * f)),
+                static_cast<int>(std::lround(roi.height * f)));
+  // A region too large to search quickly (a huge box) is not searched.
+  if (size.area() > 1 << 20) return {};
+  cv::Mat image;
+  cv::resize(frame(roi), image, size, 0, 0, cv::INTER_LINEAR);
+  if (image.cols < win.width || image.rows < win.height)
+    cv::copyMakeBorder(image, image, 0, std::max(0, win.height - image.rows), 0,
+                       std::max(0, win.width - image.cols), cv::BORDER_REPLICATE);
+  std::vector<cv::Point> found;
+  std::vector<double> weights;
+  people_->hog.detect(image, found, weights, o_.people_hit_threshold, cv::Size(8, 8));
+  std::vector<size_t> order(found.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return weights[a] > weights[b]; });
+  std::vector<cv::Point2d> out;
+  for (size_t i : order)
+    out.emplace_back(roi.x + (found[i].x + win.width / 2.0) / f,
+                     roi.y + (found[i].y + win.height / 2.0) / f);
+  return out;
+}
+
+std::vector<double> KcfTracker::MeanColorNames(const cv::Mat& frame,
+                                               const cv::Point2d& centre) const {
+  // At most 32 x 64 samples: the mean, not the detail, is wanted.
+  const cv::Size2d box(target_.width * scale_, target_.height * scale_);
+  const double shrink = std::max(1.0, std::max(box.width / 32, box.height / 64));
+  const cv::Mat patch = SampleWindow(frame, centre, box,
+                                     cv::Size(std::max(4, static_cast<int>(box.width / shrink)),
+                                              std::max(4, static_cast<int>(box.height / shrink))));
+  const float* table = ColorNamesTable();
+  std::vector<double> mean(kColorNameDims, 0.0);
+  for (int y = 0; y < patch.rows; ++y)
+    for (int x = 0; x < patch.cols; ++x) {
+      const cv::Vec3b p = patch.at<cv::Vec3b>(y, x);
+      const float* row =
+          table + static_cast<size_t>(ColorNamesRow(p[2], p[1], p[0])) * kColorNameDims;
+      for (int d = 0; d < kColorNameDims; ++d) mean[d] += row[d];
+    }
+  for (double& v : mean) v /= static_cast<double>(patch.total());
+  return mean;
+}
 
 void KcfTracker::RawFeatures(const cv::Mat& frame, const cv::Point2d& centre, double scale,
                              std::vector<cv::Mat>* hog, std::vector<cv::Mat>* names) const {
@@ -367,6 +435,9 @@ void KcfTracker::Init(const cv::Mat& frame, const PixelBox& box) {
   model_xf_.clear();
   recent_pce_.clear();
   velocity_ = cv::Point2d(0, 0);
+  cn_reference_.clear();
+  lost_run_ = 0;
+  if (o_.color_names_max_distance < 1) cn_reference_ = MeanColorNames(frame, centre_);
   Train(frame, centre_, 1.0);
   // DSST.
   const int S = o_.num_scales;
@@ -428,6 +499,14 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
     if (!use_prior || d.pce < o_.reacquire_pce) return false;
     return std::hypot(d.centre.x - prior->uv.x(), d.centre.y - prior->uv.y()) <= weak_radius;
   };
+  // Without a prior nothing else says a peak is the person: it must have the target's colours.
+  auto colours_match = [&](const Detection& d) {
+    if (use_prior || cn_reference_.empty()) return true;
+    const std::vector<double> m = MeanColorNames(frame, d.centre);
+    double tv = 0;
+    for (int k = 0; k < kColorNameDims; ++k) tv += std::abs(m[k] - cn_reference_[k]);
+    return 0.5 * tv <= o_.color_names_max_distance;
+  };
   bool ok = accepted(det);
   if (!ok) {
     // Re-detection: a grid of windows around the prior's prediction (spread by its
@@ -442,15 +521,24 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
                                      2 * std::sqrt(prior->covariance(1, 1)) / o_.redetect_grid)
                           : 0.5 * window_.height * scale_;
     const int g = o_.redetect_grid;
+    std::vector<cv::Point2d> candidates;
+    for (int i = 0; i < g; ++i)
+      for (int j = 0; j < g; ++j)
+        candidates.push_back(around +
+                             cv::Point2d((j - (g - 1) / 2.0) * sx, (i - (g - 1) / 2.0) * sy));
+    const size_t num_grid = candidates.size();
+    const double people_threshold = PceThreshold(o_.people_pce_ratio, reference);
+    if (!use_prior && o_.people_detector && lost_run_ >= o_.people_after_lost) {
+      // At most 4 people, strongest first: each costs a correlation.
+      std::vector<cv::Point2d> people = PeopleCandidates(frame, around);
+      if (people.size() > 4) people.resize(4);
+      candidates.insert(candidates.end(), people.begin(), people.end());
+    }
     Detection best;
-    for (int i = 0; i < g; ++i) {
-      for (int j = 0; j < g; ++j) {
-        const cv::Point2d c =
-            around + cv::Point2d((j - (g - 1) / 2.0) * sx, (i - (g - 1) / 2.0) * sy);
-        cv::Mat r;
-        const Detection d = Detect(frame, c, &r);
-        if (accepted(d) && d.pce > best.pce) best = d;
-      }
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      const Detection d = Detect(frame, candidates[i], nullptr);
+      const bool passes = i < num_grid ? accepted(d) : d.pce >= people_threshold;
+      if (passes && d.pce > best.pce && colours_match(d)) best = d;
     }
     if (best.pce > 0) {
       det = best;
@@ -487,8 +575,10 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
     // The scale filter learns from the sample it just searched, labelled at the scale found.
     if (learn) TrainScale(scale_sample_f, peak_index, o_.scale_interp);
     out.lost = false;
+    lost_run_ = 0;
   } else {
     out.lost = true;
+    ++lost_run_;
     out.s2d = out.sk = scale_;
     if (use_prior) {
       // Search where the estimate says the person is, at the size it predicts.

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
 #include <utility>
@@ -94,6 +95,31 @@ struct TrackerOptions {
   // Re-detection and the prior's gate: squared Mahalanobis distance (2 dof; 13.8 = 99.9%).
   double prior_gate = 13.8;
   int redetect_grid = 3;  // candidate windows per side while lost
+  // Re-detection without a prior (camera-only use, or before the sonar has a fix): candidates
+  // from OpenCV's HOG people detector (Dalal-Triggs, getDefaultPeopleDetector) in a region
+  // people_search_radius box widths around the last position on every side, resampled so the
+  // target stands people_detector_px tall (the height of a person inside the detector's
+  // 64x128 window), each verified like a tracked frame (the filter's PCE at it) and by Color
+  // Names (below).
+  // The detector is asked only after people_after_lost consecutive lost frames (a short loss
+  // mends itself at the last position, and a detector asked at once jumps to a passer-by). Its
+  // candidates need people_pce_ratio of the reference PCE, less than a tracked frame: after a
+  // gap the filter's view of the walker is old (on PETS 2009 the walker found again after five
+  // frames scores 0.4 of it), and the detector and the colours carry the rest of the evidence.
+  // Chosen on the development set (docs/vision.md): search radius 1, 2, 3 box widths gave mean
+  // AUC 0.342, 0.342, 0.327 (3 recovers one walker and loses two to passers-by); ratio 0.35,
+  // 0.45, 0.6 gave 0.343, 0.343, 0.342; asking after 1, 2, 3 lost frames 0.337, 0.338, 0.335.
+  bool people_detector = true;
+  int people_after_lost = 5;
+  double people_search_radius = 2.0;
+  double people_detector_px = 96;
+  double people_hit_threshold = 0;  // the SVM's own decision boundary
+  double people_pce_ratio = 0.35;
+  // A re-detection without a prior must also match the target's colours: the total variation
+  // distance between the mean Color Names (10-D) inside the candidate's box and inside the first
+  // frame's box at most this. On the development set the same person's distance to its first
+  // frame exceeds 0.48 on 5% of frames, so this rejects gross mismatches only; 1: off.
+  double color_names_max_distance = 0.5;
   // eq. (Q-Ck): Q_C = diag(q_c / PCE) in normalised image coordinates, written in px^2.
   double q_c = 0.002;
 
@@ -138,6 +164,13 @@ void TrackerOptions::VisitFields(TrackerOptions* o, Visitor* f) {
   f->Integer("scale_model_max_area", 64, 4096, &o->scale_model_max_area);
   f->Number("prior_gate", 0, 1e6, &o->prior_gate);
   f->Integer("redetect_grid", 1, 9, &o->redetect_grid);
+  f->Bool("people_detector", &o->people_detector);
+  f->Integer("people_after_lost", 0, 1000, &o->people_after_lost);
+  f->Number("people_search_radius", 0, 20, &o->people_search_radius);
+  f->Number("people_detector_px", 48, 256, &o->people_detector_px);
+  f->Number("people_hit_threshold", -10, 10, &o->people_hit_threshold);
+  f->Number("people_pce_ratio", 0, 10, &o->people_pce_ratio);
+  f->Number("color_names_max_distance", 0, 1, &o->color_names_max_distance);
   f->Number("q_c", 1e-9, 1, &o->q_c);
 }
 
@@ -164,6 +197,8 @@ struct TrackerOutput {
 class KcfTracker {
  public:
   KcfTracker(const TrackerOptions& options, const CameraModel& camera);
+  ~KcfTracker();
+  KcfTracker(KcfTracker&&) noexcept;
   void Init(const cv::Mat& frame, const PixelBox& box);
   TrackerOutput Update(const cv::Mat& frame, const TrackerPrior* prior = nullptr);
   // The last response map (cells), for studies of the PCE.
@@ -195,6 +230,10 @@ class KcfTracker {
   // it within [pce_floor, pce_threshold]; the fixed pce_threshold otherwise.
   double ReferencePce() const;
   double PceThreshold(double ratio, double reference) const;
+  // The people detector's candidate centres near `around`, strongest first.
+  std::vector<cv::Point2d> PeopleCandidates(const cv::Mat& frame, const cv::Point2d& around);
+  // Mean Color Names (10-D) inside the target's box at `centre`, current scale.
+  std::vector<double> MeanColorNames(const cv::Mat& frame, const cv::Point2d& centre) const;
 
   TrackerOptions o_;
   CameraModel camera_;
@@ -217,8 +256,12 @@ class KcfTracker {
   std::vector<cv::Mat> cn_appearance_;
   Eigen::Matrix<double, 10, 10> cn_covariance_ = Eigen::Matrix<double, 10, 10>::Zero();
   cv::Size scale_model_px_;
-  std::vector<double> recent_pce_;  // PCE of the last tracked frames (relative mode)
-  cv::Point2d velocity_;            // px per frame, from tracked frames
+  std::vector<double> recent_pce_;    // PCE of the last tracked frames (relative mode)
+  cv::Point2d velocity_;              // px per frame, from tracked frames
+  std::vector<double> cn_reference_;  // mean Color Names in the first frame's box
+  int lost_run_ = 0;                  // consecutive lost frames
+  struct PeopleDetector;
+  std::unique_ptr<PeopleDetector> people_;  // built on first use
 };
 
 }  // namespace camsonar
