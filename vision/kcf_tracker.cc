@@ -544,6 +544,9 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
       det = best;
       ok = true;
       out.redetected = true;
+    } else if (!use_prior && o_.pce_weak_ratio < o_.pce_lost_ratio &&
+               det.pce >= PceThreshold(o_.pce_weak_ratio, reference)) {
+      ok = true;  // weak, but nothing better anywhere near: still the person
     }
   }
   out.pce = det.pce;

@@ -65,6 +65,13 @@ struct TrackerOptions {
   // value cannot serve both; the ratio to the track's own confident frames can.
   bool pce_relative = true;
   double pce_lost_ratio = 0.5;
+  // Without a prior, a detection between pce_weak_ratio and pce_lost_ratio of the reference
+  // that no re-detection window beats may count as the person (tracked, no model update).
+  // Off (equal to pce_lost_ratio) by default: on the development set 0.4 cut the false alarms
+  // (clear frames with the box on the person flagged lost) from 7.2% to 2.8% at mean AUC 0.345
+  // against 0.343, but on the rendered camera-only runs the box then follows an occluder
+  // across the person (outdoor 1: AUC 0.659 -> 0.338, no occluded frame flagged).
+  double pce_weak_ratio = 0.5;
   double pce_learn_ratio = 0.6;
   int pce_reference_frames = 20;
   double pce_floor = 0.05;
@@ -150,6 +157,7 @@ void TrackerOptions::VisitFields(TrackerOptions* o, Visitor* f) {
   f->Number("pce_threshold", 0, 1, &o->pce_threshold);
   f->Bool("pce_relative", &o->pce_relative);
   f->Number("pce_lost_ratio", 0, 1, &o->pce_lost_ratio);
+  f->Number("pce_weak_ratio", 0, 1, &o->pce_weak_ratio);
   f->Number("pce_learn_ratio", 0, 1, &o->pce_learn_ratio);
   f->Integer("pce_reference_frames", 1, 1000, &o->pce_reference_frames);
   f->Number("pce_floor", 0, 1, &o->pce_floor);
