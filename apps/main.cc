@@ -17,14 +17,17 @@
 #include "apps/tracker_eval.h"
 #include "eval/contact_sheet.h"
 #include "io/input_error.h"
+#include "io/output_guard.h"
 #include "io/run.h"
 #include "io/run_summary.h"
 #include "sim/simulate.h"
 
 DEFINE_string(run, "", "Run directory (see docs/run-format.md).");
 DEFINE_string(out, "",
-              "Output directory (or file, for contact-sheet). Written under a temporary "
-              "name and renamed when complete; an existing one is replaced.");
+              "Output directory (or file, for contact-sheet and train-sonar). Written under a "
+              "temporary name and renamed when complete. An existing one is replaced only if "
+              "camsonar wrote it (a directory holding .camsonar-output); an --out that is or "
+              "holds an input is refused.");
 DEFINE_string(scene, "indoor",
               "Scene: indoor, outdoor (data/scenes/NAME.yaml) or a YAML file path.");
 DEFINE_double(duration_s, 60.0, "Simulated duration in seconds.");
@@ -543,6 +546,37 @@ bool ParseFlags(const std::string& command, const Command& c, int argc, char** a
   return true;
 }
 
+// Before any work: the output must not replace an input, nor anything camsonar did not write
+// (io/output_guard.h). Every path flag the command was given counts as an input.
+void CheckOutput(const std::string& command, const Command& c) {
+  static const std::set<std::string> kPathFlags = {
+      "run",      "sweep_dir", "measurements", "truth",  "run_yaml",    "config", "tracker_options",
+      "sequence", "sequences", "video",        "mot_gt", "sonar_model", "scene"};
+  bool takes_out = false;
+  std::vector<std::string> inputs;
+  for (const char* f : c.flags) {
+    if (std::string(f) == "out") takes_out = true;
+    if (!kPathFlags.count(f)) continue;
+    std::string value;
+    if (!gflags::GetCommandLineOption(f, &value) || value.empty()) continue;
+    inputs.push_back(std::string(f) == "scene" ? ScenePath(value) : value);
+  }
+  if (!takes_out) return;
+  const std::string out = !FLAGS_out.empty()  ? FLAGS_out
+                          : command == "demo" ? "out/default-track"
+                                              : "";
+  if (out.empty()) return;  // the command says --out is required
+  if (command == "train-sonar") {
+    camsonar::CheckOutputTarget(out, inputs, camsonar::OutputKind::kFile, [](const std::string& p) {
+      return camsonar::FileStartsWithin(p, "camsonar-sonar-gpr");
+    });
+  } else {
+    camsonar::CheckOutputTarget(out, inputs,
+                                command == "contact-sheet" ? camsonar::OutputKind::kFile
+                                                           : camsonar::OutputKind::kDirectory);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -571,7 +605,13 @@ int main(int argc, char** argv) {
   if (g_command_line.empty()) g_command_line = "camsonar " + name;
   if (!ParseFlags(name, it->second, argc, argv)) return 2;
   try {
+    CheckOutput(name, it->second);
     return it->second.run();
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the file system refuses (a symbolic-link loop, no permission): bad input.
+    std::fprintf(stderr, "camsonar %s: error: %s: %s\n", name.c_str(), e.path1().c_str(),
+                 e.code().message().c_str());
+    return 2;
   } catch (const camsonar::InputError& e) {
     std::fprintf(stderr, "camsonar %s: error: %s\n", name.c_str(), e.what());
     return 2;

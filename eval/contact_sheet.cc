@@ -10,6 +10,7 @@
 #include "eval/truth.h"
 #include "io/frame_reader.h"
 #include "io/input_error.h"
+#include "io/output_guard.h"
 
 namespace camsonar {
 
@@ -59,7 +60,7 @@ void WriteContactSheet(const Run& run, int count, const std::string& png_path) {
     small.copyTo(
         sheet(cv::Rect(static_cast<int>(k % cols) * tw, static_cast<int>(k / cols) * th, tw, th)));
   }
-  const std::string tmp = png_path + ".tmp.png";
+  const std::string tmp = FreshPathBeside(png_path, ".png");
   if (!cv::imwrite(tmp, sheet)) throw InputError(png_path, 0, "cannot write image");
   std::filesystem::rename(tmp, png_path);
 }

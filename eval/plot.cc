@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io/input_error.h"
+#include "io/output_guard.h"
 
 namespace camsonar {
 
@@ -77,7 +78,7 @@ cv::Mat PlotPanel(const std::string& title, const std::string& y_label,
 void WritePanels(const std::vector<cv::Mat>& panels, const std::string& path) {
   cv::Mat all;
   cv::vconcat(panels, all);
-  const std::string tmp = path + ".tmp.png";
+  const std::string tmp = FreshPathBeside(path, ".png");
   if (!cv::imwrite(tmp, all)) throw InputError(path, 0, "cannot write image");
   std::filesystem::rename(tmp, path);
 }

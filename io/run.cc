@@ -3,15 +3,18 @@
 #include <unistd.h>
 
 #include <Eigen/LU>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "io/csv.h"
 #include "io/input_error.h"
+#include "io/output_guard.h"
 #include "io/yaml_file.h"
 
 namespace camsonar {
@@ -162,11 +165,9 @@ RunConfig ReadRunConfig(const std::string& path) {
   } else if (source == "images") {
     c.frame_source = FrameSource::kImages;
     c.image_pattern = yaml.String(frames, "frames", "image_pattern");
-    char probe[512];
-    if (std::snprintf(probe, sizeof probe, c.image_pattern.c_str(), 0L) <= 0 ||
-        c.image_pattern.find('%') == std::string::npos) {
-      throw yaml.Error("frames.image_pattern", "must hold one printf integer field, e.g. %06d");
-    }
+    std::string why;
+    if (!ParseFramePattern(c.image_pattern, nullptr, &why))
+      throw yaml.Error("frames.image_pattern", why);
   } else if (source == "none") {
     c.frame_source = FrameSource::kNone;
   } else {
@@ -347,10 +348,68 @@ void WriteTruthCsv(const std::vector<TruthSample>& truth, const std::string& pat
   w.Close();
 }
 
+bool ParseFramePattern(const std::string& pattern, FramePattern* out, std::string* why) {
+  // Never a format string: the pattern is parsed here, and only "%[0][width]d" (i, u, and the
+  // l, ll length modifiers accepted) may appear, once; "%%" is a literal percent sign.
+  FramePattern p;
+  int fields = 0;
+  auto fail = [&](const std::string& w) {
+    if (why) *why = w + " (the frame index as one integer field, e.g. frames/%06d.png)";
+    return false;
+  };
+  if (pattern.size() > 1024) return fail("is longer than 1024 characters");
+  std::string* text = &p.prefix;
+  for (size_t i = 0; i < pattern.size(); ++i) {
+    const char ch = pattern[i];
+    if (ch == '\0') return fail("holds a NUL byte");
+    if (ch != '%') {
+      *text += ch;
+      continue;
+    }
+    if (i + 1 < pattern.size() && pattern[i + 1] == '%') {
+      *text += '%';
+      ++i;
+      continue;
+    }
+    size_t j = i + 1;
+    if (j < pattern.size() && pattern[j] == '0') {
+      p.zero_pad = true;
+      ++j;
+    }
+    int width = 0;
+    while (j < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[j]))) {
+      width = width * 10 + (pattern[j] - '0');
+      if (width > 32) return fail("has a field wider than 32 digits");
+      ++j;
+    }
+    for (int k = 0; k < 2 && j < pattern.size() && pattern[j] == 'l'; ++k) ++j;
+    if (j >= pattern.size() || std::string("diu").find(pattern[j]) == std::string::npos)
+      return fail("has a % conversion that is not an integer field");
+    if (++fields > 1) return fail("has more than one % field");
+    p.width = width;
+    text = &p.suffix;
+    i = j;
+  }
+  if (fields == 0) return fail("has no % field");
+  if (out) *out = p;
+  return true;
+}
+
+std::string FormatFramePattern(const FramePattern& p, long index) {
+  const std::string sign = index < 0 ? "-" : "";
+  const std::string digits = std::to_string(index < 0 ? -static_cast<long long>(index) : index);
+  const int pad = std::max(0, p.width - static_cast<int>(sign.size() + digits.size()));
+  const std::string field =
+      p.zero_pad ? sign + std::string(pad, '0') + digits : std::string(pad, ' ') + sign + digits;
+  return p.prefix + field + p.suffix;
+}
+
 std::string FrameImagePath(const Run& run, long index) {
-  char name[1024];
-  std::snprintf(name, sizeof name, run.config.image_pattern.c_str(), index);
-  return run.dir + "/" + name;
+  FramePattern p;
+  std::string why;
+  if (!ParseFramePattern(run.config.image_pattern, &p, &why))
+    throw InputError(run.dir + "/run.yaml", 0, "frames.image_pattern " + why);
+  return run.dir + "/" + FormatFramePattern(p, index);
 }
 
 Run LoadRun(const std::string& dir, bool check_frames) {
@@ -411,27 +470,33 @@ Run LoadRun(const std::string& dir, bool check_frames) {
   return run;
 }
 
-OutputDir::OutputDir(const std::string& target) : target_(target) {
+OutputDir::OutputDir(const std::string& target, const std::vector<std::string>& inputs)
+    : target_(target) {
+  CheckOutputTarget(target, inputs, OutputKind::kDirectory);
   fs::path t(target);
   if (t.has_parent_path() && !fs::exists(t.parent_path())) {
     fs::create_directories(t.parent_path());
   }
-  tmp_ = target + ".tmp-" + std::to_string(::getpid());
-  fs::remove_all(tmp_);
+  tmp_ = FreshPathBeside(target);
   if (!fs::create_directory(tmp_)) throw InputError(tmp_, 0, "cannot create directory");
+  std::ofstream(fs::path(tmp_) / kOutputMarker)
+      << "written by camsonar; a later run may replace this directory\n";
 }
-
 OutputDir::~OutputDir() {
   if (!committed_) {
     std::error_code ec;
     fs::remove_all(tmp_, ec);
   }
 }
-
 void OutputDir::Commit() {
-  const std::string old = target_ + ".old-" + std::to_string(::getpid());
-  const bool had_old = fs::exists(target_);
-  if (had_old) fs::rename(target_, old);
+  std::error_code ec;
+  const bool had_old = fs::exists(fs::symlink_status(target_, ec));
+  std::string old;
+  if (had_old) {
+    CheckOutputTarget(target_, {}, OutputKind::kDirectory);  // still ours
+    old = FreshPathBeside(target_);
+    fs::rename(target_, old);
+  }
   fs::rename(tmp_, target_);
   if (had_old) fs::remove_all(old);
   committed_ = true;

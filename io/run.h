@@ -82,12 +82,26 @@ Run LoadRun(const std::string& dir, bool check_frames = true);
 // Path of frame `index` for an image-sequence run.
 std::string FrameImagePath(const Run& run, long index);
 
+// frames.image_pattern, parsed: text, one integer field (zero-padded to `width`), text.
+struct FramePattern {
+  std::string prefix, suffix;
+  int width = 0;
+  bool zero_pad = false;
+};
+// False (with the reason) unless the pattern holds exactly one "%[0][width]d" field ("%%" is a
+// literal %); it is never used as a printf format.
+bool ParseFramePattern(const std::string& pattern, FramePattern* out, std::string* why);
+// What printf would make of the pattern for this index (the same bytes, for patterns that pass).
+std::string FormatFramePattern(const FramePattern& p, long index);
+
 // A directory written under a temporary name and renamed into place by Commit(), so a failed
 // or interrupted command leaves nothing half-written. An existing target is replaced only at
 // Commit(). Destruction without Commit() removes the temporary directory.
 class OutputDir {
  public:
-  explicit OutputDir(const std::string& target);
+  // Refuses (InputError) a target that is or holds one of `inputs`, or that exists and is not
+  // an earlier output (io/output_guard.h), before any work is done.
+  explicit OutputDir(const std::string& target, const std::vector<std::string>& inputs = {});
   ~OutputDir();
   OutputDir(const OutputDir&) = delete;
   OutputDir& operator=(const OutputDir&) = delete;

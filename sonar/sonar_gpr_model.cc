@@ -7,6 +7,7 @@
 #include <random>
 
 #include "io/input_error.h"
+#include "io/output_guard.h"
 #include "io/yaml_file.h"
 
 namespace camsonar {
@@ -251,7 +252,7 @@ void SonarGprModel::CheckGeometry(const SonarArray& array, const std::string& wh
 }
 
 void SonarGprModel::Save(const std::string& path, const std::string& description) const {
-  const std::string tmp = path + ".tmp.yaml";
+  const std::string tmp = FreshPathBeside(path, ".yaml");
   {
     cv::FileStorage fs(tmp, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) throw InputError(path, 0, "cannot create file");

@@ -169,6 +169,56 @@ TEST(Cli, TrackWritesEveryEstimatorAndRefusesWhatItCannotDo) {
 // Flags: another command's, an unknown one and a bad value are exit 2 with a message (gflags
 // alone exits 1); --config sets every component, flags given override it, a bad or unknown field
 // names the file and field, and the effective options land in metrics.json.
+// No --out may lose data: not the input run itself, not a folder holding it, not a file or a
+// folder camsonar did not write. Each is refused before any work, with exit 2 and the path;
+// an earlier output of ours is replaced.
+TEST(Cli, OutputNeverReplacesInputsOrForeignFiles) {
+  TempDir dir;
+  ASSERT_EQ(
+      RunCli("simulate --measurements_only --duration_s=3 --seed=3 --out=" + dir.File("m")).status,
+      0);
+  EXPECT_TRUE(std::filesystem::exists(dir.File("m/.camsonar-output")));
+  const std::string log = " --measurements=" + dir.File("m/measurements.csv");
+  auto refused = [&](const std::string& args, const std::string& says) {
+    const Result r = RunCli(args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(says), std::string::npos) << args << "\n" << r.output;
+  };
+  refused("track --estimators=ekf" + log + " --out=" + dir.File("m"), "is (or holds) the input");
+  refused("track --estimators=ekf" + log + " --out=" + dir.path(), "is (or holds) the input");
+  refused("track --estimators=ekf" + log + " --out=" + dir.File("m") + "/../m/",
+          "is (or holds) the input");
+  EXPECT_TRUE(std::filesystem::exists(dir.File("m/measurements.csv")));
+  EXPECT_TRUE(std::filesystem::exists(dir.File("m/run.yaml")));
+  // A file, and a folder of the user's, are not ours to replace.
+  testing::WriteText(dir.File("notes.txt"), "mine\n");
+  refused("track --estimators=ekf" + log + " --out=" + dir.File("notes.txt"),
+          "not an earlier output");
+  EXPECT_EQ(testing::ReadText(dir.File("notes.txt")), "mine\n");
+  std::filesystem::create_directories(dir.File("theirs"));
+  testing::WriteText(dir.File("theirs/keep.txt"), "keep\n");
+  refused("track --estimators=ekf" + log + " --out=" + dir.File("theirs"), "not an earlier output");
+  EXPECT_TRUE(std::filesystem::exists(dir.File("theirs/keep.txt")));
+  refused("simulate --duration_s=1 --out=" + dir.File("theirs"), "not an earlier output");
+  // Single-file outputs: a foreign file is kept.
+  ASSERT_EQ(RunCli("simulate --duration_s=1 --seed=2 --out=" + dir.File("r")).status, 0);
+  refused("contact-sheet --run=" + dir.File("r") + " --out=" + dir.File("notes.txt"),
+          "not a file camsonar wrote");
+  EXPECT_EQ(testing::ReadText(dir.File("notes.txt")), "mine\n");
+  refused("contact-sheet --run=" + dir.File("r") + " --out=" + dir.File("r/run.yaml"),
+          "not a file camsonar wrote");
+  // Ours is replaced, twice over.
+  for (int k = 0; k < 2; ++k) {
+    const Result r = RunCli("track --estimators=ekf" + log + " --out=" + dir.File("t"));
+    EXPECT_EQ(r.status, 0) << r.output;
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir.File("t/metrics.json")));
+  // A symbolic-link loop is bad input, not a crash.
+  std::filesystem::create_symlink(dir.File("loop"), dir.File("loop"));
+  const Result loop = RunCli("info --run=" + dir.File("loop"));
+  EXPECT_EQ(loop.status, 2) << loop.output;
+}
+
 TEST(Cli, FlagsAndConfigFile) {
   TempDir dir;
   ASSERT_EQ(

@@ -256,6 +256,32 @@ TEST_F(BadRun, VideoFrameCountMismatch) {
   ExpectBad(D(), "frames.avi", 0, "");
 }
 
+// frames.image_pattern is never a printf format: "%n" would write memory, "%s" read the stack.
+// Exactly one integer field is accepted, and it formats as printf would.
+TEST_F(BadRun, ImagePatternIsNotAFormatString) {
+  for (const std::string bad :
+       {"img/%n.png", "img/%s%s%s.png", "img/%04d_%d.png", "img/%x.png", "img/frame.png", "img/%",
+        "img/%-4d.png", "img/%099d.png", "img/%04.2d.png", "img/%p"}) {
+    Replace(F("run.yaml"), "img/%04d.png", bad);
+    ExpectBad(D(), "run.yaml", 0, "frames.image_pattern");
+    Replace(F("run.yaml"), bad, "img/%04d.png");
+  }
+  struct Case {
+    const char* pattern;
+    long index;
+    const char* path;
+  };
+  for (const Case& c :
+       {Case{"img/%04d.png", 7, "img/0007.png"}, Case{"%d", 123456, "123456"},
+        Case{"a%%b_%6ld.jpg", 42, "a%b_    42.jpg"}, Case{"%lld%%", 12345678, "12345678%"},
+        Case{"x%02u", 3, "x03"}, Case{"f%03i", 12345, "f12345"}}) {
+    FramePattern p;
+    std::string why;
+    ASSERT_TRUE(ParseFramePattern(c.pattern, &p, &why)) << c.pattern << ": " << why;
+    EXPECT_EQ(FormatFramePattern(p, c.index), c.path) << c.pattern;
+  }
+}
+
 TEST(RunFormat, ConfigRoundTrips) {
   TempDir dir;
   const RunConfig c = SmallConfig();
