@@ -8,10 +8,12 @@
 #include <utility>
 
 #include "io/input_error.h"
+#include "io/input_file.h"
 
 namespace camsonar {
 
 std::vector<MotBox> ReadMotGroundTruth(const std::string& path) {
+  RequireRegularFile(path, "MOT ground truth");
   std::ifstream in(path);
   if (!in) throw InputError(path, 0, "cannot be opened");
   std::vector<MotBox> out;
@@ -20,6 +22,7 @@ std::vector<MotBox> ReadMotGroundTruth(const std::string& path) {
   int n = 0;
   while (std::getline(in, line)) {
     ++n;
+    if (line.size() > 65536) throw InputError(path, n, "line longer than 65536 bytes");
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
     if (out.size() >= 10000000) throw InputError(path, n, "more than 10^7 boxes");
@@ -31,7 +34,7 @@ std::vector<MotBox> ReadMotGroundTruth(const std::string& path) {
       tok = a == std::string::npos ? "" : tok.substr(a, b - a + 1);
       char* end = nullptr;
       const double x = std::strtod(tok.c_str(), &end);
-      if (tok.empty() || *end != '\0') throw InputError(path, n, "'" + tok + "' is not a number");
+      if (tok.empty() || *end != '\0') throw InputError(path, n, Excerpt(tok) + " is not a number");
       v.push_back(x);
     }
     if (v.size() < 7 || v.size() > 10)

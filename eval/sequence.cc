@@ -9,6 +9,7 @@
 
 #include "eval/truth.h"
 #include "io/input_error.h"
+#include "io/input_file.h"
 
 namespace camsonar {
 
@@ -143,6 +144,7 @@ cv::Mat Sequence::Read(size_t i) {
 // readable. Frames are taken 1/30 s apart (OTB gives no times).
 void Sequence::LoadOtb(const std::string& dir) {
   const std::string gt = dir + "/groundtruth_rect.txt";
+  RequireRegularFile(gt, "OTB ground truth");
   std::ifstream in(gt);
   if (!in) throw InputError(gt, 0, "cannot be opened");
   std::string line;
@@ -167,7 +169,7 @@ void Sequence::LoadOtb(const std::string& dir) {
       char* end = nullptr;
       const double x = std::strtod(tok.c_str(), &end);
       if (end == tok.c_str() || *end != '\0')
-        throw InputError(gt, n, "'" + tok + "' is not a number");
+        throw InputError(gt, n, Excerpt(tok) + " is not a number");
       v.push_back(x);
     }
     if (v.size() != 4)

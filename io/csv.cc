@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "io/input_error.h"
+#include "io/input_file.h"
 
 namespace camsonar {
 namespace {
@@ -38,7 +39,7 @@ std::string Join(const std::vector<std::string>& v) {
 }  // namespace
 
 std::vector<CsvRow> ReadCsv(const std::string& path, const std::vector<std::string>& header) {
-  if (!std::filesystem::exists(path)) throw InputError(path, 0, "missing file");
+  RequireRegularFile(path, "file");
   std::ifstream in(path);
   if (!in) throw InputError(path, 0, "cannot open file");
   std::string line;
@@ -47,6 +48,7 @@ std::vector<CsvRow> ReadCsv(const std::string& path, const std::vector<std::stri
   std::vector<CsvRow> rows;
   while (std::getline(in, line)) {
     ++line_no;
+    if (line.size() > 65536) throw InputError(path, line_no, "line longer than 65536 bytes");
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const std::string trimmed = Trim(line);
     if (trimmed.empty() || trimmed[0] == '#') continue;
@@ -54,7 +56,7 @@ std::vector<CsvRow> ReadCsv(const std::string& path, const std::vector<std::stri
     if (!have_header) {
       if (fields != header) {
         throw InputError(path, line_no,
-                         "header is '" + trimmed + "', expected '" + Join(header) + "'");
+                         "header is " + Excerpt(trimmed) + ", expected '" + Join(header) + "'");
       }
       have_header = true;
       continue;
@@ -85,7 +87,7 @@ double ParseCsvNumber(const std::string& path, const CsvRow& row, size_t column,
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
   if (end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(v)) {
-    throw InputError(path, row.line, where + ": '" + s + "' is not a finite number");
+    throw InputError(path, row.line, where + ": " + Excerpt(s) + " is not a finite number");
   }
   return v;
 }

@@ -2,6 +2,7 @@
 
 #include "io/csv.h"
 #include "io/input_error.h"
+#include "io/input_file.h"
 
 namespace camsonar {
 namespace {
@@ -22,8 +23,9 @@ std::vector<Measurement> ReadMeasurementLog(const std::string& path) {
     } else if (sensor == "sonar") {
       m.sensor = Sensor::kSonar;
     } else {
-      throw InputError(path, row.line,
-                       "column 3 (sensor): '" + sensor + "' is not a sensor (camera or sonar)");
+      throw InputError(
+          path, row.line,
+          "column 3 (sensor): " + Excerpt(sensor) + " is not a sensor (camera or sonar)");
     }
     m.z << ParseCsvNumber(path, row, 3, kHeader), ParseCsvNumber(path, row, 4, kHeader);
     const double c00 = ParseCsvNumber(path, row, 5, kHeader);

@@ -14,6 +14,7 @@
 
 #include "io/csv.h"
 #include "io/input_error.h"
+#include "io/input_file.h"
 #include "io/output_guard.h"
 #include "io/yaml_file.h"
 
@@ -28,6 +29,8 @@ class YamlReader {
 
   cv::FileNode Child(const cv::FileNode& parent, const std::string& parent_name,
                      const std::string& key, bool required = true) const {
+    if (!parent.isMap())
+      throw Error(parent_name.empty() ? "(top level)" : parent_name, "must be a mapping");
     const cv::FileNode n = parent[key];
     if (n.empty() && required) throw Error(Join(parent_name, key), "missing field");
     return n;
@@ -171,7 +174,7 @@ RunConfig ReadRunConfig(const std::string& path) {
   } else if (source == "none") {
     c.frame_source = FrameSource::kNone;
   } else {
-    throw yaml.Error("frames.source", "'" + source + "' is not one of video, images, none");
+    throw yaml.Error("frames.source", Excerpt(source) + " is not one of video, images, none");
   }
   return c;
 }
@@ -432,7 +435,7 @@ Run LoadRun(const std::string& dir, bool check_frames) {
 
   if (check_frames && c.frame_source == FrameSource::kVideo) {
     const std::string video = dir + "/" + c.video_file;
-    if (!fs::exists(video)) throw InputError(video, 0, "missing file (named by run.yaml)");
+    RequireRegularFile(video, "file (the video named by run.yaml)");
     cv::VideoCapture cap(video, cv::CAP_ANY);
     if (!cap.isOpened()) throw InputError(video, 0, "cannot be opened as a video");
     const long count = static_cast<long>(cap.get(cv::CAP_PROP_FRAME_COUNT));
@@ -452,7 +455,7 @@ Run LoadRun(const std::string& dir, bool check_frames) {
   } else if (check_frames && c.frame_source == FrameSource::kImages) {
     for (const FrameStamp& f : run.frames) {
       const std::string p = FrameImagePath(run, f.index);
-      if (!fs::exists(p)) throw InputError(p, 0, "missing frame image (listed in frames.csv)");
+      RequireRegularFile(p, "frame image (listed in frames.csv)", std::uintmax_t{1} << 30);
     }
     if (!run.frames.empty()) {
       const std::string p = FrameImagePath(run, 0);

@@ -3,8 +3,11 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <opencv2/core.hpp>
 #include <set>
 #include <string>
@@ -13,20 +16,88 @@
 
 #include "io/enum_names.h"
 #include "io/input_error.h"
+#include "io/input_file.h"
 
 namespace camsonar {
 
-// `what` names the file in the "missing" message, e.g. "scene file".
+// Flow brackets nested deeper than this, or lines indented further, are refused before parsing:
+// OpenCV's parser recurses once per level, and 100,000 levels overflow the stack.
+constexpr int kMaxYamlDepth = 64;
+constexpr size_t kMaxYamlIndent = 256;
+constexpr std::uintmax_t kMaxYamlBytes = std::uintmax_t{64} << 20;
+
+// The first line (1-based) nested or indented beyond the limits, or 0.
+inline int YamlTooDeep(const std::string& text) {
+  int depth = 0, line = 1;
+  size_t column = 0;
+  bool indent = true, comment = false;
+  char quote = 0;
+  for (char c : text) {
+    if (c == '\n') {
+      ++line;
+      column = 0;
+      indent = true;
+      comment = false;
+      continue;
+    }
+    if (indent && c == ' ' && ++column > kMaxYamlIndent) return line;
+    if (c != ' ') indent = false;
+    if (comment) continue;
+    if (quote) {
+      if (c == quote) quote = 0;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '#') {
+      comment = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxYamlDepth) return line;
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return 0;
+}
+
+// A key repeated in one mapping (OpenCV keeps both and reads the first), anywhere below `n`.
+inline void RejectDuplicateKeys(const cv::FileNode& n, const std::string& path,
+                                const std::string& name, int depth = 0) {
+  if (depth > kMaxYamlDepth) throw InputError(path, 0, "nested deeper than 64 levels");
+  if (n.isMap()) {
+    std::set<std::string> seen;
+    for (const std::string& k : n.keys()) {
+      const std::string field = name.empty() ? k : name + "." + k;
+      if (!seen.insert(k).second) throw InputError(path, 0, "field '" + field + "' appears twice");
+    }
+    for (const std::string& k : seen)
+      RejectDuplicateKeys(n[k], path, name.empty() ? k : name + "." + k, depth + 1);
+  } else if (n.isSeq()) {
+    for (size_t i = 0; i < n.size(); ++i)
+      RejectDuplicateKeys(n[static_cast<int>(i)], path, name + "[" + std::to_string(i) + "]",
+                          depth + 1);
+  }
+}
+
+// `what` names the file in the "missing" message, e.g. "scene file". The file must be a regular
+// file of at most 64 MiB, nested at most 64 levels, a mapping at its top, with no key repeated.
 inline cv::FileStorage OpenYaml(const std::string& path, const std::string& what) {
-  if (!std::filesystem::exists(path)) throw InputError(path, 0, "missing " + what);
+  RequireRegularFile(path, what, kMaxYamlBytes);
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in && !in.eof()) throw InputError(path, 0, "cannot read " + what);
+  if (const int line = YamlTooDeep(text))
+    throw InputError(path, line, "nested or indented too deeply (at most 64 levels)");
+  if (text.find('\0') != std::string::npos) throw InputError(path, 0, "holds a NUL byte: not YAML");
   cv::FileStorage storage;
   try {
-    if (!storage.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML)) {
+    if (!storage.open(
+            text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML)) {
       throw InputError(path, 0, "cannot open " + what);
     }
   } catch (const cv::Exception& e) {
     throw InputError(path, 0, "not valid YAML: " + e.msg);
   }
+  if (!storage.root().isMap()) throw InputError(path, 0, "must be a YAML mapping at its top level");
+  RejectDuplicateKeys(storage.root(), path, "");
   return storage;
 }
 

@@ -49,7 +49,10 @@ class SceneReader {
   cv::FileNode Node(const char* section, const char* key) const {
     if (!*section) return root_[key];
     const cv::FileNode s = root_[section];
-    return s.empty() ? cv::FileNode() : s[key];
+    if (s.empty()) return cv::FileNode();
+    if (!s.isMap())
+      throw InputError(path_, 0, std::string("field '") + section + "': must be a mapping");
+    return s[key];
   }
   double Check(const char* section, const char* key, const cv::FileNode& n, double lo,
                double hi) const {

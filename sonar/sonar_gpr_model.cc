@@ -14,6 +14,7 @@ namespace camsonar {
 namespace {
 
 constexpr const char* kFormat = "camsonar-sonar-gpr";
+constexpr size_t kMaxTrainingPoints = 20000;
 constexpr int kVersion = 1;
 
 // Fisher-Yates with the engine's raw output, so subsets do not depend on the library's
@@ -311,6 +312,7 @@ SonarGprModel SonarGprModel::Load(const std::string& path) {
   for (int i = 0; i < kNumReceivers; ++i) {
     const cv::FileNode r = rec[i];
     const std::string f = "receivers[" + std::to_string(i) + "].";
+    if (!r.isMap()) throw fail("receivers[" + std::to_string(i) + "]", "must be a mapping");
     m.receiver_y_[i] = number(r["y_offset_m"], f + "y_offset_m", -10, 10);
     m.outliers_[i] =
         static_cast<int>(number(r["outliers_removed"], f + "outliers_removed", 0, 1e9));
@@ -323,6 +325,9 @@ SonarGprModel SonarGprModel::Load(const std::string& path) {
     if (!in.isSeq() || !out.isSeq() || out.size() < 1 || in.size() != 2 * out.size()) {
       throw fail(f + "inputs", "must hold two numbers per target");
     }
+    // A GP's cost grows with the cube of its training set: bound it before allocating.
+    if (out.size() > kMaxTrainingPoints)
+      throw fail(f + "targets", "more than " + std::to_string(kMaxTrainingPoints) + " points");
     const int n = static_cast<int>(out.size());
     Eigen::MatrixX2d x(n, 2);
     Eigen::VectorXd y(n);

@@ -82,6 +82,13 @@ TEST(Cli, FailedSimulationLeavesNothingBehind) {
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
   EXPECT_EQ(RunCli("simulate --robot=fly --out=" + dir.File("out")).status, 2);
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+  // A section that is not a mapping is named, not an OpenCV assertion.
+  testing::WriteText(dir.File("scene.yaml"), "%YAML:1.0\nname: \"x\"\nperson: 7\n");
+  const Result bad =
+      RunCli("simulate --scene=" + dir.File("scene.yaml") + " --out=" + dir.File("o"));
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("field 'person': must be a mapping"), std::string::npos) << bad.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.File("o")));
 }
 
 TEST(Cli, TrainAndEvaluateSonar) {

@@ -1,3 +1,5 @@
+#include <sys/stat.h>
+
 // Every reader against every class of bad input, and round trips of every writer.
 #include <gtest/gtest.h>
 
@@ -280,6 +282,60 @@ TEST_F(BadRun, ImagePatternIsNotAFormatString) {
     ASSERT_TRUE(ParseFramePattern(c.pattern, &p, &why)) << c.pattern << ": " << why;
     EXPECT_EQ(FormatFramePattern(p, c.index), c.path) << c.pattern;
   }
+}
+
+// YAML the parser must never see: nested 100,000 deep (OpenCV's parser recurses per level and
+// would overflow the stack), a repeated key (OpenCV would silently read the first), a section
+// that is a number instead of a mapping, a top level that is a list, a FIFO (would block).
+TEST_F(BadRun, HostileYaml) {
+  WriteText(F("run.yaml"), "%YAML:1.0\nformat_version: 1\ncamera: " + std::string(100000, '[') +
+                               std::string(100000, ']') + "\n");
+  ExpectBad(D(), "run.yaml", 3, "nested or indented too deeply");
+  WriteText(F("run.yaml"), "%YAML:1.0\nformat_version: 1\n" + std::string(100000, ' ') + "a: 1\n");
+  ExpectBad(D(), "run.yaml", 3, "nested or indented too deeply");
+  WriteValidRun(D());
+  std::string text = ReadText(F("run.yaml"));
+  WriteText(F("run.yaml"), text + "format_version: 1\n");
+  ExpectBad(D(), "run.yaml", 0, "field 'format_version' appears twice");
+  Replace(F("run.yaml"), "format_version: 1\n", "");
+  Replace(F("run.yaml"), "   fx: 60.", "   fx: 60.\n   fx: 61.");
+  ExpectBad(D(), "run.yaml", 0, "field 'camera.fx' appears twice");
+  WriteValidRun(D());
+  const size_t camera = text.find("camera:");
+  ASSERT_NE(camera, std::string::npos);
+  WriteText(F("run.yaml"), text.substr(0, camera) + "camera: 7\n");
+  ExpectBad(D(), "run.yaml", 0, "field 'camera': expected a map");
+  WriteText(F("run.yaml"), "%YAML:1.0\n- 1\n- 2\n");
+  ExpectBad(D(), "run.yaml", 0, "mapping at its top level");
+  WriteValidRun(D());
+  std::filesystem::remove(F("run.yaml"));
+  ASSERT_EQ(mkfifo(F("run.yaml").c_str(), 0600), 0);
+  ExpectBad(D(), "run.yaml", 0, "is not a regular file");
+}
+
+// A CSV is read only from a regular file, and what a message quotes of it is short and
+// printable: a 10 MB header, a BOM, binary bytes.
+TEST_F(BadRun, CsvMessagesQuoteAShortPrintableExcerpt) {
+  std::filesystem::remove(F("sonar.csv"));
+  ASSERT_EQ(mkfifo(F("sonar.csv").c_str(), 0600), 0);
+  ExpectBad(D(), "sonar.csv", 0, "is not a regular file");
+  std::filesystem::remove(F("sonar.csv"));
+  WriteText(F("sonar.csv"), std::string(10 << 20, 'x') + "\n");
+  ExpectBad(D(), "sonar.csv", 1, "line longer than 65536 bytes");
+  WriteText(F("sonar.csv"), std::string(60000, 'y') + "\n");
+  try {
+    LoadRun(D());
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_LT(std::string(e.what()).size(), 400u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(60000 bytes)"), std::string::npos) << e.what();
+  }
+  WriteValidRun(D());
+  Replace(F("frames.csv"), "index,t", "\xEF\xBB\xBFindex,t");
+  ExpectBad(D(), "frames.csv", 1, "header is '\\xEF\\xBB\\xBFindex,t'");
+  WriteValidRun(D());
+  Replace(F("sonar.csv"), "0.0087,", std::string("\x01\x02\xff", 3) + ",");
+  ExpectBad(D(), "sonar.csv", 2, "'\\x01\\x02\\xFF' is not a finite number");
 }
 
 TEST(RunFormat, ConfigRoundTrips) {
