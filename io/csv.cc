@@ -92,6 +92,16 @@ double ParseCsvNumber(const std::string& path, const CsvRow& row, size_t column,
   return v;
 }
 
+double ParseCsvTime(const std::string& path, const CsvRow& row, size_t column,
+                    const std::vector<std::string>& header) {
+  const double t = ParseCsvNumber(path, row, column, header);
+  if (std::abs(t) > kMaxTimeS)
+    throw InputError(path, row.line,
+                     "column " + std::to_string(column + 1) + " (" + header[column] + "): " +
+                         Excerpt(row.fields.at(column)) + " s is beyond the 1e10 s a time may be");
+  return t;
+}
+
 CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& header)
     : path_(path) {
   file_ = std::fopen(path.c_str(), "w");

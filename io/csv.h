@@ -23,6 +23,12 @@ std::vector<CsvRow> ReadCsv(const std::string& path, const std::vector<std::stri
 double ParseCsvNumber(const std::string& path, const CsvRow& row, size_t column,
                       const std::vector<std::string>& header, bool allow_missing = false);
 
+// A time stamp, seconds: a finite number of magnitude at most kMaxTimeS (Unix epoch stamps
+// fit; 1e308 would overflow every later computation that scales it).
+constexpr double kMaxTimeS = 1e10;
+double ParseCsvTime(const std::string& path, const CsvRow& row, size_t column,
+                    const std::vector<std::string>& header);
+
 // Writes rows with fixed formatting, so that the same values give the same bytes.
 class CsvWriter {
  public:

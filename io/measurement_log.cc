@@ -1,5 +1,7 @@
 #include "io/measurement_log.h"
 
+#include <cmath>
+
 #include "io/csv.h"
 #include "io/input_error.h"
 #include "io/input_file.h"
@@ -15,8 +17,8 @@ std::vector<Measurement> ReadMeasurementLog(const std::string& path) {
   double last_arrival = -1e300;
   for (const CsvRow& row : ReadCsv(path, kHeader)) {
     Measurement m;
-    m.arrival_t = ParseCsvNumber(path, row, 0, kHeader);
-    m.t = ParseCsvNumber(path, row, 1, kHeader);
+    m.arrival_t = ParseCsvTime(path, row, 0, kHeader);
+    m.t = ParseCsvTime(path, row, 1, kHeader);
     const std::string& sensor = row.fields[2];
     if (sensor == "camera") {
       m.sensor = Sensor::kCamera;
@@ -42,6 +44,17 @@ std::vector<Measurement> ReadMeasurementLog(const std::string& path) {
     }
     if (!(c00 > 0 && c11 > 0 && c00 * c11 - c01 * c01 > 0)) {
       throw InputError(path, row.line, "covariance [c00 c01; c01 c11] is not positive definite");
+    }
+    // Positive definite is not enough: 1e-150 passes and makes every later inverse overflow.
+    // Each variance within [1e-12, 1e12] (sigma from 1 micrometre or pixel to 10^6), and the
+    // ratio of the eigenvalues at most 1e12.
+    const double mean = 0.5 * (c00 + c11),
+                 spread = std::sqrt(0.25 * (c00 - c11) * (c00 - c11) + c01 * c01);
+    if (!(c00 >= 1e-12 && c00 <= 1e12 && c11 >= 1e-12 && c11 <= 1e12) ||
+        !(mean - spread > 1e-12 * (mean + spread))) {
+      throw InputError(path, row.line,
+                       "covariance [c00 c01; c01 c11] is outside [1e-12, 1e12] or nearly singular "
+                       "(eigenvalue ratio above 1e12)");
     }
     last_arrival = m.arrival_t;
     m.covariance << c00, c01, c01, c11;

@@ -254,7 +254,7 @@ std::vector<FrameStamp> ReadFramesCsv(const std::string& path) {
   for (const CsvRow& row : ReadCsv(path, kFramesHeader)) {
     FrameStamp f;
     const double index = ParseCsvNumber(path, row, 0, kFramesHeader);
-    f.t = ParseCsvNumber(path, row, 1, kFramesHeader);
+    f.t = ParseCsvTime(path, row, 1, kFramesHeader);
     if (index != static_cast<double>(static_cast<long>(out.size()))) {
       throw InputError(path, row.line,
                        "index " + row.fields[0] + " breaks the sequence 0, 1, 2, ... (expected " +
@@ -272,7 +272,7 @@ std::vector<SonarReading> ReadSonarCsv(const std::string& path) {
   std::vector<SonarReading> out;
   for (const CsvRow& row : ReadCsv(path, kSonarHeader)) {
     SonarReading s;
-    s.t = ParseCsvNumber(path, row, 0, kSonarHeader);
+    s.t = ParseCsvTime(path, row, 0, kSonarHeader);
     if (s.t < 0) throw InputError(path, row.line, "column 1 (t): time is negative");
     if (!out.empty()) RequireIncreasing(path, row.line, s.t, out.back().t, "time");
     for (int i = 0; i < kNumReceivers; ++i) {
@@ -294,7 +294,7 @@ std::vector<TruthSample> ReadTruthCsv(const std::string& path) {
   std::vector<TruthSample> out;
   for (const CsvRow& row : ReadCsv(path, kTruthHeader)) {
     TruthSample s;
-    s.t = ParseCsvNumber(path, row, 0, kTruthHeader);
+    s.t = ParseCsvTime(path, row, 0, kTruthHeader);
     if (s.t < 0) throw InputError(path, row.line, "column 1 (t): time is negative");
     if (!out.empty()) RequireIncreasing(path, row.line, s.t, out.back().t, "time");
     for (int i = 0; i < 3; ++i) {

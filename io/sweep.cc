@@ -26,7 +26,7 @@ std::vector<SweepSample> ReadSweepCsv(const std::string& path) {
   std::vector<SweepSample> out;
   for (const CsvRow& row : ReadCsv(path, kSweepHeader)) {
     SweepSample s;
-    s.reading.t = ParseCsvNumber(path, row, 0, kSweepHeader);
+    s.reading.t = ParseCsvTime(path, row, 0, kSweepHeader);
     s.x_u = ParseCsvNumber(path, row, 1, kSweepHeader);
     s.y_u = ParseCsvNumber(path, row, 2, kSweepHeader);
     if (!(s.x_u > 0)) throw InputError(path, row.line, "column 2 (x_u): must be positive");

@@ -235,6 +235,19 @@ TEST_F(BadRun, MeasurementLogContents) {
   Replace(F("measurements.csv"), "0.3,0.21,sonar", "0.3,0.21,sonar");
   WriteText(F("measurements.csv"), ReadText(F("measurements.csv")) + "0.2,0.1,camera,1,1,1,0,1\n");
   ExpectBad(D(), "measurements.csv", 4, "arrival_t goes backwards");
+  // Positive definite but useless: the inverse would overflow and give NaN metrics.
+  WriteValidRun(D());
+  Replace(F("measurements.csv"), "9,0,9", "1e-150,0,1e-150");
+  ExpectBad(D(), "measurements.csv", 2, "nearly singular");
+  WriteValidRun(D());
+  Replace(F("measurements.csv"), "9,0,9", "9,8.99999999999,9");
+  ExpectBad(D(), "measurements.csv", 2, "nearly singular");
+  WriteValidRun(D());
+  Replace(F("measurements.csv"), "0.3,0.21,sonar", "1e308,1e308,sonar");
+  ExpectBad(D(), "measurements.csv", 3, "beyond the 1e10 s");
+  WriteValidRun(D());
+  Replace(F("truth.csv"), "0.01,3,", "1e300,3,");
+  ExpectBad(D(), "truth.csv", 3, "beyond the 1e10 s");
 }
 
 TEST_F(BadRun, ImageSizeMismatch) {

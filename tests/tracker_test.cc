@@ -153,6 +153,33 @@ TEST(KcfTracker, ResizedPatternGivesTheRightScale) {
   EXPECT_GT(out.sigma2d, 0);
 }
 
+// Boxes that would size buffers (60,000 px), overflow or reach OpenCV's assertions are refused
+// with a message; a prior that is not finite is ignored.
+TEST(KcfTracker, RefusesHostileBoxesAndIgnoresABrokenPrior) {
+  CameraModel cam;
+  const cv::Mat frame = Scene(160, 120);
+  const double nan = std::nan("");
+  for (const PixelBox& bad :
+       {PixelBox{160, 120, 60000, 60000}, PixelBox{1e300, 120, 40, 80},
+        PixelBox{160, 120, 1e300, 80}, PixelBox{-500, 120, 40, 80}, PixelBox{160, 1000, 40, 80},
+        PixelBox{nan, 120, 40, 80}, PixelBox{160, 120, 0, 80}, PixelBox{160, 120, 40, -3}}) {
+    KcfTracker t(TrackerOptions(), cam);
+    EXPECT_THROW(t.Init(frame, bad), std::invalid_argument) << bad.u << " " << bad.w;
+  }
+  KcfTracker t(TrackerOptions(), cam);
+  EXPECT_THROW(t.Init(cv::Mat(), {160, 120, 40, 80}), std::invalid_argument);
+  t.Init(frame, {160, 120, 40, 80});
+  TrackerPrior broken;
+  broken.valid = true;
+  broken.uv = Eigen::Vector2d(nan, 1e300);
+  broken.scale = nan;
+  broken.scale_sigma = 0.1;
+  const TrackerOutput o = t.Update(Scene(162, 121), &broken);
+  EXPECT_FALSE(o.lost);
+  EXPECT_NEAR(o.z.x(), 162, 1.0);
+  EXPECT_TRUE(std::isfinite(o.box.w) && std::isfinite(o.box.h));
+}
+
 TEST(KcfTracker, OccludedFramesAreLostAndDoNotUpdateTheModel) {
   CameraModel cam;
   KcfTracker t(TrackerOptions(), cam);

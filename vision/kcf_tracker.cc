@@ -4,11 +4,13 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
 #include <sstream>
+#include <stdexcept>
 
 #include "io/input_error.h"
 #include "io/yaml_file.h"
@@ -386,6 +388,21 @@ double KcfTracker::DetectScale(const cv::Mat& frame, const cv::Point2d& centre, 
 }
 
 void KcfTracker::Init(const cv::Mat& frame, const PixelBox& box) {
+  // Hostile boxes (60,000 px, 1e300, off the image) would size buffers or reach OpenCV's
+  // assertions: the box must overlap the frame and be at most twice its size.
+  if (frame.empty() || frame.type() != CV_8UC3)
+    throw std::invalid_argument("the tracker needs a 3-channel 8-bit frame");
+  if (!(std::isfinite(box.u) && std::isfinite(box.v) && box.w > 0 && box.h > 0 &&
+        box.w <= 2.0 * frame.cols && box.h <= 2.0 * frame.rows && box.u + box.w / 2 > 0 &&
+        box.u - box.w / 2 < frame.cols && box.v + box.h / 2 > 0 &&
+        box.v - box.h / 2 < frame.rows)) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "initial box (centre %.6g, %.6g, size %.6g x %.6g px) must overlap the %dx%d "
+                  "frame and be at most twice its size",
+                  box.u, box.v, box.w, box.h, frame.cols, frame.rows);
+    throw std::invalid_argument(buf);
+  }
   target_ = cv::Size2d(std::max(box.w, 8.0), std::max(box.h, 8.0));
   window_ = cv::Size2d(target_.width * (1 + o_.padding), target_.height * (1 + o_.padding));
   // The template cap: cost does not grow with the box.
@@ -414,10 +431,13 @@ void KcfTracker::Init(const cv::Mat& frame, const PixelBox& box) {
   cn_projection_.release();
   cn_appearance_.clear();
   if (o_.color_names && o_.color_names_reduction == ColorNamesReduction::kPcaAtInit) {
-    // The 2 principal directions of the target's 10-D Color Names in the first frame.
-    const cv::Mat patch = SampleWindow(frame, centre_, target_,
-                                       cv::Size(std::max(8, static_cast<int>(target_.width)),
-                                                std::max(8, static_cast<int>(target_.height))));
+    // The 2 principal directions of the target's 10-D Color Names in the first frame, from at
+    // most 256 x 512 samples (every pixel of any box a person makes in a normal frame).
+    const double shrink = std::max(1.0, std::max(target_.width / 256.0, target_.height / 512.0));
+    const cv::Mat patch =
+        SampleWindow(frame, centre_, target_,
+                     cv::Size(std::max(8, static_cast<int>(target_.width / shrink)),
+                              std::max(8, static_cast<int>(target_.height / shrink))));
     const float* table = ColorNamesTable();
     cv::Mat samples(static_cast<int>(patch.total()), kColorNameDims, CV_32F);
     int k = 0;
@@ -471,7 +491,15 @@ double KcfTracker::PceThreshold(double ratio, double reference) const {
 }
 
 TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior) {
-  const bool use_prior = prior && prior->valid;
+  if (frame.empty() || frame.type() != CV_8UC3)
+    throw std::invalid_argument("the tracker needs a 3-channel 8-bit frame");
+  // A prior that is not finite, or points absurdly far off the image (an estimate collapsed
+  // onto the camera), says nothing: it is ignored rather than followed.
+  const double reach = 10.0 * (frame.cols + frame.rows);
+  const bool use_prior = prior && prior->valid && prior->uv.allFinite() &&
+                         prior->covariance.allFinite() && std::abs(prior->uv.x()) < reach &&
+                         std::abs(prior->uv.y()) < reach && std::isfinite(prior->scale) &&
+                         std::isfinite(prior->scale_sigma);
   const Eigen::Matrix2d gate_cov =
       use_prior ? Eigen::Matrix2d(prior->covariance + 4.0 * Eigen::Matrix2d::Identity())
                 : Eigen::Matrix2d::Identity();
