@@ -16,6 +16,7 @@
 #include "apps/track_command.h"
 #include "apps/tracker_eval.h"
 #include "eval/contact_sheet.h"
+#include "io/frame_reader.h"
 #include "io/input_error.h"
 #include "io/output_guard.h"
 #include "io/run.h"
@@ -187,6 +188,17 @@ int CmdInfo() {
   RequireFlag(FLAGS_run, "run");
   const camsonar::Run run = camsonar::LoadRun(FLAGS_run);
   std::fputs(camsonar::FormatRunSummary(run, camsonar::SummariseRun(run)).c_str(), stdout);
+  if (!run.frames.empty()) {
+    // Every frame decoded: a truncated or corrupt video fails here, not half-way through track.
+    camsonar::FrameReader reader(run);
+    const size_t n = run.frames.size();
+    for (size_t i = 0; i < n; ++i) {
+      reader.Read(i);
+      if (n >= 1000 && (i + 1) % (n / 10) == 0)
+        std::fprintf(stderr, "info: decoded %zu of %zu frames\n", i + 1, n);
+    }
+    std::printf("frames: all %zu decoded\n", n);
+  }
   return 0;
 }
 
@@ -387,7 +399,8 @@ const std::map<std::string, Command> kCommands = {
      {"validate a run and print a summary",
       "camsonar info --run=DIR\n"
       "Validates every file of the run as all commands do (exit status 2 and the file and line\n"
-      "on the first error), then prints duration, rates, gaps, missing echoes and truth.",
+      "on the first error), prints duration, rates, gaps, missing echoes and truth, then\n"
+      "decodes every frame (a truncated or corrupt video fails here, exit status 2).",
       {"run"},
       CmdInfo}},
     {"contact-sheet",

@@ -20,11 +20,16 @@ done
 if [ "$(id -u)" -eq 0 ]; then
   SUDO=""
 elif command -v sudo >/dev/null 2>&1; then
-  SUDO="sudo"
+  # Without a terminal (CI, a pipe) sudo must not wait for a password nobody can type.
+  if [ -t 0 ]; then SUDO="sudo"; else SUDO="sudo -n"; fi
 else
   echo "install-deps: need root (or sudo) to install:$missing" >&2
   exit 1
 fi
 echo "install-deps: installing$missing"
-$SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing
+# sudo resets the environment: DEBIAN_FRONTEND goes through env, after it.
+if ! $SUDO env DEBIAN_FRONTEND=noninteractive apt-get update -qq ||
+  ! $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $missing; then
+  echo "install-deps: could not install:$missing (run this script as root, or with sudo)" >&2
+  exit 1
+fi

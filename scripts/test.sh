@@ -5,4 +5,5 @@ cd "$(dirname "$0")/.."
 sh scripts/install-deps.sh
 sh scripts/build.sh
 cd "${CAMSONAR_BUILD_DIR:-build}"
-ctest --output-on-failure -j"$(nproc)"
+# A hung test fails after CAMSONAR_TEST_TIMEOUT seconds (default 600) instead of blocking CI.
+ctest --output-on-failure --timeout "${CAMSONAR_TEST_TIMEOUT:-600}" -j"${CAMSONAR_JOBS:-$(nproc)}"

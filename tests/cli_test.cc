@@ -220,6 +220,15 @@ TEST(Cli, OutputNeverReplacesInputsOrForeignFiles) {
     EXPECT_EQ(r.status, 0) << r.output;
   }
   EXPECT_TRUE(std::filesystem::exists(dir.File("t/metrics.json")));
+  // info decodes every frame: a recording cut short (the header still promising every frame)
+  // fails there, naming the video.
+  EXPECT_EQ(RunCli("info --run=" + dir.File("r")).status, 0);
+  const std::string video = dir.File("r/frames.avi");
+  ASSERT_TRUE(std::filesystem::exists(video));
+  std::filesystem::resize_file(video, std::filesystem::file_size(video) / 2);
+  const Result corrupt = RunCli("info --run=" + dir.File("r"));
+  EXPECT_EQ(corrupt.status, 2) << corrupt.output;
+  EXPECT_NE(corrupt.output.find("frames.avi"), std::string::npos) << corrupt.output;
   // A symbolic-link loop is bad input, not a crash.
   std::filesystem::create_symlink(dir.File("loop"), dir.File("loop"));
   const Result loop = RunCli("info --run=" + dir.File("loop"));
