@@ -5,6 +5,6 @@ target_compile_definitions(
   CAMSONAR_INSTALLED_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/camsonar/data")
 target_link_libraries(camsonar PRIVATE camsonar_eval camsonar_sim gflags glog::glog opencv_imgproc
                                        opencv_imgcodecs opencv_videoio)
-install(TARGETS camsonar RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
+install(TARGETS camsonar RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}" COMPONENT runtime)
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/data/scenes" "${PROJECT_SOURCE_DIR}/data/sonar"
-        DESTINATION "${CMAKE_INSTALL_DATADIR}/camsonar/data")
+        DESTINATION "${CMAKE_INSTALL_DATADIR}/camsonar/data" COMPONENT runtime)

@@ -115,10 +115,18 @@ struct Command {
   int (*run)();
 };
 
-// The shipped scenes and sonar model: $CAMSONAR_DATA, else the source tree this binary was built
-// from, else the install prefix's share/camsonar/data.
+// The shipped scenes and sonar model: $CAMSONAR_DATA, else share/camsonar/data beside the
+// executable's bin/, else the source tree this binary was built from, else the install
+// prefix's share/camsonar/data.
 std::string DataDir() {
   if (const char* env = std::getenv("CAMSONAR_DATA")) return env;
+  // An installed (or relocated) tree: share/camsonar/data beside the executable's bin/.
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path beside = exe.parent_path().parent_path() / "share/camsonar/data";
+    if (std::filesystem::is_directory(beside / "scenes", ec)) return beside.string();
+  }
   if (std::filesystem::is_directory(CAMSONAR_DATA_DIR)) return CAMSONAR_DATA_DIR;
   return CAMSONAR_INSTALLED_DATA_DIR;
 }

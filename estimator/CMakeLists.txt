@@ -1,3 +1,3 @@
 add_library(camsonar_estimator estimate.cc estimator_runs.cc measurement_update.cc ekf.cc ekf_steering_filter.cc rts.cc fixed_lag_smoother.cc batch_smoother.cc crlb.cc)
-target_include_directories(camsonar_estimator PUBLIC ${PROJECT_SOURCE_DIR})
+camsonar_library(camsonar_estimator estimator)
 target_link_libraries(camsonar_estimator PUBLIC camsonar_problems)

@@ -5,7 +5,7 @@ add_library(camsonar_eval
   contact_sheet.cc estimator_metrics.cc front_end_metrics.cc mot.cc paper_table1.cc peer_trackers.cc
   pipeline_options.cc plot.cc sequence.cc track_report.cc tracker_metrics.cc tracker_report.cc
   truth.cc)
-target_include_directories(camsonar_eval PUBLIC ${PROJECT_SOURCE_DIR})
+camsonar_library(camsonar_eval eval)
 target_link_libraries(camsonar_eval PUBLIC camsonar_estimator camsonar_frontend camsonar_io
                                            opencv_tracking opencv_imgproc opencv_imgcodecs
                                            opencv_videoio)

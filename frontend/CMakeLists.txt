@@ -2,6 +2,6 @@
 # pixel prior, the camera measurement. It defines the SteeringFilter it is steered by and
 # implements none (estimator/ does).
 add_library(camsonar_frontend front_end.cc pixel_prior.cc)
-target_include_directories(camsonar_frontend PUBLIC ${PROJECT_SOURCE_DIR})
+camsonar_library(camsonar_frontend frontend)
 target_link_libraries(camsonar_frontend PUBLIC camsonar_vision camsonar_sonar camsonar_io
                                                camsonar_models)

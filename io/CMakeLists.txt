@@ -1,6 +1,6 @@
 add_library(camsonar_io csv.cc frame_reader.cc input_file.cc measurement_log.cc output_guard.cc run.cc
                         run_summary.cc
                         sweep.cc)
-target_include_directories(camsonar_io PUBLIC ${PROJECT_SOURCE_DIR})
+camsonar_library(camsonar_io io)
 target_link_libraries(camsonar_io PUBLIC camsonar_models opencv_core opencv_imgcodecs
                                          opencv_videoio)

@@ -28,3 +28,9 @@ camsonar_test(tracker_test camsonar_vision)
 add_test(NAME Layers.IncludesFollowTheFlow
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P
                  ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
+
+# find_package(camsonar) from an out-of-tree project against a staging install.
+add_test(NAME Install.ConsumerBuildsAgainstTheInstalledPackage
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer-test -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)

@@ -24,10 +24,10 @@ add_dependencies(camsonar_vision color_names_table)
 # Lets GCC vectorise the per-pixel gradient loops (sqrt without errno, selects evaluated
 # unconditionally); neither changes a finite result, unlike -ffast-math.
 set_source_files_properties(features.cc PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
-target_include_directories(camsonar_vision PUBLIC ${PROJECT_SOURCE_DIR})
+camsonar_library(camsonar_vision vision)
 target_compile_definitions(
   camsonar_vision PRIVATE CAMSONAR_CN_TABLE="${CAMSONAR_CN_TABLE}"
   CAMSONAR_INSTALLED_CN_TABLE="${CMAKE_INSTALL_FULL_DATADIR}/camsonar/color_names_w2crs.bin")
-install(FILES "${CAMSONAR_CN_TABLE}" DESTINATION "${CMAKE_INSTALL_DATADIR}/camsonar")
+install(FILES "${CAMSONAR_CN_TABLE}" DESTINATION "${CMAKE_INSTALL_DATADIR}/camsonar" COMPONENT runtime)
 target_link_libraries(camsonar_vision PUBLIC camsonar_models camsonar_io opencv_core opencv_imgproc
                       opencv_objdetect)
