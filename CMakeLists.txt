@@ -8,6 +8,22 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 add_compile_options(-Wall -Wextra)
+# scripts/test.sh --sanitize: the whole suite under AddressSanitizer and UBSan (build-asan/).
+option(CAMSONAR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# scripts/fuzz.sh: every library instrumented for libFuzzer (clang only), and tests/fuzz built.
+option(CAMSONAR_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+if(CAMSONAR_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CAMSONAR_FUZZ needs clang++ (CMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(CAMSONAR_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g -O1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 include(GNUInstallDirs)
 
 option(CAMSONAR_BUILD_TESTS "Build the GoogleTest suite and benchmarks" ON)
@@ -81,6 +97,10 @@ set(CPACK_DEBIAN_DEV_PACKAGE_NAME camsonar-dev)
 set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS
     "camsonar (= ${PROJECT_VERSION}), libceres-dev, libeigen3-dev, libopencv-dev, libopencv-contrib-dev")
 include(CPack)
+
+if(CAMSONAR_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 if(CAMSONAR_BUILD_TESTS)
   enable_testing()

@@ -18,6 +18,7 @@
 #include "eval/contact_sheet.h"
 #include "io/frame_reader.h"
 #include "io/input_error.h"
+#include "io/input_file.h"
 #include "io/output_guard.h"
 #include "io/run.h"
 #include "io/run_summary.h"
@@ -149,7 +150,8 @@ camsonar::SimulateOptions SimulateOptionsFromFlags(const std::string& command_li
   o.duration_s = FLAGS_duration_s;
   o.seed = FLAGS_seed;
   if (FLAGS_robot != "static" && FLAGS_robot != "follow") {
-    throw std::invalid_argument("--robot must be static or follow, not '" + FLAGS_robot + "'");
+    throw std::invalid_argument("--robot must be static or follow, not " +
+                                camsonar::Excerpt(FLAGS_robot));
   }
   o.follow_robot = FLAGS_robot == "follow";
   if (FLAGS_measurements_only && FLAGS_sweep) {
@@ -247,7 +249,8 @@ std::set<std::string> SplitList(const std::string& s, const std::set<std::string
   std::stringstream in(s);
   while (std::getline(in, item, ',')) {
     if (!allowed.empty() && !allowed.count(item))
-      throw std::invalid_argument(std::string("--") + flag + ": unknown '" + item + "'");
+      throw std::invalid_argument(std::string("--") + flag + ": unknown " +
+                                  camsonar::Excerpt(item));
     out.insert(item);
   }
   if (out.empty()) throw std::invalid_argument(std::string("--") + flag + " is empty");
@@ -535,7 +538,7 @@ bool ParseFlags(const std::string& command, const Command& c, int argc, char** a
   };
   for (int i = 2; i < argc; ++i) {
     std::string a = argv[i];
-    if (a.size() < 2 || a[0] != '-') return fail("unexpected argument '" + a + "'");
+    if (a.size() < 2 || a[0] != '-') return fail("unexpected argument " + camsonar::Excerpt(a));
     a = a.substr(a[1] == '-' ? 2 : 1);
     const size_t eq = a.find('=');
     std::string name = a.substr(0, eq);
@@ -548,7 +551,7 @@ bool ParseFlags(const std::string& command, const Command& c, int argc, char** a
       value = "false";
     } else if (!own.count(name)) {
       const std::string where = CommandsTaking(name);
-      return fail("--" + name +
+      return fail("--" + (where.empty() ? camsonar::Excerpt(name, 40) : name) +
                   (where.empty() ? " is not a flag of camsonar"
                                  : " is not a flag of this command (it is one of " + where + ")"));
     } else if (eq == std::string::npos) {
@@ -562,7 +565,7 @@ bool ParseFlags(const std::string& command, const Command& c, int argc, char** a
       }
     }
     if (gflags::SetCommandLineOption(name.c_str(), value.c_str()).empty())
-      return fail("--" + name + ": '" + value + "' is not a valid value");
+      return fail("--" + name + ": " + camsonar::Excerpt(value) + " is not a valid value");
   }
   return true;
 }
@@ -611,8 +614,8 @@ int main(int argc, char** argv) {
   const std::string name = argv[1];
   const auto it = kCommands.find(name);
   if (it == kCommands.end()) {
-    std::fprintf(stderr, "camsonar: unknown command '%s' (camsonar --help lists them)\n",
-                 name.c_str());
+    std::fprintf(stderr, "camsonar: unknown command %s (camsonar --help lists them)\n",
+                 camsonar::Excerpt(name).c_str());
     return 2;
   }
   for (int i = 2; i < argc; ++i) {

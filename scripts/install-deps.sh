@@ -9,6 +9,8 @@ PACKAGES="g++ make cmake pkg-config \
   libgflags-dev libgoogle-glog-dev \
   libgtest-dev libgmock-dev libbenchmark-dev"
 
+# Extra packages for one job may follow on the command line (scripts/fuzz.sh: clang).
+PACKAGES="$PACKAGES $*"
 missing=""
 for p in $PACKAGES; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

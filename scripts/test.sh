@@ -1,9 +1,35 @@
 #!/bin/sh
 # README command (b): install what is missing, build, and run the whole test suite with ctest.
+#   --sanitize    the same suite built with AddressSanitizer and UndefinedBehaviorSanitizer in
+#                 build-asan/ (any report fails the test that triggered it)
+#   --fuzz-smoke  after the suite, each libFuzzer target for 60 s (scripts/fuzz.sh)
 set -eu
 cd "$(dirname "$0")/.."
+SANITIZE=0
+FUZZ=0
+for arg in "$@"; do
+  case "$arg" in
+    --sanitize) SANITIZE=1 ;;
+    --fuzz-smoke) FUZZ=1 ;;
+    *) echo "test.sh: unknown option $arg (--sanitize, --fuzz-smoke)" >&2; exit 2 ;;
+  esac
+done
 sh scripts/install-deps.sh
+if [ "$SANITIZE" -eq 1 ]; then
+  CAMSONAR_BUILD_DIR="${CAMSONAR_BUILD_DIR:-build-asan}"
+  CAMSONAR_CMAKE_ARGS="-DCAMSONAR_SANITIZE=ON"
+  export CAMSONAR_BUILD_DIR CAMSONAR_CMAKE_ARGS
+  # Stop at the first report, with a stack, and count leaks too.
+  ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1"
+  UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  export ASAN_OPTIONS UBSAN_OPTIONS
+fi
 sh scripts/build.sh
-cd "${CAMSONAR_BUILD_DIR:-build}"
-# A hung test fails after CAMSONAR_TEST_TIMEOUT seconds (default 600) instead of blocking CI.
-ctest --output-on-failure --timeout "${CAMSONAR_TEST_TIMEOUT:-600}" -j"${CAMSONAR_JOBS:-$(nproc)}"
+(
+  cd "${CAMSONAR_BUILD_DIR:-build}"
+  # A hung test fails after CAMSONAR_TEST_TIMEOUT seconds (default 600) instead of blocking CI.
+  ctest --output-on-failure --timeout "${CAMSONAR_TEST_TIMEOUT:-600}" -j"${CAMSONAR_JOBS:-$(nproc)}"
+)
+if [ "$FUZZ" -eq 1 ]; then
+  sh scripts/fuzz.sh 60
+fi

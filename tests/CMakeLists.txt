@@ -32,5 +32,5 @@ add_test(NAME Layers.IncludesFollowTheFlow
 # find_package(camsonar) from an out-of-tree project against a staging install.
 add_test(NAME Install.ConsumerBuildsAgainstTheInstalledPackage
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-                 -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer-test -P
+                 -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer-test -DSANITIZE=${CAMSONAR_SANITIZE} -P
                  ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
