@@ -19,6 +19,12 @@ if(CAMSONAR_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(CAMSONAR_SANITIZE OR CAMSONAR_FUZZ)
+  # Eigen assumes malloc is not 16-byte aligned under AddressSanitizer and then frees with its
+  # own offset; Debian's Ceres, built without it, hands us matrices from plain malloc. Both sides
+  # must agree: glibc's (and ASan's) malloc is 16-byte aligned on x86-64.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
 if(CAMSONAR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer -g -O1)
@@ -26,7 +32,8 @@ if(CAMSONAR_SANITIZE)
 endif()
 include(GNUInstallDirs)
 
-option(CAMSONAR_BUILD_TESTS "Build the GoogleTest suite and benchmarks" ON)
+option(CAMSONAR_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CAMSONAR_BUILD_BENCHMARKS "Build the Google Benchmark programs (tests/bench)" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio tracking objdetect)

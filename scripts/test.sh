@@ -17,12 +17,16 @@ done
 sh scripts/install-deps.sh
 if [ "$SANITIZE" -eq 1 ]; then
   CAMSONAR_BUILD_DIR="${CAMSONAR_BUILD_DIR:-build-asan}"
-  CAMSONAR_CMAKE_ARGS="-DCAMSONAR_SANITIZE=ON"
+  # Benchmarks are not run here: they are timed on the normal build.
+  CAMSONAR_CMAKE_ARGS="-DCAMSONAR_SANITIZE=ON -DCAMSONAR_BUILD_BENCHMARKS=OFF"
   export CAMSONAR_BUILD_DIR CAMSONAR_CMAKE_ARGS
   # Stop at the first report, with a stack, and count leaks too.
   ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1"
   UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-  export ASAN_OPTIONS UBSAN_OPTIONS
+  # OpenCV's gPhoto2 camera backend, probed on every video open, leaks libgphoto2's USB device
+  # lists (not ours, and no camera here): it is switched off for these runs.
+  OPENCV_VIDEOIO_PRIORITY_GPHOTO2=0
+  export ASAN_OPTIONS UBSAN_OPTIONS OPENCV_VIDEOIO_PRIORITY_GPHOTO2
 fi
 sh scripts/build.sh
 (
