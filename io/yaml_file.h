@@ -26,36 +26,69 @@ constexpr int kMaxYamlDepth = 64;
 constexpr size_t kMaxYamlIndent = 256;
 constexpr std::uintmax_t kMaxYamlBytes = std::uintmax_t{64} << 20;
 
-// The first line (1-based) nested or indented beyond the limits, or 0.
-inline int YamlTooDeep(const std::string& text) {
-  int depth = 0, line = 1;
-  size_t column = 0;
-  bool indent = true, comment = false;
+// What is wrong with the text's shape before OpenCV parses it, and on which line (1-based; 0:
+// nothing). Nesting beyond the limits overflows OpenCV's recursive parser; and its parser
+// loops forever on block indentation that matches no enclosing level (found by tests/fuzz:
+// "%YAML:1.0\n  s: 5\n.0e-\n", a first entry indented and a later one not), so the block
+// structure is checked here: the first entry starts in column 1, and a line that does not go
+// deeper returns to the indentation of a level still open. Lines inside flow collections
+// ([...], {...}) and quoted strings, comments and blank lines are not block structure.
+struct YamlShapeProblem {
+  int line = 0;
+  std::string what;
+};
+inline YamlShapeProblem YamlShape(const std::string& text) {
+  int depth = 0, line = 0;
   char quote = 0;
-  for (char c : text) {
-    if (c == '\n') {
-      ++line;
-      column = 0;
-      indent = true;
-      comment = false;
-      continue;
+  std::vector<size_t> levels;  // indentation of each open block level
+  bool seen_entry = false;
+  size_t pos = 0;
+  while (pos <= text.size()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    ++line;
+    const std::string l = text.substr(pos, end - pos);
+    pos = end + 1;
+    size_t indent = 0;
+    while (indent < l.size() && l[indent] == ' ') ++indent;
+    if (indent > kMaxYamlIndent) return {line, "indented more than 256 columns"};
+    const std::string rest = l.substr(indent);
+    const bool outside = depth == 0 && quote == 0;
+    bool entry = outside && !rest.empty() && rest[0] != '#' && rest[0] != '\r';
+    if (entry && !seen_entry && (rest[0] == '%' || rest.rfind("---", 0) == 0)) entry = false;
+    if (entry) {
+      if (!seen_entry) {
+        if (indent != 0) return {line, "the first entry must start in column 1"};
+        levels.assign(1, 0);
+        seen_entry = true;
+      } else if (indent > levels.back()) {
+        levels.push_back(indent);
+      } else {
+        while (levels.back() > indent && levels.size() > 1) levels.pop_back();
+        if (levels.back() != indent) return {line, "indentation matches no enclosing level"};
+      }
     }
-    if (indent && c == ' ' && ++column > kMaxYamlIndent) return line;
-    if (c != ' ') indent = false;
-    if (comment) continue;
-    if (quote) {
-      if (c == quote) quote = 0;
-    } else if (c == '"' || c == '\'') {
-      quote = c;
-    } else if (c == '#') {
-      comment = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > kMaxYamlDepth) return line;
-    } else if ((c == ']' || c == '}') && depth > 0) {
-      --depth;
+    for (size_t i = 0; i < rest.size(); ++i) {
+      const char c = rest[i];
+      if (quote) {
+        if (quote == '"' && c == '\\')
+          ++i;  // an escaped character
+        else if (c == quote)
+          quote = 0;
+      } else if (c == '"' || c == '\'') {
+        quote = c;
+      } else if (c == '#') {
+        break;  // a comment, to the end of the line
+      } else if (c == '[' || c == '{') {
+        if (++depth > kMaxYamlDepth) return {line, "nested deeper than 64 levels"};
+      } else if ((c == ']' || c == '}') && depth > 0) {
+        --depth;
+      }
     }
+    if (levels.size() > static_cast<size_t>(kMaxYamlDepth))
+      return {line, "nested deeper than 64 levels"};
   }
-  return 0;
+  return {};
 }
 
 // A key repeated in one mapping (OpenCV keeps both and reads the first), anywhere below `n`.
@@ -84,8 +117,8 @@ inline cv::FileStorage OpenYaml(const std::string& path, const std::string& what
   std::ifstream in(path, std::ios::binary);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (!in && !in.eof()) throw InputError(path, 0, "cannot read " + what);
-  if (const int line = YamlTooDeep(text))
-    throw InputError(path, line, "nested or indented too deeply (at most 64 levels)");
+  if (const YamlShapeProblem p = YamlShape(text); p.line > 0)
+    throw InputError(path, p.line, "not YAML camsonar reads: " + p.what);
   if (text.find('\0') != std::string::npos) throw InputError(path, 0, "holds a NUL byte: not YAML");
   cv::FileStorage storage;
   try {
@@ -95,6 +128,10 @@ inline cv::FileStorage OpenYaml(const std::string& path, const std::string& what
     }
   } catch (const cv::Exception& e) {
     throw InputError(path, 0, "not valid YAML: " + e.msg);
+  } catch (const std::exception& e) {
+    // OpenCV's parser lets some of its own failures out as std::length_error and the like
+    // (found by tests/fuzz: "%YAML:1.\n   t:0\n   :").
+    throw InputError(path, 0, std::string("not valid YAML (") + e.what() + ")");
   }
   if (!storage.root().isMap()) throw InputError(path, 0, "must be a YAML mapping at its top level");
   RejectDuplicateKeys(storage.root(), path, "");

@@ -303,9 +303,16 @@ TEST_F(BadRun, ImagePatternIsNotAFormatString) {
 TEST_F(BadRun, HostileYaml) {
   WriteText(F("run.yaml"), "%YAML:1.0\nformat_version: 1\ncamera: " + std::string(100000, '[') +
                                std::string(100000, ']') + "\n");
-  ExpectBad(D(), "run.yaml", 3, "nested or indented too deeply");
+  ExpectBad(D(), "run.yaml", 3, "nested deeper than 64 levels");
   WriteText(F("run.yaml"), "%YAML:1.0\nformat_version: 1\n" + std::string(100000, ' ') + "a: 1\n");
-  ExpectBad(D(), "run.yaml", 3, "nested or indented too deeply");
+  ExpectBad(D(), "run.yaml", 3, "indented more than 256 columns");
+  // Found by the fuzzer (tests/fuzz): OpenCV's parser loops forever on these.
+  WriteText(F("run.yaml"), "%YAML:1.0\n  s:5\n.0e-\n\n");
+  ExpectBad(D(), "run.yaml", 2, "the first entry must start in column 1");
+  WriteText(F("run.yaml"), "%YAML:1.\n -o\nF: -\nQ");
+  ExpectBad(D(), "run.yaml", 2, "the first entry must start in column 1");
+  WriteText(F("run.yaml"), "%YAML:1.0\na:\n    b: 1\n  c: 2\n");
+  ExpectBad(D(), "run.yaml", 4, "indentation matches no enclosing level");
   WriteValidRun(D());
   std::string text = ReadText(F("run.yaml"));
   WriteText(F("run.yaml"), text + "format_version: 1\n");
@@ -320,6 +327,10 @@ TEST_F(BadRun, HostileYaml) {
   ExpectBad(D(), "run.yaml", 0, "field 'camera': expected a map");
   WriteText(F("run.yaml"), "%YAML:1.0\n- 1\n- 2\n");
   ExpectBad(D(), "run.yaml", 0, "mapping at its top level");
+  // Found by the fuzzer (tests/fuzz): OpenCV's parser threw std::length_error past every catch
+  // (OpenYaml now also catches it); the shape check refuses this one before parsing.
+  WriteText(F("run.yaml"), "%YAML:1.\n   t:0\n   :");
+  ExpectBad(D(), "run.yaml", 2, "the first entry must start in column 1");
   WriteValidRun(D());
   std::filesystem::remove(F("run.yaml"));
   ASSERT_EQ(mkfifo(F("run.yaml").c_str(), 0600), 0);
