@@ -35,8 +35,8 @@ const std::string& Dir() {
 
 std::string Write(const std::string& name, const uint8_t* data, size_t size) {
   const std::string path = Dir() + "/" + name;
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(data),
-                                              static_cast<std::streamsize>(size));
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return path;
 }
 
