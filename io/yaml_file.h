@@ -55,6 +55,13 @@ inline YamlShapeProblem YamlShape(const std::string& text) {
     const std::string rest = l.substr(indent);
     const bool outside = depth == 0 && quote == 0;
     bool entry = outside && !rest.empty() && rest[0] != '#' && rest[0] != '\r';
+    // Also found by tests/fuzz to hang the parser ("---d:]\n: --\nF"): a document marker with
+    // more on its line, and an entry without a key.
+    if (entry && rest.rfind("---", 0) == 0 &&
+        rest.find_first_not_of(" \r", 3) != std::string::npos &&
+        rest[rest.find_first_not_of(" \r", 3)] != '#')
+      return {line, "a line starting with --- must hold the document marker alone"};
+    if (entry && rest[0] == ':') return {line, "an entry without a key"};
     if (entry && !seen_entry && (rest[0] == '%' || rest.rfind("---", 0) == 0)) entry = false;
     if (entry) {
       if (!seen_entry) {

@@ -313,6 +313,10 @@ TEST_F(BadRun, HostileYaml) {
   ExpectBad(D(), "run.yaml", 2, "the first entry must start in column 1");
   WriteText(F("run.yaml"), "%YAML:1.0\na:\n    b: 1\n  c: 2\n");
   ExpectBad(D(), "run.yaml", 4, "indentation matches no enclosing level");
+  WriteText(F("run.yaml"), "%YAML:1.\n---d:]\n: --\nF");
+  ExpectBad(D(), "run.yaml", 2, "the document marker alone");
+  WriteText(F("run.yaml"), "%YAML:1.0\n---\n: --\nF");
+  ExpectBad(D(), "run.yaml", 3, "an entry without a key");
   WriteValidRun(D());
   std::string text = ReadText(F("run.yaml"));
   WriteText(F("run.yaml"), text + "format_version: 1\n");
