@@ -2,6 +2,7 @@
 // parse error becomes an InputError naming the file.
 #pragma once
 
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -62,7 +63,23 @@ inline YamlShapeProblem YamlShape(const std::string& text) {
         rest[rest.find_first_not_of(" \r", 3)] != '#')
       return {line, "a line starting with --- must hold the document marker alone"};
     if (entry && rest[0] == ':') return {line, "an entry without a key"};
-    if (entry && !seen_entry && (rest[0] == '%' || rest.rfind("---", 0) == 0)) entry = false;
+    if (entry && !seen_entry && rest[0] == '%') {
+      // The directive alone ("%YAML:1.0"): anything after it once opened a flow collection
+      // that hid the rest of the file from these checks and hung the parser (tests/fuzz).
+      size_t k = 5;
+      const bool yaml =
+          rest.rfind("%YAML", 0) == 0 && rest.size() > 5 && (rest[5] == ':' || rest[5] == ' ');
+      if (yaml) {
+        k = 6;
+        while (k < rest.size() &&
+               (std::isdigit(static_cast<unsigned char>(rest[k])) || rest[k] == '.'))
+          ++k;
+      }
+      if (!yaml || rest.find_first_not_of(" \r", k) != std::string::npos)
+        return {line, "a directive line must be %YAML:1.0 alone"};
+      continue;
+    }
+    if (entry && !seen_entry && rest.rfind("---", 0) == 0) entry = false;
     if (entry) {
       if (!seen_entry) {
         if (indent != 0) return {line, "the first entry must start in column 1"};

@@ -313,6 +313,8 @@ TEST_F(BadRun, HostileYaml) {
   ExpectBad(D(), "run.yaml", 2, "the first entry must start in column 1");
   WriteText(F("run.yaml"), "%YAML:1.0\na:\n    b: 1\n  c: 2\n");
   ExpectBad(D(), "run.yaml", 4, "indentation matches no enclosing level");
+  WriteText(F("run.yaml"), "%YAML:1.0vL:1.0libration s[ 128\n    x: 1\n  y: 2\n");
+  ExpectBad(D(), "run.yaml", 1, "a directive line must be %YAML:1.0 alone");
   WriteText(F("run.yaml"), "%YAML:1.\n---d:]\n: --\nF");
   ExpectBad(D(), "run.yaml", 2, "the document marker alone");
   WriteText(F("run.yaml"), "%YAML:1.0\n---\n: --\nF");
