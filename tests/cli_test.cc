@@ -433,10 +433,8 @@ TEST(Cli, EvalTrackerReadsOtbSequences) {
 // tracker, started from the first box without a prior, must still be on the walker 1 and 2 s
 // later. Skipped with a message where the video is not installed.
 TEST(Cli, RealFootageRegression) {
-  std::string video = "/usr/share/doc/opencv-doc/examples/data/vtest.avi";
-  if (const char* env = std::getenv("CAMSONAR_VTEST")) video = env;
-  if (!std::filesystem::exists(video))
-    GTEST_SKIP() << "no " << video << " (apt-get install opencv-doc, or set CAMSONAR_VTEST)";
+  const std::string video = testing::VtestVideo();
+  if (!std::filesystem::exists(video)) GTEST_SKIP() << testing::NoVtestMessage(video);
   TempDir dir;
   std::filesystem::create_directories(dir.File("otb/img"));
   cv::VideoCapture cap(video);

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -33,6 +34,16 @@ inline std::string ReadText(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// PETS 2009 S2L1 as Debian's opencv-doc ships it, or $CAMSONAR_VTEST: the real footage the
+// regression tests use when it is there (they skip with SkipWithoutVtest's message otherwise).
+inline std::string VtestVideo() {
+  if (const char* env = std::getenv("CAMSONAR_VTEST")) return env;
+  return "/usr/share/doc/opencv-doc/examples/data/vtest.avi";
+}
+inline std::string NoVtestMessage(const std::string& video) {
+  return "no " + video + " (apt-get install opencv-doc, or set CAMSONAR_VTEST)";
 }
 
 }  // namespace camsonar::testing

@@ -231,10 +231,8 @@ TEST(Fhog, AViewGivesTheSameFeaturesAsItsCopy) {
 // widths) further left, beyond the one window the search is limited to here: only the people
 // detector's candidate, verified by the filter and by Color Names, can find him.
 TEST(KcfTracker, PeopleDetectorRefindsAWalkerWithoutAPrior) {
-  std::string video = "/usr/share/doc/opencv-doc/examples/data/vtest.avi";
-  if (const char* env = std::getenv("CAMSONAR_VTEST")) video = env;
-  if (!std::filesystem::exists(video))
-    GTEST_SKIP() << "no " << video << " (apt-get install opencv-doc, or set CAMSONAR_VTEST)";
+  const std::string video = testing::VtestVideo();
+  if (!std::filesystem::exists(video)) GTEST_SKIP() << testing::NoVtestMessage(video);
   cv::VideoCapture cap(video);
   ASSERT_TRUE(cap.isOpened());
   std::vector<cv::Mat> frames(11);
