@@ -30,6 +30,24 @@ std::vector<std::string> Split(const std::string& line) {
   return out;
 }
 
+// One line into *line without its '\n'; false at the end of the input. Stops reading at
+// kMaxLineBytes + 1 characters, so a file without newlines is never read into memory whole.
+constexpr size_t kMaxLineBytes = 65536;
+bool ReadLine(std::istream& in, std::string* line) {
+  line->clear();
+  std::streambuf* sb = in.rdbuf();
+  for (;;) {
+    const int c = sb->sbumpc();
+    if (c == std::char_traits<char>::eof()) {
+      in.setstate(std::ios::eofbit);
+      return !line->empty();
+    }
+    if (c == '\n') return true;
+    line->push_back(static_cast<char>(c));
+    if (line->size() > kMaxLineBytes) return true;
+  }
+}
+
 std::string Join(const std::vector<std::string>& v) {
   std::string out;
   for (size_t i = 0; i < v.size(); ++i) out += (i ? "," : "") + v[i];
@@ -38,38 +56,78 @@ std::string Join(const std::vector<std::string>& v) {
 
 }  // namespace
 
-std::vector<CsvRow> ReadCsv(const std::string& path, const std::vector<std::string>& header) {
-  RequireRegularFile(path, "file");
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, "cannot open file");
+struct CsvReader::Impl {
+  std::ifstream in;
   std::string line;
   int line_no = 0;
-  bool have_header = false;
-  std::vector<CsvRow> rows;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.size() > 65536) throw InputError(path, line_no, "line longer than 65536 bytes");
+};
+
+CsvReader::CsvReader(const std::string& path, const std::vector<std::string>& header)
+    : path_(path), header_(header), impl_(new Impl) {
+  try {
+    RequireRegularFile(path, "file");
+    impl_->in.open(path);
+    if (!impl_->in) throw InputError(path, 0, "cannot open file");
+    CsvRow first;
+    bool have_header = false;
+    std::string trimmed;
+    while (ReadLine(impl_->in, &impl_->line)) {
+      ++impl_->line_no;
+      if (impl_->line.size() > kMaxLineBytes)
+        throw InputError(path, impl_->line_no, "line longer than 65536 bytes");
+      if (!impl_->line.empty() && impl_->line.back() == '\r') impl_->line.pop_back();
+      trimmed = Trim(impl_->line);
+      if (trimmed.empty() || trimmed[0] == '#') continue;
+      have_header = true;
+      break;
+    }
+    if (impl_->in.bad()) throw InputError(path, impl_->line_no, "read error");
+    if (!have_header) throw InputError(path, 0, "is empty, expected header '" + Join(header) + "'");
+    if (Split(trimmed) != header) {
+      throw InputError(path, impl_->line_no,
+                       "header is " + Excerpt(trimmed) + ", expected '" + Join(header) + "'");
+    }
+  } catch (...) {
+    delete impl_;
+    throw;
+  }
+}
+
+CsvReader::~CsvReader() { delete impl_; }
+
+std::uintmax_t CsvReader::bytes_read() const {
+  const std::streamoff at = impl_->in.rdbuf()->pubseekoff(0, std::ios::cur, std::ios::in);
+  return at < 0 ? 0 : static_cast<std::uintmax_t>(at);
+}
+
+bool CsvReader::Next(CsvRow* row) {
+  std::string& line = impl_->line;
+  while (ReadLine(impl_->in, &line)) {
+    ++impl_->line_no;
+    if (line.size() > kMaxLineBytes)
+      throw InputError(path_, impl_->line_no, "line longer than 65536 bytes");
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const std::string trimmed = Trim(line);
     if (trimmed.empty() || trimmed[0] == '#') continue;
     std::vector<std::string> fields = Split(trimmed);
-    if (!have_header) {
-      if (fields != header) {
-        throw InputError(path, line_no,
-                         "header is " + Excerpt(trimmed) + ", expected '" + Join(header) + "'");
-      }
-      have_header = true;
-      continue;
-    }
-    if (fields.size() != header.size()) {
-      throw InputError(path, line_no,
+    if (fields.size() != header_.size()) {
+      throw InputError(path_, impl_->line_no,
                        "has " + std::to_string(fields.size()) + " columns, expected " +
-                           std::to_string(header.size()) + " (" + Join(header) + ")");
+                           std::to_string(header_.size()) + " (" + Join(header_) + ")");
     }
-    rows.push_back({line_no, std::move(fields)});
+    row->line = impl_->line_no;
+    row->fields = std::move(fields);
+    return true;
   }
-  if (in.bad()) throw InputError(path, line_no, "read error");
-  if (!have_header) throw InputError(path, 0, "is empty, expected header '" + Join(header) + "'");
+  if (impl_->in.bad()) throw InputError(path_, impl_->line_no, "read error");
+  return false;
+}
+
+std::vector<CsvRow> ReadCsv(const std::string& path, const std::vector<std::string>& header) {
+  CsvReader reader(path, header);
+  std::vector<CsvRow> rows;
+  CsvRow row;
+  while (reader.Next(&row)) rows.push_back(std::move(row));
   return rows;
 }
 

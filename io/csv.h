@@ -2,6 +2,7 @@
 // Readers built on it report the first offending line and never return partial tables.
 #pragma once
 
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -13,9 +14,30 @@ struct CsvRow {
   std::vector<std::string> fields;  // trimmed of surrounding blanks
 };
 
-// Reads `path`, requiring its first line to equal `header` (comma separated). Blank lines and
-// lines starting with '#' are skipped. Throws InputError on a missing file, a wrong header or a
-// row whose column count differs from the header's.
+// Reads `path` row by row, requiring its first line to equal `header` (comma separated). Blank
+// lines and lines starting with '#' are skipped. Throws InputError on a missing file, a wrong
+// header, a line over 64 KiB or a row whose column count differs from the header's. Memory is
+// one line, whatever the file's length: the long-log readers stream through it.
+class CsvReader {
+ public:
+  CsvReader(const std::string& path, const std::vector<std::string>& header);
+  ~CsvReader();
+  CsvReader(const CsvReader&) = delete;
+  CsvReader& operator=(const CsvReader&) = delete;
+  // The next data row into *row; false at the end of the file.
+  bool Next(CsvRow* row);
+  const std::string& path() const { return path_; }
+  // How far into the file reading has come, for progress.
+  std::uintmax_t bytes_read() const;
+
+ private:
+  std::string path_;
+  std::vector<std::string> header_;
+  struct Impl;
+  Impl* impl_;
+};
+
+// Every row of `path` at once (CsvReader's checks).
 std::vector<CsvRow> ReadCsv(const std::string& path, const std::vector<std::string>& header);
 
 // Parses one field as a finite double. With `allow_missing`, an empty field or "nan" (any case)

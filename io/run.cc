@@ -290,34 +290,46 @@ std::vector<SonarReading> ReadSonarCsv(const std::string& path) {
   return out;
 }
 
-std::vector<TruthSample> ReadTruthCsv(const std::string& path) {
-  std::vector<TruthSample> out;
-  for (const CsvRow& row : ReadCsv(path, kTruthHeader)) {
-    TruthSample s;
-    s.t = ParseCsvTime(path, row, 0, kTruthHeader);
-    if (s.t < 0) throw InputError(path, row.line, "column 1 (t): time is negative");
-    if (!out.empty()) RequireIncreasing(path, row.line, s.t, out.back().t, "time");
-    for (int i = 0; i < 3; ++i) {
-      s.position(i) = ParseCsvNumber(path, row, i + 1, kTruthHeader);
-      if (std::abs(s.position(i)) > kMaxPositionM) {
-        throw InputError(path, row.line,
-                         "column " + std::to_string(i + 2) + " (" + kTruthHeader[i + 1] +
-                             "): position beyond " + std::to_string(kMaxPositionM) + " m");
-      }
+TruthCsvReader::TruthCsvReader(const std::string& path) : csv_(path, kTruthHeader) {}
+
+bool TruthCsvReader::Next(TruthSample* out) {
+  if (!csv_.Next(&row_)) return false;
+  const std::string& path = csv_.path();
+  const CsvRow& row = row_;
+  TruthSample s;
+  s.t = ParseCsvTime(path, row, 0, kTruthHeader);
+  if (s.t < 0) throw InputError(path, row.line, "column 1 (t): time is negative");
+  if (have_previous_) RequireIncreasing(path, row.line, s.t, previous_t_, "time");
+  for (int i = 0; i < 3; ++i) {
+    s.position(i) = ParseCsvNumber(path, row, i + 1, kTruthHeader);
+    if (std::abs(s.position(i)) > kMaxPositionM) {
+      throw InputError(path, row.line,
+                       "column " + std::to_string(i + 2) + " (" + kTruthHeader[i + 1] +
+                           "): position beyond " + std::to_string(kMaxPositionM) + " m");
     }
-    s.box.u = ParseCsvNumber(path, row, 4, kTruthHeader, true);
-    s.box.v = ParseCsvNumber(path, row, 5, kTruthHeader, true);
-    s.box.w = ParseCsvNumber(path, row, 6, kTruthHeader, true);
-    s.box.h = ParseCsvNumber(path, row, 7, kTruthHeader, true);
-    if (s.box.w < 0 || s.box.h < 0) {
-      throw InputError(path, row.line, "box width and height must not be negative");
-    }
-    s.visible = ParseCsvNumber(path, row, 8, kTruthHeader);
-    if (s.visible < 0 || s.visible > 1) {
-      throw InputError(path, row.line, "column 9 (visible): must be a fraction in [0, 1]");
-    }
-    out.push_back(s);
   }
+  s.box.u = ParseCsvNumber(path, row, 4, kTruthHeader, true);
+  s.box.v = ParseCsvNumber(path, row, 5, kTruthHeader, true);
+  s.box.w = ParseCsvNumber(path, row, 6, kTruthHeader, true);
+  s.box.h = ParseCsvNumber(path, row, 7, kTruthHeader, true);
+  if (s.box.w < 0 || s.box.h < 0) {
+    throw InputError(path, row.line, "box width and height must not be negative");
+  }
+  s.visible = ParseCsvNumber(path, row, 8, kTruthHeader);
+  if (s.visible < 0 || s.visible > 1) {
+    throw InputError(path, row.line, "column 9 (visible): must be a fraction in [0, 1]");
+  }
+  have_previous_ = true;
+  previous_t_ = s.t;
+  *out = s;
+  return true;
+}
+
+std::vector<TruthSample> ReadTruthCsv(const std::string& path) {
+  TruthCsvReader reader(path);
+  std::vector<TruthSample> out;
+  TruthSample s;
+  while (reader.Next(&s)) out.push_back(s);
   return out;
 }
 

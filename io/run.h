@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "io/csv.h"
 #include "io/measurement_log.h"
 #include "models/box_model.h"
 #include "models/camera_model.h"
@@ -71,6 +72,19 @@ void WriteRunConfig(const RunConfig& config, const std::string& yaml_path);
 std::vector<FrameStamp> ReadFramesCsv(const std::string& path);
 std::vector<SonarReading> ReadSonarCsv(const std::string& path);
 std::vector<TruthSample> ReadTruthCsv(const std::string& path);
+// truth.csv row by row, with ReadTruthCsv's checks: memory is one row.
+class TruthCsvReader {
+ public:
+  explicit TruthCsvReader(const std::string& path);
+  bool Next(TruthSample* s);  // false at the end of the file
+  const std::string& path() const { return csv_.path(); }
+
+ private:
+  CsvReader csv_;
+  CsvRow row_;
+  bool have_previous_ = false;
+  double previous_t_ = 0;
+};
 void WriteFramesCsv(const std::vector<FrameStamp>& frames, const std::string& path);
 void WriteSonarCsv(const std::vector<SonarReading>& readings, const std::string& path);
 void WriteTruthCsv(const std::vector<TruthSample>& truth, const std::string& path);
