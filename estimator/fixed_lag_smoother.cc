@@ -12,6 +12,7 @@ TrajectorySolveOptions FixedLagSmoother::FastSolveOptions() {
   o.max_iterations = 2;  // warm-started from the previous window: nearly converged after one step
   o.function_tolerance = 1e-12;
   o.sparse = true;
+  o.solver = TrajectorySolver::kChain;  // a Ceres solve per step costs more than the step's budget
   return o;
 }
 
@@ -73,11 +74,11 @@ void FixedLagSmoother::Add(const Measurement& m) {
   } else {
     ++counts_.gated;
   }
-  SolveTrajectory(&window_, prior_, motion, sensors_, solve_);
   // One linearisation at the solution gives every marginal: the newest state's for the real-time
   // output, the oldest's for the lagged output.
-  std::vector<StateMatrix> cov =
-      MarginalCovariances(LineariseTrajectory(window_, prior_, motion, sensors_, solve_));
+  ChainInformation at_solution;
+  SolveTrajectory(&window_, prior_, motion, sensors_, solve_, &at_solution);
+  std::vector<StateMatrix> cov = MarginalCovariances(at_solution);
   head_t_ = window_.back().t;
   head_P_ = cov.back();
   have_head_ = true;

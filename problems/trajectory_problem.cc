@@ -1,5 +1,7 @@
 #include "problems/trajectory_problem.h"
 
+#include <Eigen/Cholesky>
+#include <algorithm>
 #include <memory>
 
 #include "problems/motion_residuals.h"
@@ -23,12 +25,90 @@ std::unique_ptr<ceres::LossFunction> MakeLoss(const TrajectorySolveOptions& opti
   return nullptr;
 }
 
+namespace {
+
+// Solves H dx = -g for the block-tridiagonal H of `info` by block elimination (the block Thomas
+// algorithm, each pivot factored by Cholesky). False when a pivot is not positive definite.
+bool SolveChainNormalEquations(const ChainInformation& info, std::vector<StateVector>* dx) {
+  const size_t n = info.diag.size();
+  std::vector<Eigen::LLT<StateMatrix>> pivot(n);
+  std::vector<StateVector> y(n);
+  for (size_t k = 0; k < n; ++k) {
+    StateMatrix D = info.diag[k];
+    y[k] = info.gradient[k];
+    if (k > 0) {
+      const StateMatrix& U = info.upper[k - 1];
+      D -= U.transpose() * pivot[k - 1].solve(U);
+      y[k] -= U.transpose() * pivot[k - 1].solve(y[k - 1]);
+    }
+    pivot[k].compute(0.5 * (D + D.transpose()));
+    if (pivot[k].info() != Eigen::Success) return false;
+  }
+  dx->resize(n);
+  for (size_t k = n; k-- > 0;) {
+    StateVector rhs = y[k];
+    if (k + 1 < n) rhs += info.upper[k] * (*dx)[k + 1];
+    (*dx)[k] = -pivot[k].solve(rhs);
+  }
+  return true;
+}
+
+// Gauss-Newton on the chain, from the states' current values: each iteration one linearisation
+// and one block-tridiagonal solve; a step that raises the cost is halved (up to 8 times) and
+// the solve stops there if none lowers it.
+TrajectorySolveSummary SolveChain(std::vector<TrajectoryState>* states, const GaussianPrior& prior,
+                                  const MotionSpec& motion, const SensorSuite& sensors,
+                                  const TrajectorySolveOptions& options,
+                                  ChainInformation* at_solution) {
+  TrajectorySolveSummary out;
+  std::vector<TrajectoryState>& s = *states;
+  ChainInformation info = LineariseTrajectory(s, prior, motion, sensors, options);
+  std::vector<StateVector> dx;
+  std::vector<StateVector> start(s.size());
+  for (int it = 0; it < options.max_iterations; ++it) {
+    if (!SolveChainNormalEquations(info, &dx)) break;
+    for (size_t k = 0; k < s.size(); ++k) start[k] = s[k].x;
+    bool accepted = false;
+    double scale = 1.0;
+    for (int tries = 0; tries < 9 && !accepted; ++tries, scale *= 0.5) {
+      for (size_t k = 0; k < s.size(); ++k) s[k].x = start[k] + scale * dx[k];
+      ChainInformation next = LineariseTrajectory(s, prior, motion, sensors, options);
+      if (next.cost <= info.cost) {
+        const double decrease = info.cost - next.cost;
+        info = std::move(next);
+        accepted = true;
+        ++out.iterations;
+        if (decrease <= options.function_tolerance * std::max(info.cost, 1e-300)) {
+          out.converged = true;
+        }
+      }
+    }
+    if (!accepted) {
+      for (size_t k = 0; k < s.size(); ++k) s[k].x = start[k];
+      out.converged = true;  // no step lowers the cost: at the minimum to rounding
+      break;
+    }
+    if (out.converged) break;
+  }
+  out.final_cost = info.cost;
+  if (at_solution) *at_solution = std::move(info);
+  return out;
+}
+
+}  // namespace
+
 TrajectorySolveSummary SolveTrajectory(std::vector<TrajectoryState>* states,
                                        const GaussianPrior& prior, const MotionSpec& motion,
                                        const SensorSuite& sensors,
-                                       const TrajectorySolveOptions& options) {
+                                       const TrajectorySolveOptions& options,
+                                       ChainInformation* at_solution) {
   TrajectorySolveSummary out;
-  if (states->empty()) return out;
+  if (states->empty()) {
+    if (at_solution) *at_solution = LineariseTrajectory(*states, prior, motion, sensors, options);
+    return out;
+  }
+  if (options.solver == TrajectorySolver::kChain)
+    return SolveChain(states, prior, motion, sensors, options, at_solution);
   const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options);
   ceres::Problem::Options po;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -64,6 +144,7 @@ TrajectorySolveSummary SolveTrajectory(std::vector<TrajectoryState>* states,
   out.iterations = static_cast<int>(summary.iterations.size());
   out.converged = summary.termination_type == ceres::CONVERGENCE;
   out.final_cost = summary.final_cost;
+  if (at_solution) *at_solution = LineariseTrajectory(s, prior, motion, sensors, options);
   return out;
 }
 
@@ -82,8 +163,10 @@ ChainInformation LineariseTrajectory(const std::vector<TrajectoryState>& s,
   if (n == 0) return info;
   {  // prior: J = U, r = U (x - mean)
     const StateMatrix& U = prior.sqrt_information;
+    const StateVector r = U * (s[0].x - prior.mean);
     info.diag[0] += U.transpose() * U;
-    info.gradient[0] += U.transpose() * (U * (s[0].x - prior.mean));
+    info.gradient[0] += U.transpose() * r;
+    info.cost += 0.5 * r.squaredNorm();
   }
   for (size_t k = 0; k < n; ++k) {
     for (const Measurement& m : s[k].measurements) {
@@ -93,10 +176,14 @@ ChainInformation LineariseTrajectory(const std::vector<TrajectoryState>& s,
       if (!sensors.For(m.sensor).Predict(s[k].x.head<3>(), &h, &H)) continue;
       const Eigen::Matrix2d Rinv = m.covariance.inverse();
       double weight = 1.0;  // rho'(s), s = r^T r = (z - h)^T R^-1 (z - h)
+      const double sq = (m.z - h).dot(Rinv * (m.z - h));
       if (loss) {
         double rho[3];
-        loss->Evaluate((m.z - h).dot(Rinv * (m.z - h)), rho);
+        loss->Evaluate(sq, rho);
         weight = rho[1];
+        info.cost += 0.5 * rho[0];
+      } else {
+        info.cost += 0.5 * sq;
       }
       info.diag[k].topLeftCorner<3, 3>() += weight * (H.transpose() * Rinv * H);
       info.gradient[k].head<3>() -= weight * (H.transpose() * Rinv * (m.z - h));
@@ -113,6 +200,7 @@ ChainInformation LineariseTrajectory(const std::vector<TrajectoryState>& s,
       info.upper[k] -= F.transpose() * Qinv;
       info.gradient[k] -= F.transpose() * (Qinv * e);
       info.gradient[k + 1] += Qinv * e;
+      info.cost += 0.5 * e.dot(Qinv * e);
     }
   }
   return info;

@@ -38,7 +38,25 @@ inline const EnumNames<RobustLoss>& RobustLossNames() {
 }
 inline const char* RobustLossName(RobustLoss l) { return NameOf(RobustLossNames(), l); }
 
+// How the normal equations are solved. Ceres builds the problem from the residual functors of
+// problems/ and runs Levenberg-Marquardt with sparse Cholesky. Chain runs Gauss-Newton on the
+// same factors linearised by LineariseTrajectory (the models' own Jacobians, the same robust
+// weighting), solving the block-tridiagonal system by block elimination with a backtracking
+// step: no problem to build, no symbolic analysis, so a step of the fixed-lag smoother's
+// 60-state window costs a fraction of a Ceres solve (docs/estimators.md). Both minimise the
+// same cost; tests/trajectory_problem_test.cc holds them to the same solution.
+enum class TrajectorySolver { kCeres, kChain };
+inline const EnumNames<TrajectorySolver>& TrajectorySolverNames() {
+  static const EnumNames<TrajectorySolver> names = {{"ceres", TrajectorySolver::kCeres},
+                                                    {"chain", TrajectorySolver::kChain}};
+  return names;
+}
+inline const char* TrajectorySolverName(TrajectorySolver s) {
+  return NameOf(TrajectorySolverNames(), s);
+}
+
 struct TrajectorySolveOptions {
+  TrajectorySolver solver = TrajectorySolver::kCeres;
   RobustLoss loss = RobustLoss::kNone;
   double loss_scale = 2.0;  // in whitened units (sigmas)
   int max_iterations = 20;
@@ -55,11 +73,14 @@ struct TrajectorySolveSummary {
 // The measurement residuals' loss of `options` (null for kNone).
 std::unique_ptr<ceres::LossFunction> MakeLoss(const TrajectorySolveOptions& options);
 
-// Refines the states' x in place, from their current values.
+struct ChainInformation;
+// Refines the states' x in place, from their current values. With `at_solution`, also the
+// linearisation at the returned states (the chain solver has it already).
 TrajectorySolveSummary SolveTrajectory(std::vector<TrajectoryState>* states,
                                        const GaussianPrior& prior, const MotionSpec& motion,
                                        const SensorSuite& sensors,
-                                       const TrajectorySolveOptions& options);
+                                       const TrajectorySolveOptions& options,
+                                       ChainInformation* at_solution = nullptr);
 
 // The Gauss-Newton information H = J^T J of all factors at the states' x, by blocks:
 // diag[k] = H_kk, upper[k] = H_{k,k+1}; gradient[k] = (J^T r)_k.
@@ -67,6 +88,7 @@ struct ChainInformation {
   std::vector<StateMatrix> diag, upper;
   std::vector<StateVector> gradient;
   std::vector<StateMatrix> forward_motion;  // the part of diag[k] from the factor (k, k+1)
+  double cost = 0;  // 1/2 the sum of squared whitened residuals (robustified), as Ceres's
 };
 // With a robust loss (as SolveTrajectory applies it to the measurement residuals), each
 // measurement's factor is weighted by rho'(|r|^2), the iteratively-reweighted form: the gradient

@@ -117,7 +117,8 @@ Chain MakeChain(const SensorSuite& sensors) {
 
 // Ceres's gradient and Jacobian of the same cost SolveTrajectory builds.
 void CeresLinearisation(Chain* c, const SensorSuite& sensors, const TrajectorySolveOptions& o,
-                        Eigen::VectorXd* gradient, Eigen::MatrixXd* jtj) {
+                        Eigen::VectorXd* gradient, Eigen::MatrixXd* jtj,
+                        double* cost_out = nullptr) {
   const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(o);
   ceres::Problem::Options po;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -143,6 +144,7 @@ void CeresLinearisation(Chain* c, const SensorSuite& sensors, const TrajectorySo
   for (int r = 0; r < J.num_rows; ++r)
     for (int i = J.rows[r]; i < J.rows[r + 1]; ++i) dense(r, J.cols[i]) = J.values[i];
   *jtj = dense.transpose() * dense;
+  if (cost_out) *cost_out = cost;
 }
 
 // Huber's rho'' is zero, so Ceres's corrected Jacobian is exactly sqrt(rho') J: gradient and
@@ -155,8 +157,10 @@ TEST(Linearisation, MatchesCeresOnTheRobustCost) {
     Chain c = MakeChain(sensors);
     Eigen::VectorXd g;
     Eigen::MatrixXd jtj;
-    CeresLinearisation(&c, sensors, o, &g, &jtj);
+    double cost = 0;
+    CeresLinearisation(&c, sensors, o, &g, &jtj, &cost);
     const ChainInformation info = LineariseTrajectory(c.states, c.prior, c.motion, sensors, o);
+    EXPECT_NEAR(info.cost, cost, 1e-9 * cost);
     for (size_t k = 0; k < c.states.size(); ++k) {
       EXPECT_NEAR((info.gradient[k] - g.segment<3>(3 * k)).norm(), 0, 1e-8 * (1 + g.norm()));
       EXPECT_NEAR((info.diag[k] - jtj.block<3, 3>(3 * k, 3 * k)).norm(), 0, 1e-6 * jtj.norm());
@@ -185,6 +189,50 @@ TEST(Linearisation, GradientVanishesAtTheRobustSolution) {
   const auto cov_robust = MarginalCovariances(robust);
   const auto cov_gaussian = MarginalCovariances(gaussian);
   EXPECT_GT(cov_robust[3].trace(), 1.05 * cov_gaussian[3].trace());
+}
+
+// The chain solver (Gauss-Newton on the block-tridiagonal system) and Ceres minimise the same
+// cost: from the same start, with and without a robust loss (the outlier in the chain), they
+// reach the same states and the same cost.
+TEST(ChainSolver, ReachesTheSolutionCeresReaches) {
+  const SensorSuite sensors = SensorSuite::FromModels(TestCamera(), TestArray());
+  for (RobustLoss l : {RobustLoss::kNone, RobustLoss::kHuber, RobustLoss::kCauchy}) {
+    TrajectorySolveOptions o;
+    o.loss = l;
+    o.max_iterations = 100;
+    o.function_tolerance = 1e-15;
+    Chain a = MakeChain(sensors), b = a;
+    const TrajectorySolveSummary ceres = SolveTrajectory(&a.states, a.prior, a.motion, sensors, o);
+    o.solver = TrajectorySolver::kChain;
+    ChainInformation at;
+    const TrajectorySolveSummary chain =
+        SolveTrajectory(&b.states, b.prior, b.motion, sensors, o, &at);
+    EXPECT_TRUE(chain.converged) << RobustLossName(l);
+    EXPECT_NEAR(chain.final_cost, ceres.final_cost, 1e-9 * ceres.final_cost) << RobustLossName(l);
+    EXPECT_NEAR(at.cost, chain.final_cost, 1e-12 * chain.final_cost);
+    for (size_t k = 0; k < a.states.size(); ++k)
+      EXPECT_LT((a.states[k].x - b.states[k].x).norm(), 1e-6) << RobustLossName(l) << " " << k;
+  }
+}
+
+// Started far off (1 m in depth for the camera's nonlinear model), the backtracking step still
+// lowers the cost every iteration and ends where Ceres does.
+TEST(ChainSolver, ConvergesFromAFarStart) {
+  const SensorSuite sensors = SensorSuite::FromModels(TestCamera(), TestArray());
+  TrajectorySolveOptions o;
+  o.max_iterations = 100;
+  o.function_tolerance = 1e-15;
+  Chain a = MakeChain(sensors);
+  for (TrajectoryState& s : a.states) s.x(0) += 1.0;
+  Chain b = a;
+  const TrajectorySolveSummary ceres = SolveTrajectory(&a.states, a.prior, a.motion, sensors, o);
+  o.solver = TrajectorySolver::kChain;
+  const double start_cost = LineariseTrajectory(b.states, b.prior, b.motion, sensors, o).cost;
+  const TrajectorySolveSummary chain = SolveTrajectory(&b.states, b.prior, b.motion, sensors, o);
+  EXPECT_GT(start_cost, 20 * chain.final_cost);
+  EXPECT_NEAR(chain.final_cost, ceres.final_cost, 1e-9 * ceres.final_cost);
+  for (size_t k = 0; k < a.states.size(); ++k)
+    EXPECT_LT((a.states[k].x - b.states[k].x).norm(), 1e-6) << k;
 }
 
 }  // namespace

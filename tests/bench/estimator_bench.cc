@@ -59,13 +59,17 @@ void BM_EkfUpdates(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * p.log.size());
 }
 
+// Arg 0: the chain solver (the default), 1: Ceres, its reference, in the same run.
 void BM_FixedLagStep(benchmark::State& state) {
   const Problem& p = Log(10);
   const SensorSuite sensors = SensorSuite::FromModels(p.config.camera, p.config.sonar);
+  TrajectorySolveOptions solve = FixedLagSmoother::FastSolveOptions();
+  solve.solver = state.range(0) == 0 ? TrajectorySolver::kChain : TrajectorySolver::kCeres;
+  state.SetLabel(TrajectorySolverName(solve.solver));
   std::vector<double> t;
   size_t max_window = 0;
   for (auto _ : state) {
-    FixedLagSmoother fl(sensors, Options(p.config), 2.0);
+    FixedLagSmoother fl(sensors, Options(p.config), 2.0, solve);
     fl.on_head = [](const StateEstimate&) {};  // streamed, not stored: memory stays bounded
     fl.on_lagged = [](const StateEstimate&) {};
     for (const Measurement& m : p.log) fl.Add(m);
@@ -98,7 +102,7 @@ void BM_Batch(benchmark::State& state) {
 }
 
 BENCHMARK(BM_EkfUpdates)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_FixedLagStep)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_FixedLagStep)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_Batch)->Arg(6)->Arg(30)->Arg(60)->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
