@@ -68,6 +68,36 @@ void Ekf::Add(const Measurement& m) {
       Apply(&steps_[j], steps_[j - 1].x, steps_[j - 1].P, steps_[j - 1].t);
     }
   }
+  if (on_final) ReleaseFinalSteps();
+}
+
+void Ekf::ReleaseFinalSteps() {
+  // A step older than the newest by more than the history is final: PlaceInTime refuses any
+  // measurement before it. The newest final step stays as the predecessor a late measurement
+  // is re-applied from; the ones before it are dropped in batches (erasing from the front of
+  // a vector is linear).
+  const double horizon = steps_.back().t - options_.history_s;
+  while (finalised_ < steps_.size() && steps_[finalised_].t < horizon) {
+    const Step& s = steps_[finalised_++];
+    on_final({s.t, s.x, s.P});
+  }
+  if (finalised_ > 256) {
+    const size_t drop = finalised_ - 1;
+    for (size_t i = 0; i < drop; ++i) {
+      dropped_gated_ += steps_[i].gated;
+      dropped_fused_ += static_cast<long>(steps_[i].measurements.size()) - steps_[i].gated;
+    }
+    steps_.erase(steps_.begin(), steps_.begin() + static_cast<std::ptrdiff_t>(drop));
+    finalised_ = 1;
+  }
+}
+
+void Ekf::Finish() {
+  if (!on_final) return;
+  for (; finalised_ < steps_.size(); ++finalised_) {
+    const Step& s = steps_[finalised_];
+    on_final({s.t, s.x, s.P});
+  }
 }
 
 std::vector<StateEstimate> Ekf::Filtered() const {
@@ -79,6 +109,8 @@ std::vector<StateEstimate> Ekf::Filtered() const {
 
 EstimatorCounts Ekf::counts() const {
   EstimatorCounts c = counts_;
+  c.gated += dropped_gated_;
+  c.fused += dropped_fused_;
   for (const Step& s : steps_) {
     c.gated += s.gated;
     c.fused += static_cast<long>(s.measurements.size()) - s.gated;

@@ -6,6 +6,7 @@
 // covariance, no NaN.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "estimator/estimate.h"
@@ -19,6 +20,13 @@ class Ekf {
 
   // Feed measurements in arrival order.
   void Add(const Measurement& m);
+
+  // Streaming: when set, each step is passed here once no late measurement can change it any
+  // more (older than the newest step by more than the history) and is then dropped, so memory
+  // is bounded by the history, not the run; Finish() passes the rest. steps() and Filtered() then
+  // hold only the steps still open. RTS and the batch smoother need every step: leave it unset.
+  std::function<void(const StateEstimate&)> on_final;
+  void Finish();
 
   // One entry per distinct measurement time: the filtered estimate after all measurements at
   // that time, and the prediction before them (what RTS needs).
@@ -43,7 +51,13 @@ class Ekf {
   EstimatorOptions options_;
   double gate_;
   std::vector<Step> steps_;
+  void ReleaseFinalSteps();
+
   EstimatorCounts counts_;  // late, rejected and disabled; fused and gated come from steps_
+  // Streaming: how many steps at the front were passed to on_final, and the fused and gated
+  // counts of those dropped.
+  size_t finalised_ = 0;
+  long dropped_fused_ = 0, dropped_gated_ = 0;
 };
 
 }  // namespace camsonar

@@ -237,6 +237,77 @@ TEST(Estimators, OutOfOrderArrivalGivesTheInOrderEstimate) {
   EXPECT_GT(strict.counts().late_dropped, 5);
 }
 
+// Streaming (on_final): every step exactly as the unbounded filter ends with it, late
+// arrivals included, the counts the same, and only the history's worth of steps held.
+TEST(Estimators, StreamingEkfGivesTheSameStepsInBoundedMemory) {
+  Scenario s = MakeScenario(MotionModel::kRandomWalk, 600, 11);
+  for (size_t k = 0; k < s.log.size(); ++k)
+    s.log[k].arrival_t = s.log[k].t + (k % 4 == 1 ? 0.7 : 0.0);
+  std::stable_sort(s.log.begin(), s.log.end(), [](const Measurement& a, const Measurement& b) {
+    return a.arrival_t < b.arrival_t;
+  });
+  s.options.history_s = 1.0;
+  const SensorSuite sensors = LinearSensors();
+  Ekf whole(sensors, s.options), streamed(sensors, s.options);
+  std::vector<StateEstimate> out;
+  streamed.on_final = [&](const StateEstimate& e) { out.push_back(e); };
+  size_t most_held = 0;
+  for (const Measurement& m : s.log) {
+    whole.Add(m);
+    streamed.Add(m);
+    most_held = std::max(most_held, streamed.steps().size());
+  }
+  streamed.Finish();
+  const auto all = whole.Filtered();
+  ASSERT_EQ(out.size(), all.size());
+  for (size_t k = 0; k < all.size(); ++k) {
+    EXPECT_EQ(out[k].t, all[k].t);
+    EXPECT_EQ(out[k].x, all[k].x) << k;
+    EXPECT_EQ(out[k].P, all[k].P) << k;
+  }
+  const EstimatorCounts a = whole.counts(), b = streamed.counts();
+  EXPECT_EQ(a.fused, b.fused);
+  EXPECT_EQ(a.gated, b.gated);
+  EXPECT_EQ(a.late_dropped, b.late_dropped);
+  EXPECT_GT(all.size(), 400u);
+  EXPECT_LT(most_held, 300u);  // the history (~8 steps) plus the batch dropped at once (256)
+}
+
+// The bound in chunks: filtering exact, smoothing from a lookahead never below the whole-run
+// bound and, with a lookahead many correlation times long, equal to it.
+TEST(Estimators, CramerRaoBoundStreamMatchesTheWholeRunBound) {
+  const Scenario s = MakeScenario(MotionModel::kRandomWalk, 600, 12);
+  const SensorSuite sensors = LinearSensors();
+  auto truth = [](double) { return StateVector(Eigen::Vector3d(0.3, 0.1, -2)); };
+  const CramerRaoBounds whole = ComputeCramerRaoBounds(s.log, truth, sensors, s.options);
+  ASSERT_GT(whole.t.back(), 40.0);
+  for (double lookahead : {0.2, 8.0}) {
+    CramerRaoBoundStream stream(sensors, s.options, truth, lookahead);
+    std::vector<double> t;
+    std::vector<StateMatrix> filtering, smoothing;
+    stream.on_bound = [&](double bt, const StateMatrix& f, const StateMatrix& sm) {
+      t.push_back(bt);
+      filtering.push_back(f);
+      smoothing.push_back(sm);
+    };
+    for (const Measurement& m : s.log) stream.Add(m);
+    stream.Finish();
+    ASSERT_EQ(t, whole.t);
+    double worst = 0;
+    for (size_t k = 0; k < t.size(); ++k) {
+      EXPECT_NEAR((filtering[k] - whole.filtering[k]).norm(), 0, 1e-9 * whole.filtering[k].norm());
+      EXPECT_GE(smoothing[k].trace(), whole.smoothing[k].trace() * (1 - 1e-12)) << k;
+      worst =
+          std::max(worst, (smoothing[k] - whole.smoothing[k]).norm() / whole.smoothing[k].norm());
+    }
+    if (lookahead > 1) {
+      EXPECT_LT(worst, 1e-9);
+    } else {
+      EXPECT_GT(worst, 1e-3);  // a lookahead too short shows: the test can tell them apart
+    }
+  }
+}
+
 TEST(Estimators, GatingRejectsInjectedOutliersAndNanIsNotFused) {
   Scenario s = MakeScenario(MotionModel::kRandomWalk, 200, 8);
   s.options.gate_probability = 0.9999;
