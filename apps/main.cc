@@ -105,6 +105,9 @@ DEFINE_string(sequences, "",
               "eval-tracker: a folder of sequences (OTB folders or our runs), each evaluated, with "
               "a summary table.");
 DEFINE_bool(peers, true, "eval-tracker: also run OpenCV's KCF, CSRT and MOSSE on the same frames.");
+DEFINE_bool(stream, true,
+            "track: a measurement log tracked by ekf and fixed_lag only streams in bounded "
+            "memory (hour-long logs); false reads it all into memory first.");
 DEFINE_string(sonar_model, "", "Sonar GPR model file (default: data/sonar/default_model.yaml).");
 
 namespace {
@@ -314,6 +317,7 @@ int CmdTrack() {
   o.out_dir = FLAGS_out;
   o.sonar_model = SonarModelPath();
   o.pipeline = PipelineOptionsFromFlags();
+  o.stream = FLAGS_stream;
   const camsonar::TrackResult r = camsonar::Track(o);
   std::fputs(r.table.c_str(), stdout);
   std::printf(
@@ -443,9 +447,13 @@ const std::map<std::string, Command> kCommands = {
       "Writes <estimator>.csv (t, x, y, z, var_x, var_y, var_z) and .tum, metrics.json "
       "(per-axis\n"
       "mean absolute error, RMSE, NEES, ratio to the Cramer-Rao bound, gated and late counts,\n"
-      "time), positions.png and errors.png (+-2 sigma), and the measurement log it fused.",
+      "time), positions.png and errors.png (+-2 sigma), and the measurement log it fused.\n"
+      "A measurement log tracked by ekf and fixed_lag alone streams (memory independent of its\n"
+      "length, progress on the terminal; --stream=false holds it in memory); rts and batch need\n"
+      "the whole run in memory.",
       {"run", "measurements", "truth", "run_yaml", "config", "out", "estimators", "sensors",
-       "motion", "q", "tracker_options", "lag_s", "gate", "loss", "sigma_3d", "sonar_model"},
+       "motion", "q", "tracker_options", "lag_s", "gate", "loss", "sigma_3d", "sonar_model",
+       "stream"},
       CmdTrack}},
     {"eval-tracker",
      {"our tracker beside OpenCV's KCF, CSRT and MOSSE on the same frames; metrics.json",

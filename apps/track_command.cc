@@ -1,5 +1,6 @@
 #include "apps/track_command.h"
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -8,6 +9,7 @@
 
 #include "eval/front_end_metrics.h"
 #include "eval/paper_table1.h"
+#include "eval/streaming_track.h"
 #include "eval/track_report.h"
 #include "io/input_error.h"
 #include "io/run.h"
@@ -85,6 +87,99 @@ void AddFrontEndJson(JsonWriter* json, const TrackInput& in, const FrontEndOptio
       .End();
 }
 
+// What metrics.json says of the input and the options, the same on both paths.
+void AddRunJson(JsonWriter* json, const std::string& front_end, const EstimatorRunOptions& ro,
+                long measurements, long truth_samples, const PipelineOptions& po) {
+  const EstimatorOptions& eo = ro.estimator;
+  json->String("front_end", front_end)
+      .String("motion", MotionName(eo.motion.model))
+      .Number("q", eo.motion.q);
+  json->Number("lag_s", ro.lag_s)
+      .Number("gate_probability", eo.gate_probability)
+      .Number("history_s", eo.history_s)
+      .Number("measurements", measurements)
+      .Number("truth_samples", truth_samples);
+  const FrontEndOptions& fo = po.front_end;
+  json->String("sensors", std::string(fo.camera ? "camera" : "") +
+                              (fo.camera && fo.sonar ? "," : "") + (fo.sonar ? "sonar" : ""));
+  json->String("loss", RobustLossName(ro.batch_solve.loss));
+}
+
+// A run directory that holds only a measurement log (no frames, no sonar readings to localise):
+// the log, its truth if any, and the run.yaml beside them.
+bool IsMeasurementLogRun(const std::string& dir) {
+  namespace fs = std::filesystem;
+  return fs::exists(dir + "/measurements.csv") && !fs::exists(dir + "/frames.csv") &&
+         !fs::exists(dir + "/sonar.csv");
+}
+
+// The long-log path: ekf and fixed_lag only, everything streamed (eval/streaming_track.h).
+TrackResult TrackStreaming(const TrackOptions& o, const std::string& measurements,
+                           const std::string& truth, const std::string& run_yaml) {
+  const PipelineOptions& po = o.pipeline;
+  const RunConfig config = ReadRunConfig(run_yaml);
+  SensorSuite sensors = SensorSuite::FromModels(config.camera, config.sonar);
+  sensors.Enable(po.front_end.camera, po.front_end.sonar);
+  EstimatorRunOptions ro = po.estimators;
+  ro.estimator.initial_position = config.initial_position;
+
+  OutputDir out(o.out_dir);
+  StreamingTrackOptions so;
+  so.measurements = measurements;
+  so.truth = truth;
+  so.out_dir = out.path();
+  so.estimators = ro;
+  so.plots = o.plots;
+  const auto start = std::chrono::steady_clock::now();
+  auto last_report = start;
+  so.progress = [&](double fraction, double log_t) {
+    const auto now = std::chrono::steady_clock::now();
+    if (fraction < 1 && now - last_report < std::chrono::seconds(5)) return;
+    last_report = now;
+    const double elapsed = std::chrono::duration<double>(now - start).count();
+    std::fprintf(
+        stderr, "  track: %3.0f%% of the log (t = %.0f s), %.0f s elapsed%s\n", 100 * fraction,
+        log_t, elapsed,
+        fraction > 0.02 && fraction < 1
+            ? (", about " + std::to_string(static_cast<long>(elapsed * (1 - fraction) / fraction)) +
+               " s left")
+                  .c_str()
+            : "");
+  };
+  const StreamingTrackResult r = StreamTrack(so, sensors);
+  if (r.measurements == 0) throw InputError(measurements, 0, "no measurements to track");
+
+  JsonWriter json;
+  json.Begin();
+  AddRunJson(&json, "measurement log", ro, r.measurements, r.truth_samples, po);
+  json.String("memory", "streamed");
+  AddPipelineOptionsJson(&json, po);
+  if (ro.which.count(EstimatorKind::kFixedLag)) {
+    auto steps = [&](const char* key, const StepTimes& st) {
+      json.Begin(key)
+          .Number("steps", st.steps)
+          .Number("median_ms", st.median_ms)
+          .Number("p99_ms", st.p99_ms)
+          .End();
+    };
+    json.Begin("fixed_lag_steps");
+    steps("first_10min", r.fixed_lag_first_10min);
+    steps("last_10min", r.fixed_lag_last_10min);
+    json.Number("max_window", r.fixed_lag_max_window).End();
+  }
+  json.Begin("estimators");
+  std::string table = EstimatorTableHeader();
+  for (size_t i = 0; i < r.estimators.size(); ++i) {
+    AddEstimatorMetrics(&json, r.estimators[i], r.stats[i]);
+    table += EstimatorTableRow(r.estimators[i], r.stats[i]);
+  }
+  json.End().End();
+  std::ofstream(out.File("metrics.json")) << json.str() << "\n";
+  table += FormatPaperTable1();
+  out.Commit();
+  return {table};
+}
+
 }  // namespace
 
 TrackResult Track(const TrackOptions& o) {
@@ -96,6 +191,20 @@ TrackResult Track(const TrackOptions& o) {
     s.Enable(po.front_end.camera, po.front_end.sonar);
     return s;
   };
+  if (o.stream && CanStream(po.estimators)) {
+    if (o.run_dir.empty() && !o.measurements.empty()) {
+      const std::string run_yaml =
+          o.run_yaml.empty()
+              ? (std::filesystem::path(o.measurements).parent_path() / "run.yaml").string()
+              : o.run_yaml;
+      return TrackStreaming(o, o.measurements, o.truth, run_yaml);
+    }
+    if (!o.run_dir.empty() && IsMeasurementLogRun(o.run_dir)) {
+      const std::string truth = o.run_dir + "/truth.csv";
+      return TrackStreaming(o, o.run_dir + "/measurements.csv",
+                            std::filesystem::exists(truth) ? truth : "", o.run_dir + "/run.yaml");
+    }
+  }
   TrackInput in;
   std::optional<SensorSuite> suite;
   if (!o.run_dir.empty()) {
@@ -122,21 +231,12 @@ TrackResult Track(const TrackOptions& o) {
   OutputDir out(o.out_dir);
   WriteMeasurementLog(in.log, out.File("measurements.csv"));
   if (!in.stats.per_frame.empty()) WriteTrackerFrames(in.stats.per_frame, out.File("tracker.csv"));
-  const EstimatorOptions& eo = ro.estimator;
   JsonWriter json;
-  json.Begin()
-      .String("front_end", in.front_end)
-      .String("motion", MotionName(eo.motion.model))
-      .Number("q", eo.motion.q);
-  json.Number("lag_s", ro.lag_s)
-      .Number("gate_probability", eo.gate_probability)
-      .Number("history_s", eo.history_s)
-      .Number("measurements", in.log.size())
-      .Number("truth_samples", in.truth.size());
+  json.Begin();
+  AddRunJson(&json, in.front_end, ro, static_cast<long>(in.log.size()),
+             static_cast<long>(in.truth.size()), po);
+  json.String("memory", "in memory");
   const FrontEndOptions& fo = po.front_end;
-  json.String("sensors", std::string(fo.camera ? "camera" : "") +
-                             (fo.camera && fo.sonar ? "," : "") + (fo.sonar ? "sonar" : ""));
-  json.String("loss", RobustLossName(ro.batch_solve.loss));
   if (in.ran_front_ends) AddFrontEndJson(&json, in, fo);
   AddPipelineOptionsJson(&json, po);
   json.Begin("estimators");
@@ -144,8 +244,8 @@ TrackResult Track(const TrackOptions& o) {
   for (const EstimatorRun& r : runs) {
     WriteTrajectory(r, out.path());
     const AxisStats s = EvaluateTrajectory(r, truth, bounds.get());
-    AddEstimatorMetrics(&json, r, s);
-    table += EstimatorTableRow(r, s);
+    AddEstimatorMetrics(&json, Summarise(r), s);
+    table += EstimatorTableRow(Summarise(r), s);
   }
   json.End().End();
   std::ofstream(out.File("metrics.json")) << json.str() << "\n";

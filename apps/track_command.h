@@ -16,6 +16,9 @@ struct TrackOptions {
   std::string out_dir;
   PipelineOptions pipeline;  // front ends, estimators, steering (--config and flags)
   bool plots = true;
+  // A measurement log (--measurements, or a run holding only one) tracked by estimators that
+  // run online (ekf, fixed_lag) streams in bounded memory; false holds everything in memory.
+  bool stream = true;
 };
 
 struct TrackResult {

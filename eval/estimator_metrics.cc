@@ -7,40 +7,52 @@
 
 namespace camsonar {
 
+void TrajectoryScore::Add(const StateEstimate& e, const Eigen::Vector3d& t) {
+  if (!t.allFinite()) return;
+  const Eigen::Vector3d err = e.x.head<3>() - t;
+  abs_ += err.cwiseAbs();
+  sq_ += err.cwiseProduct(err);
+  nees_ += err.dot(Eigen::Matrix3d(e.P.topLeftCorner<3, 3>()).inverse() * err);
+  ++n_;
+}
+
+void TrajectoryScore::AddBound(const Eigen::Vector3d& variances) {
+  bound_ += variances;
+  ++nb_;
+}
+
+AxisStats TrajectoryScore::Result() const {
+  AxisStats s;
+  s.n = n_;
+  if (n_ == 0) return s;
+  s.mae = abs_ / n_;
+  s.rmse = (sq_ / n_).cwiseSqrt();
+  s.nees = nees_ / n_;
+  if (nb_ > 0) s.crlb_ratio = s.rmse.cwiseQuotient((bound_ / nb_).cwiseSqrt());
+  return s;
+}
+
 AxisStats EvaluateTrajectory(const EstimatorRun& r, const TruthTrack& truth,
                              const CramerRaoBounds* bounds) {
-  AxisStats s;
-  if (truth.empty()) return s;
+  if (truth.empty()) return AxisStats();
   std::map<double, size_t> bound_index;
   if (bounds)
     for (size_t i = 0; i < bounds->t.size(); ++i) bound_index[bounds->t[i]] = i;
-  Eigen::Vector3d abs = Eigen::Vector3d::Zero(), sq = abs, bound = abs;
-  double nees = 0;
-  long nb = 0;
+  TrajectoryScore score;
   for (const StateEstimate& e : r.track) {
     const Eigen::Vector3d t = truth.At(e.t);
     if (!t.allFinite()) continue;
-    const Eigen::Vector3d err = e.x.head<3>() - t;
-    abs += err.cwiseAbs();
-    sq += err.cwiseProduct(err);
-    nees += err.dot(Eigen::Matrix3d(e.P.topLeftCorner<3, 3>()).inverse() * err);
-    ++s.n;
+    score.Add(e, t);
     if (bounds) {
       const auto it = bound_index.find(e.t);
       if (it != bound_index.end()) {
         const StateMatrix& B =
             r.smoothing ? bounds->smoothing[it->second] : bounds->filtering[it->second];
-        bound += B.diagonal().head<3>();
-        ++nb;
+        score.AddBound(B.diagonal().head<3>());
       }
     }
   }
-  if (s.n == 0) return s;
-  s.mae = abs / s.n;
-  s.rmse = (sq / s.n).cwiseSqrt();
-  s.nees = nees / s.n;
-  if (nb > 0) s.crlb_ratio = s.rmse.cwiseQuotient((bound / nb).cwiseSqrt());
-  return s;
+  return score.Result();
 }
 
 CramerRaoBounds BoundsAlongTruth(const std::vector<Measurement>& log, const TruthTrack& truth,

@@ -18,6 +18,21 @@ struct AxisStats {
   long n = 0;  // estimates with truth at their time
 };
 
+// AxisStats accumulated one estimate at a time (EvaluateTrajectory and the streaming track).
+class TrajectoryScore {
+ public:
+  // An estimate and the truth at its time (skipped when the truth is not finite).
+  void Add(const StateEstimate& e, const Eigen::Vector3d& truth);
+  // The Cramer-Rao bound's position variances at the time of an added estimate.
+  void AddBound(const Eigen::Vector3d& variances);
+  AxisStats Result() const;
+
+ private:
+  Eigen::Vector3d abs_ = Eigen::Vector3d::Zero(), sq_ = abs_, bound_ = abs_;
+  double nees_ = 0;
+  long n_ = 0, nb_ = 0;
+};
+
 // `bounds` may be null (no ratio); run.smoothing picks the smoothing or the filtering bound.
 AxisStats EvaluateTrajectory(const EstimatorRun& run, const TruthTrack& truth,
                              const CramerRaoBounds* bounds);

@@ -7,24 +7,42 @@
 
 #include "eval/plot.h"
 #include "io/csv.h"
+#include "io/input_error.h"
 
 namespace camsonar {
 
-void WriteTrajectory(const EstimatorRun& r, const std::string& dir) {
-  CsvWriter w(dir + "/" + r.name + ".csv", {"t", "x", "y", "z", "var_x", "var_y", "var_z"});
-  for (const StateEstimate& e : r.track) {
-    w.Field(e.t, 6).Field(e.x(0), 6).Field(e.x(1), 6).Field(e.x(2), 6);
-    w.FieldSignificant(e.P(0, 0), 8).FieldSignificant(e.P(1, 1), 8).FieldSignificant(e.P(2, 2), 8);
-    w.EndRow();
-  }
-  w.Close();
+TrajectoryWriter::TrajectoryWriter(const std::string& dir, const std::string& name)
+    : csv_(dir + "/" + name + ".csv", {"t", "x", "y", "z", "var_x", "var_y", "var_z"}),
+      tum_path_(dir + "/" + name + ".tum") {
+  tum_ = std::fopen(tum_path_.c_str(), "w");
+  if (!tum_) throw InputError(tum_path_, 0, "cannot create file");
+}
+
+void TrajectoryWriter::Add(const StateEstimate& e) {
+  csv_.Field(e.t, 6).Field(e.x(0), 6).Field(e.x(1), 6).Field(e.x(2), 6);
+  csv_.FieldSignificant(e.P(0, 0), 8).FieldSignificant(e.P(1, 1), 8).FieldSignificant(e.P(2, 2), 8);
+  csv_.EndRow();
   // The same trajectory in TUM format (t x y z qx qy qz qw), for evo.
-  std::ofstream tum(dir + "/" + r.name + ".tum");
-  char buf[160];
-  for (const StateEstimate& e : r.track) {
-    std::snprintf(buf, sizeof buf, "%.6f %.6f %.6f %.6f 0 0 0 1\n", e.t, e.x(0), e.x(1), e.x(2));
-    tum << buf;
-  }
+  std::fprintf(tum_, "%.6f %.6f %.6f %.6f 0 0 0 1\n", e.t, e.x(0), e.x(1), e.x(2));
+}
+
+void TrajectoryWriter::Close() {
+  csv_.Close();
+  if (!tum_) return;
+  const bool failed = std::ferror(tum_) != 0;
+  const bool close_failed = std::fclose(tum_) != 0;
+  tum_ = nullptr;
+  if (failed || close_failed) throw InputError(tum_path_, 0, "write failed (disk full?)");
+}
+
+void WriteTrajectory(const EstimatorRun& r, const std::string& dir) {
+  TrajectoryWriter w(dir, r.name);
+  for (const StateEstimate& e : r.track) w.Add(e);
+  w.Close();
+}
+
+EstimatorSummary Summarise(const EstimatorRun& r) {
+  return {r.name, static_cast<long>(r.track.size()), r.counts, r.seconds, r.smoothing};
 }
 
 std::string EstimatorTableHeader() {
@@ -35,7 +53,7 @@ std::string EstimatorTableHeader() {
   return buf;
 }
 
-std::string EstimatorTableRow(const EstimatorRun& r, const AxisStats& s) {
+std::string EstimatorTableRow(const EstimatorSummary& r, const AxisStats& s) {
   char buf[256];
   std::snprintf(buf, sizeof buf,
                 "%-16s %9.4f %9.4f %9.4f   %9.4f %9.4f %9.4f   %7.2f  %5.2f %5.2f %5.2f  %8.3f\n",
@@ -44,7 +62,7 @@ std::string EstimatorTableRow(const EstimatorRun& r, const AxisStats& s) {
   return buf;
 }
 
-void AddEstimatorMetrics(JsonWriter* json, const EstimatorRun& r, const AxisStats& s) {
+void AddEstimatorMetrics(JsonWriter* json, const EstimatorSummary& r, const AxisStats& s) {
   auto axes = [&](const char* key, const Eigen::Vector3d& v) {
     json->Begin(key).Number("x", v.x()).Number("y", v.y()).Number("z", v.z()).End();
   };
@@ -54,7 +72,7 @@ void AddEstimatorMetrics(JsonWriter* json, const EstimatorRun& r, const AxisStat
   json->Number("nees_mean", s.nees);
   axes("crlb_ratio", s.crlb_ratio);
   json->String("crlb", r.smoothing ? "smoothing" : "filtering");
-  json->Number("estimates", r.track.size()).Number("evaluated", s.n);
+  json->Number("estimates", r.estimates).Number("evaluated", s.n);
   json->Number("fused", r.counts.fused)
       .Number("gated", r.counts.gated)
       .Number("late_dropped", r.counts.late_dropped);
@@ -65,6 +83,15 @@ void AddEstimatorMetrics(JsonWriter* json, const EstimatorRun& r, const AxisStat
 void WriteTrackPlots(const std::vector<EstimatorRun>& runs,
                      const std::vector<TruthSample>& truth_samples, const std::string& dir) {
   const TruthTrack truth(truth_samples);
+  std::vector<std::vector<Eigen::Vector3d>> truth_at(runs.size());
+  for (size_t i = 0; i < runs.size(); ++i)
+    for (const StateEstimate& e : runs[i].track) truth_at[i].push_back(truth.At(e.t));
+  WriteTrackPlots(runs, truth_at, truth_samples, dir);
+}
+
+void WriteTrackPlots(const std::vector<EstimatorRun>& runs,
+                     const std::vector<std::vector<Eigen::Vector3d>>& truth_at,
+                     const std::vector<TruthSample>& truth_samples, const std::string& dir) {
   const char* axis_names[3] = {"x", "y", "z"};
   const std::map<std::string, cv::Scalar> colours = {{"ekf", {40, 160, 40}},
                                                      {"fixed_lag", {200, 90, 20}},
@@ -80,14 +107,16 @@ void WriteTrackPlots(const std::vector<EstimatorRun>& runs,
     }
     pos.push_back(ts);
     std::vector<Series> err;
-    for (const EstimatorRun& r : runs) {
+    for (size_t i = 0; i < runs.size(); ++i) {
+      const EstimatorRun& r = runs[i];
       if (!colours.count(r.name) || r.name == "rts") continue;
       Series p{r.name, colours.at(r.name), {}, {}, {}},
           e{r.name + " error +-2 sigma", colours.at(r.name), {}, {}, {}};
-      for (const StateEstimate& s : r.track) {
+      for (size_t j = 0; j < r.track.size(); ++j) {
+        const StateEstimate& s = r.track[j];
         p.t.push_back(s.t);
         p.y.push_back(s.x(a));
-        const double tv = truth.At(s.t)(a);
+        const double tv = truth_at[i][j](a);
         if (!std::isfinite(tv)) continue;
         e.t.push_back(s.t);
         e.y.push_back(s.x(a) - tv);

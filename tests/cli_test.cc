@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -171,6 +172,56 @@ TEST(Cli, TrackWritesEveryEstimatorAndRefusesWhatItCannotDo) {
   EXPECT_EQ(
       RunCli("track --run=" + dir.File("r") + " --sensors=sonar --out=" + dir.File("t4")).status,
       0);
+}
+
+// A measurement log tracked by ekf and fixed_lag alone streams: the same trajectories byte for
+// byte and the same metrics as holding it in memory (the Cramer-Rao ratio from the bound's
+// lookahead, here over two chunks), progress on the terminal, and a bad row near the end of
+// the log still exit 2 with its line and nothing written.
+TEST(Cli, TrackStreamsALogAsItWouldHoldItInMemory) {
+  TempDir dir;
+  ASSERT_EQ(RunCli("simulate --measurements_only --duration_s=100 --seed=6 --out=" + dir.File("m"))
+                .status,
+            0);
+  const std::string args = "track --run=" + dir.File("m") + " --estimators=ekf,fixed_lag";
+  const Result streamed = RunCli(args + " --out=" + dir.File("s"));
+  ASSERT_EQ(streamed.status, 0) << streamed.output;
+  EXPECT_NE(streamed.output.find("track: 100% of the log"), std::string::npos);
+  const Result held = RunCli(args + " --stream=false --out=" + dir.File("h"));
+  ASSERT_EQ(held.status, 0) << held.output;
+  for (const char* f : {"ekf.csv", "ekf.tum", "fixed_lag.csv", "fixed_lag_head.csv",
+                        "fixed_lag.tum", "measurements.csv"}) {
+    EXPECT_EQ(testing::ReadText(dir.File("s/") + f), testing::ReadText(dir.File("h/") + f)) << f;
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir.File("s/positions.png")));
+  const std::string js = testing::ReadText(dir.File("s/metrics.json"));
+  const std::string jh = testing::ReadText(dir.File("h/metrics.json"));
+  EXPECT_NE(js.find("\"memory\": \"streamed\""), std::string::npos);
+  EXPECT_NE(jh.find("\"memory\": \"in memory\""), std::string::npos);
+  EXPECT_NE(js.find("\"fixed_lag_steps\""), std::string::npos);
+  const std::string es = js.substr(js.find("\"estimators\""));
+  const std::string eh = jh.substr(jh.find("\"estimators\""));
+  for (const char* est : {"ekf", "fixed_lag", "fixed_lag_head"}) {
+    for (const char* key : {"x", "nees_mean", "evaluated", "fused", "gated"}) {
+      const double a = JsonNumberAfter(es, est, key), b = JsonNumberAfter(eh, est, key);
+      EXPECT_TRUE(std::isfinite(a)) << est << " " << key;
+      EXPECT_DOUBLE_EQ(a, b) << est << " " << key;
+    }
+    const std::string ss = es.substr(es.find(std::string("\"") + est + "\""));
+    const std::string sh = eh.substr(eh.find(std::string("\"") + est + "\""));
+    const double a = JsonNumberAfter(ss, "crlb_ratio", "x");
+    const double b = JsonNumberAfter(sh, "crlb_ratio", "x");
+    EXPECT_NEAR(a, b, 1e-6 * b) << est;
+  }
+  // A bad row at the end: found when the stream gets there; nothing left behind.
+  std::string log = testing::ReadText(dir.File("m/measurements.csv"));
+  const int lines = static_cast<int>(std::count(log.begin(), log.end(), '\n'));
+  testing::WriteText(dir.File("m/measurements.csv"), log + "1e3,5,camera,1,2,-9,0,9\n");
+  const Result bad = RunCli(args + " --out=" + dir.File("b"));
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("measurements.csv:" + std::to_string(lines + 1)), std::string::npos)
+      << bad.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.File("b")));
 }
 
 // Flags: another command's, an unknown one and a bad value are exit 2 with a message (gflags
