@@ -62,6 +62,7 @@ endfunction()
 
 add_subdirectory(models)
 add_subdirectory(io)
+add_subdirectory(bags)
 add_subdirectory(vision)
 add_subdirectory(sonar)
 add_subdirectory(frontend)

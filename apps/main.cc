@@ -15,6 +15,8 @@
 #include "apps/sonar_commands.h"
 #include "apps/track_command.h"
 #include "apps/tracker_eval.h"
+#include "bags/export_bag.h"
+#include "bags/import_bag.h"
 #include "eval/contact_sheet.h"
 #include "io/frame_reader.h"
 #include "io/input_error.h"
@@ -105,6 +107,14 @@ DEFINE_string(sequences, "",
               "eval-tracker: a folder of sequences (OTB folders or our runs), each evaluated, with "
               "a summary table.");
 DEFINE_bool(peers, true, "eval-tracker: also run OpenCV's KCF, CSRT and MOSSE on the same frames.");
+DEFINE_string(bag, "",
+              "import-bag: a ROS 1 bag; give --bag again for each part of a split recording.");
+DEFINE_string(topics, "", "import-bag: topics.yaml, which topics make the run (docs/rosbag.md).");
+DEFINE_bool(list, false, "import-bag: list the bags' topics, types, counts and span, and stop.");
+DEFINE_double(start, 0, "import-bag: skip the recording's first S seconds.");
+DEFINE_double(end, 1e12, "import-bag: stop S seconds after the recording's first message.");
+DEFINE_string(track, "", "export-bag: a track output directory (camsonar track --out).");
+DEFINE_string(frame_id, "base_link", "export-bag: frame_id of the exported messages.");
 DEFINE_bool(stream, true,
             "track: a measurement log tracked by ekf and fixed_lag only streams in bounded "
             "memory (hour-long logs); false reads it all into memory first.");
@@ -185,6 +195,7 @@ camsonar::SimulateOptions SimulateOptionsFromFlags(const std::string& command_li
 }
 
 std::string g_command_line;
+std::vector<std::string> g_bags;  // every --bag given (gflags keeps only the last)
 
 int CmdSimulate() {
   RequireFlag(FLAGS_out, "out");
@@ -211,6 +222,66 @@ int CmdInfo() {
         std::fprintf(stderr, "info: decoded %zu of %zu frames\n", i + 1, n);
     }
     std::printf("frames: all %zu decoded\n", n);
+  }
+  return 0;
+}
+
+int CmdImportBag() {
+  if (g_bags.empty()) throw std::invalid_argument("give --bag=FILE (again for each part)");
+  if (FLAGS_list) {
+    std::fputs(camsonar::ListBags(g_bags).c_str(), stdout);
+    return 0;
+  }
+  RequireFlag(FLAGS_topics, "topics");
+  RequireFlag(FLAGS_out, "out");
+  if (!(FLAGS_start >= 0) || !(FLAGS_end > FLAGS_start))
+    throw std::invalid_argument("--start and --end: need 0 <= start < end");
+  camsonar::ImportBagOptions o;
+  o.bags = g_bags;
+  o.topics_path = FLAGS_topics;
+  o.topics = camsonar::ReadBagTopics(FLAGS_topics);
+  std::vector<std::string> inputs = g_bags;
+  inputs.push_back(FLAGS_topics);
+  if (!o.topics.run_yaml.empty()) inputs.push_back(o.topics.run_yaml);
+  camsonar::OutputDir out(FLAGS_out, inputs);
+  o.out_dir = out.path();
+  o.start_s = FLAGS_start;
+  o.end_s = FLAGS_end;
+  o.command_line = g_command_line;
+  double last = -1;
+  o.progress = [&](double f) {
+    if (f - last < 0.1) return;
+    last = f;
+    std::fprintf(stderr, "  import-bag: %3.0f%%\n", 100 * std::min(f, 1.0));
+  };
+  const camsonar::ImportBagSummary s = camsonar::ImportBags(o);
+  out.Commit();
+  std::printf(
+      "wrote %s: %ld frames, %ld sonar readings, %ld truth samples over %.1f s; run time 0 "
+      "= bag time %.6f s\n",
+      FLAGS_out.c_str(), s.frames, s.sonar_readings, s.truth_samples, s.duration_s, s.time_zero_s);
+  for (const std::string& n : s.notes) std::printf("note: %s\n", n.c_str());
+  return 0;
+}
+
+int CmdExportBag() {
+  RequireFlag(FLAGS_track, "track");
+  RequireFlag(FLAGS_out, "out");
+  camsonar::ExportBagOptions o;
+  o.track_dir = FLAGS_track;
+  if (!FLAGS_run.empty())
+    o.time_zero_s = camsonar::ReadRunConfig(FLAGS_run + "/run.yaml").time_zero_s;
+  o.frame_id = FLAGS_frame_id;
+  o.out_file = camsonar::FreshPathBeside(FLAGS_out, ".bag");
+  try {
+    const camsonar::ExportBagSummary s = camsonar::ExportTrackAsBag(o);
+    std::filesystem::rename(o.out_file, FLAGS_out);
+    std::printf("wrote %s: %ld messages on", FLAGS_out.c_str(), s.messages);
+    for (const std::string& t : s.topics) std::printf(" %s", t.c_str());
+    std::printf("\n");
+  } catch (...) {
+    std::filesystem::remove(o.out_file);
+    throw;
   }
   return 0;
 }
@@ -418,6 +489,27 @@ const std::map<std::string, Command> kCommands = {
       "decodes every frame (a truncated or corrupt video fails here, exit status 2).",
       {"run"},
       CmdInfo}},
+    {"import-bag",
+     {"import ROS 1 bags (one recording, possibly split) as a run",
+      "camsonar import-bag --bag=FILE [--bag=FILE2 ...] --topics=topics.yaml --out=DIR\n"
+      "                    [--start=S] [--end=S]\n"
+      "camsonar import-bag --bag=FILE --list   topics, types, counts and span, like rosbag info\n"
+      "topics.yaml names the image topic (Image or CompressedImage), CameraInfo, the tf frames of\n"
+      "the robot and the camera, the sonar (one Float64MultiArray of 4 times of flight, or four\n"
+      "Range topics), optional truth (PointStamped, PoseStamped or a tf frame), and a run.yaml\n"
+      "for what a bag does not hold; docs/rosbag.md, example data/rosbag/topics.yaml. Writes\n"
+      "run.yaml, frames (PNG images or an MJPG video), frames.csv, sonar.csv, truth.csv.",
+      {"bag", "topics", "out", "list", "start", "end"},
+      CmdImportBag}},
+    {"export-bag",
+     {"write a track's estimates (and tracker boxes) as a ROS 1 bag for rviz and rqt_plot",
+      "camsonar export-bag --track=DIR --out=FILE.bag [--run=RUN] [--frame_id=base_link]\n"
+      "/camsonar/<estimator> (PointStamped), /camsonar/<estimator>/with_covariance\n"
+      "(PoseWithCovarianceStamped), /camsonar/tracker/box (RegionOfInterest), /camsonar/tracker\n"
+      "(Float64MultiArray u, v, w, h, pce, lost); stamps on the recording's clock when --run\n"
+      "names the imported run (its time_zero_s).",
+      {"track", "out", "run", "frame_id"},
+      CmdExportBag}},
     {"contact-sheet",
      {"save a PNG of frames showing occlusions and clear views",
       "camsonar contact-sheet --run=DIR --out=FILE.png [--frames=12]",
@@ -583,7 +675,8 @@ bool ParseFlags(const std::string& command, const Command& c, int argc, char** a
 void CheckOutput(const std::string& command, const Command& c) {
   static const std::set<std::string> kPathFlags = {
       "run",      "sweep_dir", "measurements", "truth",  "run_yaml",    "config", "tracker_options",
-      "sequence", "sequences", "video",        "mot_gt", "sonar_model", "scene"};
+      "sequence", "sequences", "video",        "mot_gt", "sonar_model", "scene",  "bag",
+      "topics",   "track"};
   bool takes_out = false;
   std::vector<std::string> inputs;
   for (const char* f : c.flags) {
@@ -598,7 +691,12 @@ void CheckOutput(const std::string& command, const Command& c) {
                           : command == "demo" ? "out/default-track"
                                               : "";
   if (out.empty()) return;  // the command says --out is required
-  if (command == "train-sonar") {
+  if (command == "import-bag") {
+    for (const std::string& b : g_bags) inputs.push_back(b);
+  }
+  if (command == "export-bag") {
+    camsonar::CheckOutputTarget(out, inputs, camsonar::OutputKind::kFile, camsonar::IsCamsonarBag);
+  } else if (command == "train-sonar") {
     camsonar::CheckOutputTarget(out, inputs, camsonar::OutputKind::kFile, [](const std::string& p) {
       return camsonar::FileStartsWithin(p, "camsonar-sonar-gpr");
     });
@@ -633,6 +731,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     g_command_line += (g_command_line.empty() ? "camsonar " + name + " " : " ") + a;
+    if (a.rfind("--bag=", 0) == 0) g_bags.push_back(a.substr(6));
+    if ((a == "--bag" || a == "-bag") && i + 1 < argc) g_bags.push_back(argv[i + 1]);
   }
   if (g_command_line.empty()) g_command_line = "camsonar " + name;
   if (!ParseFlags(name, it->second, argc, argv)) return 2;

@@ -103,6 +103,8 @@ RunConfig ReadRunConfig(const std::string& path) {
                      "this camsonar reads version " + std::to_string(kRunFormatVersion));
   }
   c.description = yaml.String(root, "", "description", false);
+  if (!root["time_zero_s"].empty())
+    c.time_zero_s = yaml.Number(root, "", "time_zero_s", 0, kMaxTimeS);
 
   const cv::FileNode cam = yaml.Child(root, "", "camera");
   if (!cam.isMap()) throw yaml.Error("camera", "expected a map");
@@ -184,6 +186,7 @@ void WriteRunConfig(const RunConfig& c, const std::string& path) {
   if (!out.isOpened()) throw InputError(path, 0, "cannot create file");
   out << "format_version" << kRunFormatVersion;
   out << "description" << c.description;
+  if (c.time_zero_s != 0) out << "time_zero_s" << c.time_zero_s;
   const CameraModel& k = c.camera;
   out << "camera"
       << "{";
@@ -315,9 +318,10 @@ bool TruthCsvReader::Next(TruthSample* out) {
   if (s.box.w < 0 || s.box.h < 0) {
     throw InputError(path, row.line, "box width and height must not be negative");
   }
-  s.visible = ParseCsvNumber(path, row, 8, kTruthHeader);
+  // nan: not known (truth from a recording, docs/rosbag.md).
+  s.visible = ParseCsvNumber(path, row, 8, kTruthHeader, true);
   if (s.visible < 0 || s.visible > 1) {
-    throw InputError(path, row.line, "column 9 (visible): must be a fraction in [0, 1]");
+    throw InputError(path, row.line, "column 9 (visible): must be a fraction in [0, 1] or nan");
   }
   have_previous_ = true;
   previous_t_ = s.t;

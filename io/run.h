@@ -32,6 +32,9 @@ struct RunConfig {
   std::string video_file = "frames.avi";          // relative to the run directory
   std::string image_pattern = "frames/%06d.png";  // printf pattern of the frame index
   std::string description;                        // free text, e.g. how it was made
+  // The clock the run's times count from (seconds; e.g. the ROS time a bag's import took as 0),
+  // so results can be put back on the recording's clock. 0 when the run has its own clock.
+  double time_zero_s = 0;
 };
 
 struct FrameStamp {

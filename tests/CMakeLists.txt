@@ -25,6 +25,9 @@ camsonar_test(estimator_test camsonar_estimator camsonar_sim)
 camsonar_test(problems_test camsonar_problems)
 camsonar_test(eval_test camsonar_eval)
 camsonar_test(tracker_test camsonar_vision)
+camsonar_test(bag_test camsonar_io opencv_imgcodecs)
+add_dependencies(bag_test camsonar)
+target_compile_definitions(bag_test PRIVATE CAMSONAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The libraries' one-way flow (docs/architecture.md), read from the includes.
 add_test(NAME Layers.IncludesFollowTheFlow

@@ -1,7 +1,7 @@
 # cmake -DSOURCE_DIR=... -P check_layers.cmake: fails when an include runs against the one-way
 # flow of docs/architecture.md. A library may include its own folder and any lower layer, never
 # a higher one or a sibling on its own layer.
-set(ranks models=0 io=1 vision=2 sonar=2 frontend=3 problems=4 estimator=5 eval=6 sim=6 apps=7)
+set(ranks models=0 io=1 bags=2 vision=2 sonar=2 frontend=3 problems=4 estimator=5 eval=6 sim=6 apps=7)
 foreach(pair ${ranks})
   string(REPLACE "=" ";" kv "${pair}")
   list(GET kv 0 k)
@@ -9,7 +9,7 @@ foreach(pair ${ranks})
   set(rank_${k} ${v})
 endforeach()
 set(violations "")
-foreach(folder models io vision sonar frontend problems estimator eval sim apps)
+foreach(folder models io bags vision sonar frontend problems estimator eval sim apps)
   file(GLOB_RECURSE files "${SOURCE_DIR}/${folder}/*.h" "${SOURCE_DIR}/${folder}/*.cc")
   foreach(f ${files})
     file(STRINGS "${f}" includes REGEX "^#include \"[a-z_]+/")
@@ -29,4 +29,4 @@ if(violations)
   string(REPLACE ";" "\n  " text "${violations}")
   message(FATAL_ERROR "includes against the flow:\n  ${text}")
 endif()
-message(STATUS "every include follows models -> io -> vision/sonar -> frontend -> problems -> estimator -> eval/sim -> apps")
+message(STATUS "every include follows models -> io -> bags/vision/sonar -> frontend -> problems -> estimator -> eval/sim -> apps")

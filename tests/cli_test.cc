@@ -19,20 +19,10 @@ namespace {
 
 using testing::TempDir;
 
-struct Result {
-  int status;
-  std::string output;
-};
+using Result = testing::ShellResult;
 
 Result RunCli(const std::string& args) {
-  const std::string cmd = std::string(CAMSONAR_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return testing::RunShell(std::string(CAMSONAR_BINARY) + " " + args);
 }
 
 double JsonNumberAfter(const std::string& json, const std::string& section,

@@ -1,7 +1,9 @@
 #pragma once
 
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -24,6 +26,21 @@ class TempDir {
  private:
   std::string path_;
 };
+
+// A shell command's exit status (-1 when it did not exit) and its stdout and stderr together.
+struct ShellResult {
+  int status;
+  std::string output;
+};
+inline ShellResult RunShell(const std::string& cmd) {
+  FILE* p = popen(("{ " + cmd + "\n} 2>&1").c_str(), "r");
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
 
 inline void WriteText(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;
