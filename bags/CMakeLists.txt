@@ -15,6 +15,12 @@ foreach(sub pluginlib class_loader rcutils rcpputils ament_index_cpp)
   list(APPEND CAMSONAR_ROS_INCLUDES ${CAMSONAR_ROSBAG_INCLUDE}/${sub})
 endforeach()
 
+# For programs that write bags themselves (tests/bench/bag_bench.cc).
+set(CAMSONAR_ROS_INCLUDES ${CAMSONAR_ROS_INCLUDES} PARENT_SCOPE)
+set(CAMSONAR_ROS_LIBRARIES ${CAMSONAR_ROSBAG_STORAGE} ${CAMSONAR_ROSCPP_SERIALIZATION}
+                           ${CAMSONAR_ROSTIME} ${CAMSONAR_CPP_COMMON} ${CAMSONAR_CONSOLE_BRIDGE}
+    PARENT_SCOPE)
+
 add_library(camsonar_bags bag_topics.cc export_bag.cc import_bag.cc)
 camsonar_library(camsonar_bags bags)
 target_include_directories(camsonar_bags SYSTEM PRIVATE ${CAMSONAR_ROS_INCLUDES})

@@ -15,7 +15,9 @@ struct BagTopics {
   // The camera: sensor_msgs/Image or sensor_msgs/CompressedImage, told apart by the bag's type.
   std::string image_topic;
   bool image_receive_time = false;  // stamp frames by the bag's receive time, not header.stamp
-  FrameSource write_frames_as = FrameSource::kImages;  // images (lossless PNG) or video (MJPG)
+  // video (MJPG, quality 90, as the simulator writes: over 5x real time on one core) or images
+  // (lossless PNG, the recording's pixels exactly, but PNG encoding holds it near real time).
+  FrameSource write_frames_as = FrameSource::kVideo;
   // sensor_msgs/CameraInfo (plumb_bob); "" takes the intrinsics of run_yaml.
   std::string camera_info_topic;
   // The camera's pose: the transform from `robot_frame` (the frame of the sonar receivers) to
