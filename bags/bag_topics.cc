@@ -8,9 +8,10 @@
 
 namespace camsonar {
 namespace {
-const EnumNames<FrameSource>& FrameOutputNames() {
-  static const EnumNames<FrameSource> names = {{"images", FrameSource::kImages},
-                                               {"video", FrameSource::kVideo}};
+const EnumNames<BagTopics::FrameFormat>& FrameOutputNames() {
+  static const EnumNames<BagTopics::FrameFormat> names = {{"jpeg", BagTopics::FrameFormat::kJpeg},
+                                                          {"video", BagTopics::FrameFormat::kVideo},
+                                                          {"png", BagTopics::FrameFormat::kPng}};
   return names;
 }
 const EnumNames<bool>& StampNames() {

@@ -15,9 +15,12 @@ struct BagTopics {
   // The camera: sensor_msgs/Image or sensor_msgs/CompressedImage, told apart by the bag's type.
   std::string image_topic;
   bool image_receive_time = false;  // stamp frames by the bag's receive time, not header.stamp
-  // video (MJPG, quality 90, as the simulator writes: over 5x real time on one core) or images
-  // (lossless PNG, the recording's pixels exactly, but PNG encoding holds it near real time).
-  FrameSource write_frames_as = FrameSource::kVideo;
+  // How the frames are written: JPEG images at quality 95 (libjpeg-turbo: the fastest, about 9x
+  // real time for 640x480 on one core), an MJPG video at quality 90 as the simulator writes
+  // (OpenCV's own encoder: about 5x), or lossless PNG images (the recording's pixels exactly,
+  // but PNG encoding holds the import near real time). docs/rosbag.md, Speed.
+  enum class FrameFormat { kJpeg, kVideo, kPng };
+  FrameFormat write_frames_as = FrameFormat::kJpeg;
   // sensor_msgs/CameraInfo (plumb_bob); "" takes the intrinsics of run_yaml.
   std::string camera_info_topic;
   // The camera's pose: the transform from `robot_frame` (the frame of the sonar receivers) to

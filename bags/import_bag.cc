@@ -251,18 +251,19 @@ class RangePairer {
 // Everything written while the bags are read: frames one at a time, rows as they come.
 class RunWriter {
  public:
-  RunWriter(const std::string& dir, FrameSource frames)
+  RunWriter(const std::string& dir, BagTopics::FrameFormat frames)
       : dir_(dir),
-        source_(frames),
+        format_(frames),
         frames_csv_(dir + "/frames.csv", {"index", "t"}),
         sonar_csv_(dir + "/sonar.csv", {"t", "tof_1", "tof_2", "tof_3", "tof_4"}) {
-    if (source_ == FrameSource::kImages) std::filesystem::create_directories(dir + "/frames");
+    if (format_ != BagTopics::FrameFormat::kVideo)
+      std::filesystem::create_directories(dir + "/frames");
   }
   // Throws std::invalid_argument for a frame whose size differs from the first.
   void Frame(double t, const cv::Mat& bgr) {
     if (frames_ == 0) {
       size_ = bgr.size();
-      if (source_ == FrameSource::kVideo) {
+      if (format_ == BagTopics::FrameFormat::kVideo) {
         const std::string path = dir_ + "/frames.avi";
         video_.open(path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30,
                     size_, {cv::VIDEOWRITER_PROP_QUALITY, 90});
@@ -273,14 +274,16 @@ class RunWriter {
                                   std::to_string(bgr.rows) + " px after frames of " +
                                   std::to_string(size_.width) + "x" + std::to_string(size_.height));
     }
-    if (source_ == FrameSource::kVideo) {
+    if (format_ == BagTopics::FrameFormat::kVideo) {
       video_.write(bgr);
     } else {
+      const bool png = format_ == BagTopics::FrameFormat::kPng;
       char name[32];
-      std::snprintf(name, sizeof name, "/frames/%06ld.png", frames_);
+      std::snprintf(name, sizeof name, png ? "/frames/%06ld.png" : "/frames/%06ld.jpg", frames_);
       const std::string path = dir_ + name;
-      if (!cv::imwrite(path, bgr, {cv::IMWRITE_PNG_COMPRESSION, 1}))
-        throw InputError(path, 0, "cannot write the frame");
+      const std::vector<int> params = png ? std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 1}
+                                          : std::vector<int>{cv::IMWRITE_JPEG_QUALITY, 95};
+      if (!cv::imwrite(path, bgr, params)) throw InputError(path, 0, "cannot write the frame");
     }
     frames_csv_.Field(frames_).Field(t, 6);
     frames_csv_.EndRow();
@@ -301,7 +304,7 @@ class RunWriter {
 
  private:
   std::string dir_;
-  FrameSource source_;
+  BagTopics::FrameFormat format_;
   CsvWriter frames_csv_, sonar_csv_;
   cv::VideoWriter video_;
   cv::Size size_;
@@ -637,9 +640,11 @@ ImportBagSummary ImportBags(const ImportBagOptions& o) {
     if (summary.sonar_readings > 1)
       config.sonar_rate_hz = std::clamp(summary.sonar_readings / summary.duration_s, 0.1, 1000.0);
   }
-  config.frame_source = tp.write_frames_as;
+  config.frame_source = tp.write_frames_as == BagTopics::FrameFormat::kVideo ? FrameSource::kVideo
+                                                                             : FrameSource::kImages;
   config.video_file = "frames.avi";
-  config.image_pattern = "frames/%06d.png";
+  config.image_pattern =
+      tp.write_frames_as == BagTopics::FrameFormat::kPng ? "frames/%06d.png" : "frames/%06d.jpg";
   config.time_zero_s = t0;
   config.description = "imported by camsonar from " + bag_names() + "; run time 0 = bag time " +
                        std::to_string(t0) + " s";

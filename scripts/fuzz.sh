@@ -3,17 +3,18 @@
 # build-fuzz/ and runs each for SECONDS (default 60) on a corpus seeded from the shipped data
 # and a freshly simulated run. A crash leaves its input in build-fuzz/artifacts/READER/ and
 # makes the script exit 1; turn it into a regression test (tests/run_format_test.cc and
-# friends) before fixing it. Usage: scripts/fuzz.sh [SECONDS] [READER...]
+# friends) before fixing it. Usage: scripts/fuzz.sh [SECONDS] [READER...]; CAMSONAR_FUZZ_BUILD
+# names another build folder (to fuzz while build-fuzz/ is busy).
 set -eu
 cd "$(dirname "$0")/.."
 SECONDS_EACH="${1:-60}"
 [ $# -gt 0 ] && shift
 sh scripts/install-deps.sh clang libclang-rt-14-dev
-BUILD=build-fuzz
+BUILD="${CAMSONAR_FUZZ_BUILD:-build-fuzz}"
 CXX=clang++ cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCAMSONAR_FUZZ=ON \
   -DCAMSONAR_BUILD_TESTS=OFF >/dev/null
 cmake --build "$BUILD" -j"${CAMSONAR_JOBS:-$(nproc)}"
-READERS="${*:-run_yaml frames_csv sonar_csv truth_csv sweep_csv measurement_log scene sonar_model tracker_options mot otb}"
+READERS="${*:-run_yaml frames_csv sonar_csv truth_csv sweep_csv measurement_log scene sonar_model tracker_options mot otb topics_yaml bag}"
 
 # Seeds: what camsonar itself writes, and the shipped scenes and sonar model.
 SEEDS="$BUILD/seeds"
@@ -39,6 +40,8 @@ seed() {  # reader -> seed files
     mot) printf '1,1,633,242,42,81,1,-9,-12,0\n2,1,627,242,42,81,0,-9,-12,0\n' >"$SEEDS/gt.txt"
       echo "$SEEDS/gt.txt" ;;
     otb) printf '10,20,30,40\nNaN,NaN,NaN,NaN\n' >"$SEEDS/otb.txt"; echo "$SEEDS/otb.txt" ;;
+    topics_yaml) echo "data/rosbag/topics.yaml" ;;
+    bag) /usr/bin/python3 tests/fuzz/make_seed_bag.py "$SEEDS/seed.bag" && echo "$SEEDS/seed.bag" ;;
   esac
 }
 failed=""

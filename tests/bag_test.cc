@@ -141,11 +141,11 @@ void ExpectSameRun(const std::string& original, const std::string& imported, boo
 }
 
 const char* kRawTopics =
-    "image: { topic: /camera/image_raw, write_as: images }\ncamera_info: /camera/camera_info\n"
+    "image: { topic: /camera/image_raw, write_as: png }\ncamera_info: /camera/camera_info\n"
     "frames: { robot: base_link, camera: camera_optical }\nsonar: { topic: /sonar/tof }\n"
     "truth: { topic: /person/position }\n";
 const char* kCompressedTopics =
-    "image: { topic: /camera/image_raw/compressed, write_as: images }\n"
+    "image: { topic: /camera/image_raw/compressed, write_as: png }\n"
     "camera_info: /camera/camera_info\n"
     "frames: { robot: base_link, camera: camera_optical }\n"
     "sonar: { range_topics: [ /sonar/range_1, /sonar/range_2, /sonar/range_3, /sonar/range_4 ] }\n"
@@ -163,22 +163,22 @@ TEST_F(Bags, RawImagesAndTheSonarArrayImportAsTheOriginalRun) {
             0);
   for (const char* f : {"ekf.csv", "batch.csv", "tracker.csv", "measurements.csv"})
     EXPECT_EQ(testing::ReadText(F("t0/") + f), testing::ReadText(F("t1/") + f)) << f;
-  // The default writes the frames as an MJPG video, as the simulator does: the same frames,
-  // near the original's pixels.
-  const std::string video_topics = Topics(
-      "raw-video.yaml",
-      std::string(kRawTopics).replace(std::string(kRawTopics).find(", write_as: images"), 18, ""));
-  const Result v =
-      Cli("import-bag" + BagFlags(bags) + " --topics=" + video_topics + " --out=" + F("video-run"));
-  ASSERT_EQ(v.status, 0) << v.output;
-  EXPECT_TRUE(std::filesystem::exists(F("video-run/frames.avi")));
-  {
-    const camsonar::Run ro = LoadRun(F("run")), rv = LoadRun(F("video-run"));
+  // JPEG images (the default) and an MJPG video: the same frames, near the original's pixels.
+  for (const std::string format : {"", ", write_as: video"}) {
+    std::string body = kRawTopics;
+    body.replace(body.find(", write_as: png"), 15, format);
+    const std::string out = F(format.empty() ? "jpeg-run" : "video-run");
+    const Result v = Cli("import-bag" + BagFlags(bags) + " --topics=" + Topics("lossy.yaml", body) +
+                         " --out=" + out);
+    ASSERT_EQ(v.status, 0) << v.output;
+    EXPECT_TRUE(
+        std::filesystem::exists(out + (format.empty() ? "/frames/000000.jpg" : "/frames.avi")));
+    const camsonar::Run ro = LoadRun(F("run")), rv = LoadRun(out);
     ASSERT_EQ(rv.frames.size(), ro.frames.size());
     FrameReader fa(ro), fb(rv);
     for (size_t i = 0; i < ro.frames.size(); i += 10) {
       const cv::Mat a = fa.Read(i), b = fb.Read(i);
-      EXPECT_LT(cv::norm(a, b, cv::NORM_L1) / a.total() / 3, 3.0) << "frame " << i;
+      EXPECT_LT(cv::norm(a, b, cv::NORM_L1) / a.total() / 3, 3.0) << out << " frame " << i;
     }
   }
   // --list names every topic with its type.

@@ -4,7 +4,7 @@
 image:
   topic: "/camera/image_raw"      # sensor_msgs/Image or sensor_msgs/CompressedImage
   stamp: "header"                 # or "receive" (the bag's record time)
-  write_as: "video"               # MJPG frames.avi (quality 90); "images": lossless PNG, slower
+  write_as: "jpeg"                # frames/NNNNNN.jpg; "video": MJPG frames.avi; "png": lossless
 camera_info: "/camera/camera_info"
 frames:
   robot: "base_link"              # the frame the sonar receivers are given in (run_yaml)

@@ -97,7 +97,7 @@ void BM_ReadBagOnly(benchmark::State& state) {
       benchmark::Counter(Seconds(), benchmark::Counter::kIsIterationInvariantRate);
 }
 
-// Arg 0: frames as PNG images (the default), 1: an MJPG video.
+// Arg 0: JPEG images (the default), 1: an MJPG video, 2: PNG images.
 void BM_ImportBag(benchmark::State& state) {
   const std::string& path = Bag();
   const auto dir = std::filesystem::path(path).parent_path();
@@ -106,8 +106,10 @@ void BM_ImportBag(benchmark::State& state) {
   topics.camera_info_topic = "/camera/camera_info";
   topics.camera_frame = "camera_optical";
   topics.sonar_topic = "/sonar/tof";
-  topics.write_frames_as = state.range(0) == 0 ? FrameSource::kImages : FrameSource::kVideo;
-  state.SetLabel(state.range(0) == 0 ? "png" : "mjpg");
+  const BagTopics::FrameFormat formats[] = {
+      BagTopics::FrameFormat::kJpeg, BagTopics::FrameFormat::kVideo, BagTopics::FrameFormat::kPng};
+  topics.write_frames_as = formats[state.range(0)];
+  state.SetLabel(state.range(0) == 0 ? "jpeg" : state.range(0) == 1 ? "mjpg" : "png");
   long frames = 0;
   for (auto _ : state) {
     const auto out = dir / "out";
@@ -125,8 +127,14 @@ void BM_ImportBag(benchmark::State& state) {
       benchmark::Counter(Seconds(), benchmark::Counter::kIsIterationInvariantRate);
 }
 
-BENCHMARK(BM_ReadBagOnly)->Iterations(1)->Unit(benchmark::kSecond);
-BENCHMARK(BM_ImportBag)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_ReadBagOnly)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_ImportBag)
+    ->Arg(0)
+    ->Arg(1)
+    ->Arg(2)
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace camsonar

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "bags/import_bag.h"
 #include "eval/mot.h"
 #include "eval/sequence.h"
 #include "io/input_error.h"
@@ -63,6 +64,24 @@ void Read(const uint8_t* data, size_t size) {
     TrackerOptions::Load(Write("tracker.yaml", data, size));
   } else if (reader == "mot") {
     ReadMotGroundTruth(Write("gt.txt", data, size));
+  } else if (reader == "topics_yaml") {
+    ReadBagTopics(Write("topics.yaml", data, size));
+  } else if (reader == "bag") {
+    // A bag imported as data/rosbag/topics.yaml describes one, without a run_yaml.
+    BagTopics t;
+    t.image_topic = "/camera/image_raw";
+    t.camera_info_topic = "/camera/camera_info";
+    t.camera_frame = "camera_optical";
+    t.sonar_topic = "/sonar/tof";
+    t.truth_topic = "/person/position";
+    t.write_frames_as = BagTopics::FrameFormat::kPng;
+    ImportBagOptions o;
+    o.bags = {Write("in.bag", data, size)};
+    o.topics = t;
+    o.out_dir = Dir() + "/out";
+    std::filesystem::remove_all(o.out_dir);
+    std::filesystem::create_directories(o.out_dir);
+    ImportBags(o);
   } else if (reader == "otb") {
     std::filesystem::create_directories(Dir() + "/otb/img");
     Write("otb/groundtruth_rect.txt", data, size);
