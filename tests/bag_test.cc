@@ -298,6 +298,50 @@ TEST_F(Bags, BadInputIsRefusedNamingBagTopicAndMessage) {
           "topic '/camera/image_raw', message 2: frame stamps go backwards");
   refused("--bag=" + F("short.bag") + " --topics=" + no_tf,
           "topic '/sonar/tof', message 1: sonar array of 3 values");
+  // No CameraInfo and no run_yaml: no intrinsics, refused before anything is read.
+  testing::WriteText(F("t8.yaml"), "%YAML:1.0\n" + raw + "frames: { camera: camera_optical }\n");
+  refused("--bag=" + good + " --topics=" + F("t8.yaml"), "no camera intrinsics");
+}
+
+// mono8, bgr8 and Bayer frames become BGR as cv_bridge makes them; a Float32MultiArray sonar
+// reads as the Float64 one.
+TEST_F(Bags, EncodingsAndFloat32SonarImport) {
+  const Result w = Shell(
+      "/usr/bin/python3 - <<'EOF'\n"
+      "import rosbag, rospy\n"
+      "from sensor_msgs.msg import Image\n"
+      "from std_msgs.msg import Float32MultiArray\n"
+      "b = rosbag.Bag('" +
+      F("enc-ok.bag") +
+      "', 'w')\n"
+      "for k, (enc, ch) in enumerate([('mono8', 1), ('bgr8', 3), "
+      "('bayer_rggb8', 1), ('bgra8', 4)]):\n"
+      "  m = Image(); m.header.stamp = rospy.Time(1000 + k); m.width = 640\n"
+      "  m.height = 480; m.encoding = enc; m.step = 640 * ch\n"
+      "  m.data = bytes([40 + k] * (640 * ch * 480))\n"
+      "  b.write('/camera/image_raw', m, m.header.stamp)\n"
+      "  a = Float32MultiArray(); a.data = [0.01, 0.02, float('nan'), 0.03]\n"
+      "  b.write('/sonar/tof', a, m.header.stamp)\n"
+      "b.close()\n"
+      "EOF");
+  ASSERT_EQ(w.status, 0) << w.output;
+  const Result r = Cli("import-bag --bag=" + F("enc-ok.bag") + " --topics=" +
+                       Topics("enc-ok.yaml",
+                              "image: { topic: /camera/image_raw, write_as: png }\n"
+                              "sonar: { topic: /sonar/tof }\n") +
+                       " --out=" + F("enc-run"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const camsonar::Run run = LoadRun(F("enc-run"));
+  ASSERT_EQ(run.frames.size(), 4u);
+  FrameReader frames(run);
+  for (int k : {0, 1, 3}) {  // uniform frames: every channel the value written
+    const cv::Scalar mean = cv::mean(frames.Read(k));
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(mean[c], 40 + k) << k << " " << c;
+  }
+  EXPECT_EQ(frames.Read(2).type(), CV_8UC3);
+  ASSERT_EQ(run.sonar.size(), 4u);
+  EXPECT_FLOAT_EQ(run.sonar[0].tof_s[1], 0.02f);
+  EXPECT_TRUE(std::isnan(run.sonar[0].tof_s[2]));
 }
 
 }  // namespace
