@@ -16,6 +16,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
@@ -38,12 +40,93 @@ struct OpenBag {
   double begin = 0, end = 0;
 };
 
+// rosbag allocates what a record's length fields claim before it reads the record (a corrupt
+// 4-byte length made it ask for 2.3 GB: tests/fuzz). So before rosbag sees a file, every
+// record's header and data lengths are checked against the bytes left in the file, and a
+// chunk's uncompressed size against its own data (uncompressed) or 1 GiB (compressed), the
+// records inside an uncompressed chunk likewise. Only the record framing of the format (v2.0)
+// is walked, nothing is interpreted: rosbag parses the bag.
+void CheckBagRecordSizes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "cannot open the bag");
+  const std::uint64_t size = std::filesystem::file_size(path);
+  char magic[13];
+  if (!in.read(magic, 13) || std::string(magic, 13) != "#ROSBAG V2.0\n")
+    throw InputError(path, 0, "not a readable ROS 1 bag: no '#ROSBAG V2.0' at its start");
+  auto u32 = [&](std::uint64_t at) {
+    unsigned char b[4];
+    in.seekg(static_cast<std::streamoff>(at));
+    if (!in.read(reinterpret_cast<char*>(b), 4)) throw InputError(path, 0, "truncated bag");
+    return static_cast<std::uint64_t>(b[0] | b[1] << 8 | b[2] << 16) |
+           static_cast<std::uint64_t>(b[3]) << 24;
+  };
+  auto fail = [&](std::uint64_t at, const std::string& what) {
+    return InputError(path, 0,
+                      "not a readable ROS 1 bag (truncated or corrupt): the record at byte " +
+                          std::to_string(at) + " " + what);
+  };
+  // The fields of a record header: name=value, each after its 4-byte length.
+  auto fields = [&](std::uint64_t at, std::uint64_t len) {
+    std::map<std::string, std::string> f;
+    std::string h(len, '\0');
+    in.seekg(static_cast<std::streamoff>(at));
+    if (!in.read(h.data(), static_cast<std::streamsize>(len))) throw fail(at, "is cut short");
+    for (std::uint64_t p = 0; p + 4 <= len;) {
+      const std::uint64_t n =
+          static_cast<unsigned char>(h[p]) | static_cast<unsigned char>(h[p + 1]) << 8 |
+          static_cast<unsigned char>(h[p + 2]) << 16 |
+          static_cast<std::uint64_t>(static_cast<unsigned char>(h[p + 3])) << 24;
+      if (n > len - p - 4) throw fail(at, "has a header field longer than its header");
+      const std::string field = h.substr(p + 4, n);
+      const size_t eq = field.find('=');
+      if (eq != std::string::npos) f[field.substr(0, eq)] = field.substr(eq + 1);
+      p += 4 + n;
+    }
+    return f;
+  };
+  // Walks records in [begin, end); for each chunk, its inner records when uncompressed.
+  std::function<void(std::uint64_t, std::uint64_t, bool)> walk = [&](std::uint64_t begin,
+                                                                     std::uint64_t end, bool top) {
+    for (std::uint64_t at = begin; at < end;) {
+      if (end - at < 8) throw fail(at, "is cut short");
+      const std::uint64_t header = u32(at);
+      if (header > end - at - 8) throw fail(at, "claims a header beyond the end");
+      const std::uint64_t data_at = at + 4 + header;
+      const std::uint64_t data = u32(data_at);
+      if (data > end - data_at - 4) throw fail(at, "claims data beyond the end");
+      if (top) {
+        const auto f = fields(at + 4, header);
+        const auto op = f.find("op");
+        if (op != f.end() && op->second == std::string(1, '\x05')) {  // a chunk
+          const auto c = f.find("compression"), sz = f.find("size");
+          if (c == f.end() || sz == f.end() || sz->second.size() != 4)
+            throw fail(at, "is a chunk without its compression and size");
+          const auto& v = sz->second;
+          const std::uint64_t unpacked =
+              static_cast<unsigned char>(v[0]) | static_cast<unsigned char>(v[1]) << 8 |
+              static_cast<unsigned char>(v[2]) << 16 |
+              static_cast<std::uint64_t>(static_cast<unsigned char>(v[3])) << 24;
+          if (c->second == "none") {
+            if (unpacked != data) throw fail(at, "is a chunk whose size is not its data's");
+            walk(data_at + 4, data_at + 4 + data, false);
+          } else if (unpacked > (std::uint64_t{1} << 30)) {
+            throw fail(at, "is a chunk claiming over 1 GiB uncompressed");
+          }
+        }
+      }
+      at = data_at + 4 + data;
+    }
+  };
+  walk(13, size, true);
+}
+
 // Opens every bag (InputError naming it when rosbag cannot), sorted by their first message.
 std::vector<OpenBag> OpenBags(const std::vector<std::string>& paths) {
   if (paths.empty()) throw std::invalid_argument("give at least one --bag");
   std::vector<OpenBag> out;
   for (const std::string& p : paths) {
     RequireRegularFile(p, "bag file", std::uintmax_t{1} << 40);
+    CheckBagRecordSizes(p);
     OpenBag b;
     b.path = p;
     try {

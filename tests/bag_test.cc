@@ -243,6 +243,15 @@ TEST_F(Bags, BadInputIsRefusedNamingBagTopicAndMessage) {
   }
   const std::string t_ok = Topics("ok.yaml", raw + base + "sonar: { topic: /sonar/tof }\n");
   refused("--bag=" + F("cut.bag") + " --topics=" + t_ok, "cut.bag");
+  // A record claiming a 2 GB header (what the fuzzer found rosbag would allocate): refused
+  // before rosbag reads it.
+  {
+    std::string text = testing::ReadText(good);
+    text.replace(13, 4, std::string("\xff\xff\xff\x7f", 4));
+    testing::WriteText(F("huge.bag"), text);
+  }
+  refused("--bag=" + F("huge.bag") + " --topics=" + t_ok,
+          "the record at byte 13 claims a header beyond the end");
   refused("--bag=" + F("not.bag") + " --topics=" + t_ok, "not a readable ROS 1 bag");
   // A topic that is not there, one of the wrong type.
   refused("--bag=" + good +
