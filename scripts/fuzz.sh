@@ -51,7 +51,8 @@ for r in $READERS; do
   mkdir -p "$corpus" "$artifacts"
   for f in $(seed "$r"); do [ -f "$f" ] && cp "$f" "$corpus/seed-$(basename "$f")"; done
   echo "fuzz: $r for ${SECONDS_EACH}s"
-  if ! "$BUILD/tests/fuzz/fuzz_$r" -max_total_time="$SECONDS_EACH" -max_len=65536 \
+  if ! env LSAN_OPTIONS="suppressions=$PWD/tests/fuzz/lsan.supp" \
+    "$BUILD/tests/fuzz/fuzz_$r" -max_total_time="$SECONDS_EACH" -max_len=65536 \
     -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 -artifact_prefix="$artifacts/" \
     "$corpus" >"$BUILD/fuzz-$r.log" 2>&1; then
     failed="$failed $r"
