@@ -44,7 +44,7 @@ if [ -n "$FRESH" ]; then
   $SUDO sh -c "printf 'deb http://deb.debian.org/debian bookworm main\ndeb http://deb.debian.org/debian bookworm-updates main\ndeb http://deb.debian.org/debian-security bookworm-security main\n' >'$ROOT/etc/apt/sources.list'"
   $SUDO cp "$DEB" "$ROOT/tmp/camsonar.deb"
   $SUDO mount -t proc proc "$ROOT/proc"
-  $SUDO chroot "$ROOT" sh -c 'apt-get update -qq && env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends /tmp/camsonar.deb >/dev/null'
+  $SUDO chroot "$ROOT" sh -c 'apt-get update -qq && env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --reinstall --no-install-recommends /tmp/camsonar.deb >/dev/null'
   $SUDO chroot "$ROOT" sh -c 'rm -rf /tmp/w && mkdir /tmp/w && cd /tmp/w && camsonar demo --duration_s=10 --out=/tmp/w/track && test -f /tmp/w/track/metrics.json'
   echo "check-deb: camsonar from the .deb ran the demo on a fresh Debian 12 ($ROOT)"
   exit 0
