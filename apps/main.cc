@@ -112,6 +112,9 @@ DEFINE_string(bag, "",
 DEFINE_string(topics, "", "import-bag: topics.yaml, which topics make the run (docs/rosbag.md).");
 DEFINE_bool(list, false, "import-bag: list the bags' topics, types, counts and span, and stop.");
 DEFINE_double(start, 0, "import-bag: skip the recording's first S seconds.");
+DEFINE_string(stamps, "",
+              "import-bag: frame times from the images' header stamps (header) or the bag's record "
+              "times (receive); overrides topics.yaml's image.stamp.");
 DEFINE_double(end, 1e12, "import-bag: stop S seconds after the recording's first message.");
 DEFINE_string(track, "", "export-bag: a track output directory (camsonar track --out).");
 DEFINE_string(frame_id, "base_link", "export-bag: frame_id of the exported messages.");
@@ -240,6 +243,11 @@ int CmdImportBag() {
   o.bags = g_bags;
   o.topics_path = FLAGS_topics;
   o.topics = camsonar::ReadBagTopics(FLAGS_topics);
+  if (!FLAGS_stamps.empty()) {
+    if (FLAGS_stamps != "header" && FLAGS_stamps != "receive")
+      throw std::invalid_argument("--stamps must be header or receive");
+    o.topics.image_receive_time = FLAGS_stamps == "receive";
+  }
   std::vector<std::string> inputs = g_bags;
   inputs.push_back(FLAGS_topics);
   if (!o.topics.run_yaml.empty()) inputs.push_back(o.topics.run_yaml);
@@ -492,14 +500,14 @@ const std::map<std::string, Command> kCommands = {
     {"import-bag",
      {"import ROS 1 bags (one recording, possibly split) as a run",
       "camsonar import-bag --bag=FILE [--bag=FILE2 ...] --topics=topics.yaml --out=DIR\n"
-      "                    [--start=S] [--end=S]\n"
+      "                    [--start=S] [--end=S] [--stamps=header|receive]\n"
       "camsonar import-bag --bag=FILE --list   topics, types, counts and span, like rosbag info\n"
       "topics.yaml names the image topic (Image or CompressedImage), CameraInfo, the tf frames of\n"
       "the robot and the camera, the sonar (one Float64MultiArray of 4 times of flight, or four\n"
       "Range topics), optional truth (PointStamped, PoseStamped or a tf frame), and a run.yaml\n"
       "for what a bag does not hold; docs/rosbag.md, example data/rosbag/topics.yaml. Writes\n"
       "run.yaml, frames (PNG images or an MJPG video), frames.csv, sonar.csv, truth.csv.",
-      {"bag", "topics", "out", "list", "start", "end"},
+      {"bag", "topics", "out", "list", "start", "end", "stamps"},
       CmdImportBag}},
     {"export-bag",
      {"write a track's estimates (and tracker boxes) as a ROS 1 bag for rviz and rqt_plot",

@@ -181,6 +181,19 @@ TEST_F(Bags, RawImagesAndTheSonarArrayImportAsTheOriginalRun) {
       EXPECT_LT(cv::norm(a, b, cv::NORM_L1) / a.total() / 3, 3.0) << out << " frame " << i;
     }
   }
+  // --stamps=receive takes the frames' times from the bag's record times (the writer records
+  // each frame at its header stamp, so the times are the same here).
+  {
+    const Result rt = Cli("import-bag" + BagFlags(bags) + " --stamps=receive --topics=" +
+                          Topics("raw.yaml", kRawTopics) + " --out=" + F("receive-run"));
+    ASSERT_EQ(rt.status, 0) << rt.output;
+    EXPECT_EQ(testing::ReadText(F("receive-run/frames.csv")),
+              testing::ReadText(F("run/frames.csv")));
+    EXPECT_EQ(Cli("import-bag" + BagFlags(bags) + " --stamps=sometimes --topics=" + F("raw.yaml") +
+                  " --out=" + F("bad-stamps"))
+                  .status,
+              2);
+  }
   // --list names every topic with its type.
   const Result list = Cli("import-bag --list" + BagFlags(bags));
   EXPECT_EQ(list.status, 0);
