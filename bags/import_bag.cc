@@ -44,8 +44,11 @@ struct OpenBag {
 // 4-byte length made it ask for 2.3 GB: tests/fuzz). So before rosbag sees a file, every
 // record's header and data lengths are checked against the bytes left in the file, and a
 // chunk's uncompressed size against its own data (uncompressed) or 1 GiB (compressed), the
-// records inside an uncompressed chunk likewise. Only the record framing of the format (v2.0)
-// is walked, nothing is interpreted: rosbag parses the bag.
+// records inside an uncompressed chunk likewise, and the name=value fields of every record
+// header and connection record against their record (roscpp's header parser reads past its
+// buffer otherwise: tests/fuzz). Only the framing of the format (v2.0) is walked, nothing is
+// interpreted: rosbag parses the bag. The records inside compressed chunks (bz2, lz4) are
+// rosbag's alone to check.
 void CheckBagRecordSizes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "cannot open the bag");
@@ -94,24 +97,25 @@ void CheckBagRecordSizes(const std::string& path) {
       const std::uint64_t data_at = at + 4 + header;
       const std::uint64_t data = u32(data_at);
       if (data > end - data_at - 4) throw fail(at, "claims data beyond the end");
-      if (top) {
-        const auto f = fields(at + 4, header);
-        const auto op = f.find("op");
-        if (op != f.end() && op->second == std::string(1, '\x05')) {  // a chunk
-          const auto c = f.find("compression"), sz = f.find("size");
-          if (c == f.end() || sz == f.end() || sz->second.size() != 4)
-            throw fail(at, "is a chunk without its compression and size");
-          const auto& v = sz->second;
-          const std::uint64_t unpacked =
-              static_cast<unsigned char>(v[0]) | static_cast<unsigned char>(v[1]) << 8 |
-              static_cast<unsigned char>(v[2]) << 16 |
-              static_cast<std::uint64_t>(static_cast<unsigned char>(v[3])) << 24;
-          if (c->second == "none") {
-            if (unpacked != data) throw fail(at, "is a chunk whose size is not its data's");
-            walk(data_at + 4, data_at + 4 + data, false);
-          } else if (unpacked > (std::uint64_t{1} << 30)) {
-            throw fail(at, "is a chunk claiming over 1 GiB uncompressed");
-          }
+      // Every record's header is name=value fields, and a connection record's data too
+      // (ros::Header::parse reads past its buffer on a field longer than what is left).
+      const auto f = fields(at + 4, header);
+      const auto op = f.find("op");
+      if (op != f.end() && op->second == std::string(1, '\x07')) fields(data_at + 4, data);
+      if (top && op != f.end() && op->second == std::string(1, '\x05')) {  // a chunk
+        const auto c = f.find("compression"), sz = f.find("size");
+        if (c == f.end() || sz == f.end() || sz->second.size() != 4)
+          throw fail(at, "is a chunk without its compression and size");
+        const auto& v = sz->second;
+        const std::uint64_t unpacked =
+            static_cast<unsigned char>(v[0]) | static_cast<unsigned char>(v[1]) << 8 |
+            static_cast<unsigned char>(v[2]) << 16 |
+            static_cast<std::uint64_t>(static_cast<unsigned char>(v[3])) << 24;
+        if (c->second == "none") {
+          if (unpacked != data) throw fail(at, "is a chunk whose size is not its data's");
+          walk(data_at + 4, data_at + 4 + data, false);
+        } else if (unpacked > (std::uint64_t{1} << 30)) {
+          throw fail(at, "is a chunk claiming over 1 GiB uncompressed");
         }
       }
       at = data_at + 4 + data;

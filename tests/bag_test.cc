@@ -265,6 +265,17 @@ TEST_F(Bags, BadInputIsRefusedNamingBagTopicAndMessage) {
   }
   refused("--bag=" + F("huge.bag") + " --topics=" + t_ok,
           "the record at byte 13 claims a header beyond the end");
+  // A connection record's field longer than its record (roscpp's header parser read past its
+  // buffer on one: the bag fuzzer's crash).
+  {
+    std::string text = testing::ReadText(good);
+    const size_t at = text.find("message_definition=");
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at - 4, 4, std::string("\xff\xff\xff\x00", 4));
+    testing::WriteText(F("field.bag"), text);
+  }
+  refused("--bag=" + F("field.bag") + " --topics=" + t_ok,
+          "has a header field longer than its header");
   refused("--bag=" + F("not.bag") + " --topics=" + t_ok, "not a readable ROS 1 bag");
   // A topic that is not there, one of the wrong type.
   refused("--bag=" + good +
