@@ -34,6 +34,63 @@ namespace {
 
 constexpr int kMaxImageSide = 20000;  // as run.yaml's image_width and image_height
 
+// roscpp sizes a message's arrays by the lengths its bytes claim before it reads them (a corrupt
+// 46 kB bag made it zero-fill 3.4 GB: tests/fuzz). Messages are therefore instantiated with
+// this allocator, which refuses any one allocation larger than a bound set from the message's
+// own serialized size: memory stays in proportion to the input, and a refused allocation is
+// std::bad_alloc, reported as a corrupt message.
+thread_local std::size_t g_allocation_limit = static_cast<std::size_t>(-1);
+template <class T>
+struct BoundedAllocator {
+  using value_type = T;
+  template <class U>
+  struct rebind {
+    using other = BoundedAllocator<U>;
+  };
+  BoundedAllocator() = default;
+  template <class U>
+  BoundedAllocator(const BoundedAllocator<U>&) {}
+  T* allocate(std::size_t n) {
+    if (n > g_allocation_limit / sizeof(T)) throw std::bad_alloc();
+    return std::allocator<T>().allocate(n);
+  }
+  void deallocate(T* p, std::size_t n) { std::allocator<T>().deallocate(p, n); }
+  template <class U>
+  bool operator==(const BoundedAllocator<U>&) const {
+    return true;
+  }
+  template <class U>
+  bool operator!=(const BoundedAllocator<U>&) const {
+    return false;
+  }
+};
+template <>
+struct BoundedAllocator<void> {
+  using value_type = void;
+  template <class U>
+  struct rebind {
+    using other = BoundedAllocator<U>;
+  };
+};
+using Bounded = BoundedAllocator<void>;
+
+// The message as type Msg<Bounded>, or null when it is another type; its allocations bounded
+// by 8 times its serialized size (a float64 array's elements take 8 bytes in memory and in the
+// bag; nested messages take more in memory) plus 64 kB.
+template <template <class> class Msg>
+boost::shared_ptr<Msg<Bounded>> Instantiate(const rosbag::MessageInstance& m) {
+  struct Limit {
+    explicit Limit(std::size_t n) { g_allocation_limit = n; }
+    ~Limit() { g_allocation_limit = static_cast<std::size_t>(-1); }
+  } limit(8 * static_cast<std::size_t>(m.size()) + 65536);
+  return m.instantiate<Msg<Bounded>>();
+}
+
+template <class Text>
+std::string Str(const Text& t) {
+  return std::string(t.begin(), t.end());
+}
+
 struct OpenBag {
   std::string path;
   std::unique_ptr<rosbag::Bag> bag;
@@ -206,7 +263,8 @@ class TfTree {
   std::map<std::string, std::pair<std::string, Rigid>> edges_;
 };
 
-Rigid FromTransform(const geometry_msgs::Transform& tr) {
+template <class TransformMsg>
+Rigid FromTransform(const TransformMsg& tr) {
   Rigid T;
   const Eigen::Quaterniond q(tr.rotation.w, tr.rotation.x, tr.rotation.y, tr.rotation.z);
   const double n = q.norm();
@@ -220,8 +278,9 @@ Rigid FromTransform(const geometry_msgs::Transform& tr) {
 }
 
 // The image of a sensor_msgs/Image as 8-bit BGR. Throws std::invalid_argument saying why not.
-cv::Mat ToBgr(const sensor_msgs::Image& im) {
-  const std::string& enc = im.encoding;
+template <class ImageMsg>
+cv::Mat ToBgr(const ImageMsg& im) {
+  const std::string enc = Str(im.encoding);
   int channels = 0, code = -1;
   if (enc == "bgr8") {
     channels = 3;
@@ -263,15 +322,19 @@ cv::Mat ToBgr(const sensor_msgs::Image& im) {
   return bgr;
 }
 
-cv::Mat DecodeCompressed(const sensor_msgs::CompressedImage& im) {
-  std::string format = im.format;
+template <class CompressedMsg>
+cv::Mat DecodeCompressed(const CompressedMsg& im) {
+  std::string format = Str(im.format);
   std::transform(format.begin(), format.end(), format.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (format.find("jpeg") == std::string::npos && format.find("jpg") == std::string::npos &&
       format.find("png") == std::string::npos)
-    throw std::invalid_argument("compressed format " + Excerpt(im.format) + " is not jpeg or png");
+    throw std::invalid_argument("compressed format " + Excerpt(Str(im.format)) +
+                                " is not jpeg or png");
   if (im.data.empty()) throw std::invalid_argument("compressed image is empty");
-  cv::Mat bgr = cv::imdecode(im.data, cv::IMREAD_COLOR);
+  const cv::Mat bytes(1, static_cast<int>(std::min<size_t>(im.data.size(), INT32_MAX)), CV_8U,
+                      const_cast<uint8_t*>(im.data.data()));
+  cv::Mat bgr = cv::imdecode(bytes, cv::IMREAD_COLOR);
   if (bgr.empty()) throw std::invalid_argument("compressed image cannot be decoded");
   if (bgr.cols < 16 || bgr.rows < 16 || bgr.cols > kMaxImageSide || bgr.rows > kMaxImageSide)
     throw std::invalid_argument("image of " + std::to_string(bgr.cols) + "x" +
@@ -551,12 +614,12 @@ ImportBagSummary ImportBags(const ImportBagOptions& o) {
               double stamp = receive;
               cv::Mat bgr;
               if (use.role == Role::kImage) {
-                const auto im = m.instantiate<sensor_msgs::Image>();
+                const auto im = Instantiate<sensor_msgs::Image_>(m);
                 if (!im) throw std::invalid_argument("not a sensor_msgs/Image");
                 if (!tp.image_receive_time) stamp = im->header.stamp.toSec();
                 bgr = ToBgr(*im);
               } else {
-                const auto im = m.instantiate<sensor_msgs::CompressedImage>();
+                const auto im = Instantiate<sensor_msgs::CompressedImage_>(m);
                 if (!im) throw std::invalid_argument("not a sensor_msgs/CompressedImage");
                 if (!tp.image_receive_time) stamp = im->header.stamp.toSec();
                 bgr = DecodeCompressed(*im);
@@ -569,7 +632,7 @@ ImportBagSummary ImportBags(const ImportBagOptions& o) {
               break;
             }
             case Role::kCameraInfo: {
-              const auto ci = m.instantiate<sensor_msgs::CameraInfo>();
+              const auto ci = Instantiate<sensor_msgs::CameraInfo_>(m);
               if (!ci) throw std::invalid_argument("not a sensor_msgs/CameraInfo");
               CameraModel k = config.camera;
               k.width = static_cast<int>(ci->width);
@@ -581,10 +644,10 @@ ImportBagSummary ImportBags(const ImportBagOptions& o) {
                 throw std::invalid_argument("CameraInfo size or K out of range");
               k.distortion.fill(0);
               if (!ci->D.empty()) {
-                if (ci->distortion_model != "plumb_bob" || ci->D.size() != 5)
-                  throw std::invalid_argument("distortion model " + Excerpt(ci->distortion_model) +
-                                              " with " + std::to_string(ci->D.size()) +
-                                              " coefficients: only plumb_bob (5) is read");
+                if (Str(ci->distortion_model) != "plumb_bob" || ci->D.size() != 5)
+                  throw std::invalid_argument(
+                      "distortion model " + Excerpt(Str(ci->distortion_model)) + " with " +
+                      std::to_string(ci->D.size()) + " coefficients: only plumb_bob (5) is read");
                 for (int i = 0; i < 5; ++i) {
                   if (!std::isfinite(ci->D[i]) || std::abs(ci->D[i]) > 100)
                     throw std::invalid_argument("distortion coefficient not in [-100, 100]");
@@ -600,10 +663,10 @@ ImportBagSummary ImportBags(const ImportBagOptions& o) {
               break;
             }
             case Role::kTf: {
-              const auto tfm = m.instantiate<tf2_msgs::TFMessage>();
+              const auto tfm = Instantiate<tf2_msgs::TFMessage_>(m);
               if (!tfm) throw std::invalid_argument("not a tf2_msgs/TFMessage");
-              for (const geometry_msgs::TransformStamped& ts : tfm->transforms) {
-                std::string parent = ts.header.frame_id, child = ts.child_frame_id;
+              for (const auto& ts : tfm->transforms) {
+                std::string parent = Str(ts.header.frame_id), child = Str(ts.child_frame_id);
                 if (!parent.empty() && parent[0] == '/') parent.erase(0, 1);
                 if (!child.empty() && child[0] == '/') child.erase(0, 1);
                 if (!tf.Set(parent, child, FromTransform(ts.transform)))
@@ -619,9 +682,9 @@ ImportBagSummary ImportBags(const ImportBagOptions& o) {
             }
             case Role::kSonarArray: {
               std::vector<double> data;
-              if (const auto a = m.instantiate<std_msgs::Float64MultiArray>()) {
-                data = a->data;
-              } else if (const auto f = m.instantiate<std_msgs::Float32MultiArray>()) {
+              if (const auto a = Instantiate<std_msgs::Float64MultiArray_>(m)) {
+                data.assign(a->data.begin(), a->data.end());
+              } else if (const auto f = Instantiate<std_msgs::Float32MultiArray_>(m)) {
                 data.assign(f->data.begin(), f->data.end());
               } else {
                 throw std::invalid_argument("not a Float64MultiArray or Float32MultiArray");
@@ -641,7 +704,7 @@ ImportBagSummary ImportBags(const ImportBagOptions& o) {
               break;
             }
             case Role::kSonarRange: {
-              const auto range = m.instantiate<sensor_msgs::Range>();
+              const auto range = Instantiate<sensor_msgs::Range_>(m);
               if (!range) throw std::invalid_argument("not a sensor_msgs/Range");
               const double t = run_time(range->header.stamp.toSec(), where, b.path);
               double tof = std::nan("");
@@ -659,10 +722,10 @@ ImportBagSummary ImportBags(const ImportBagOptions& o) {
             case Role::kTruth: {
               Eigen::Vector3d p;
               double stamp;
-              if (const auto ps = m.instantiate<geometry_msgs::PointStamped>()) {
+              if (const auto ps = Instantiate<geometry_msgs::PointStamped_>(m)) {
                 p << ps->point.x, ps->point.y, ps->point.z;
                 stamp = ps->header.stamp.toSec();
-              } else if (const auto pose = m.instantiate<geometry_msgs::PoseStamped>()) {
+              } else if (const auto pose = Instantiate<geometry_msgs::PoseStamped_>(m)) {
                 p << pose->pose.position.x, pose->pose.position.y, pose->pose.position.z;
                 stamp = pose->header.stamp.toSec();
               } else {
@@ -674,6 +737,13 @@ ImportBagSummary ImportBags(const ImportBagOptions& o) {
           }
         } catch (const std::invalid_argument& e) {
           throw InputError(b.path, 0, where + ": " + e.what());
+        } catch (const std::bad_alloc&) {
+          // roscpp sizes a message's arrays by the lengths the bytes claim before it reads
+          // them (a corrupt one asked for 3.4 GB: tests/fuzz); where that cannot be had, the
+          // message is corrupt input like any other.
+          throw InputError(b.path, 0, where + ": the message claims more memory than there is");
+        } catch (const std::length_error&) {
+          throw InputError(b.path, 0, where + ": the message claims an impossible length");
         }
       }
     } catch (const rosbag::BagException& e) {

@@ -276,6 +276,18 @@ TEST_F(Bags, BadInputIsRefusedNamingBagTopicAndMessage) {
   }
   refused("--bag=" + F("field.bag") + " --topics=" + t_ok,
           "has a header field longer than its header");
+  // An image whose data length claims 4 GB in a bag of a few MB (roscpp would zero-fill it
+  // before finding the bytes missing: the bag fuzzer's out-of-memory): a corrupt message.
+  {
+    std::string text = testing::ReadText(good);
+    const std::string step_and_length("\x80\x07\x00\x00\x00\x10\x0e\x00", 8);
+    const size_t at = text.find(step_and_length);
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at + 4, 4, std::string("\x00\x00\x00\xf0", 4));
+    testing::WriteText(F("length.bag"), text);
+  }
+  refused("--bag=" + F("length.bag") + " --topics=" + t_ok,
+          "topic '/camera/image_raw', message 1: the message claims more memory than there is");
   refused("--bag=" + F("not.bag") + " --topics=" + t_ok, "not a readable ROS 1 bag");
   // A topic that is not there, one of the wrong type.
   refused("--bag=" + good +
