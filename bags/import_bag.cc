@@ -131,7 +131,8 @@ void CheckBagRecordSizes(const std::string& path) {
     std::string h(len, '\0');
     in.seekg(static_cast<std::streamoff>(at));
     if (!in.read(h.data(), static_cast<std::streamsize>(len))) throw fail(at, "is cut short");
-    for (std::uint64_t p = 0; p + 4 <= len;) {
+    std::uint64_t p = 0;
+    for (; p + 4 <= len;) {
       const std::uint64_t n =
           static_cast<unsigned char>(h[p]) | static_cast<unsigned char>(h[p + 1]) << 8 |
           static_cast<unsigned char>(h[p + 2]) << 16 |
@@ -142,43 +143,97 @@ void CheckBagRecordSizes(const std::string& path) {
       if (eq != std::string::npos) f[field.substr(0, eq)] = field.substr(eq + 1);
       p += 4 + n;
     }
+    // The fields must tile the header: roscpp reads a 4-byte length wherever one is left.
+    if (p != len) throw fail(at, "has a header ending inside a field's length");
     return f;
   };
   // Walks records in [begin, end); for each chunk, its inner records when uncompressed.
-  std::function<void(std::uint64_t, std::uint64_t, bool)> walk = [&](std::uint64_t begin,
-                                                                     std::uint64_t end, bool top) {
-    for (std::uint64_t at = begin; at < end;) {
-      if (end - at < 8) throw fail(at, "is cut short");
-      const std::uint64_t header = u32(at);
-      if (header > end - at - 8) throw fail(at, "claims a header beyond the end");
-      const std::uint64_t data_at = at + 4 + header;
-      const std::uint64_t data = u32(data_at);
-      if (data > end - data_at - 4) throw fail(at, "claims data beyond the end");
-      // Every record's header is name=value fields, and a connection record's data too
-      // (ros::Header::parse reads past its buffer on a field longer than what is left).
-      const auto f = fields(at + 4, header);
-      const auto op = f.find("op");
-      if (op != f.end() && op->second == std::string(1, '\x07')) fields(data_at + 4, data);
-      if (top && op != f.end() && op->second == std::string(1, '\x05')) {  // a chunk
-        const auto c = f.find("compression"), sz = f.find("size");
-        if (c == f.end() || sz == f.end() || sz->second.size() != 4)
-          throw fail(at, "is a chunk without its compression and size");
-        const auto& v = sz->second;
-        const std::uint64_t unpacked =
-            static_cast<unsigned char>(v[0]) | static_cast<unsigned char>(v[1]) << 8 |
-            static_cast<unsigned char>(v[2]) << 16 |
-            static_cast<std::uint64_t>(static_cast<unsigned char>(v[3])) << 24;
-        if (c->second == "none") {
-          if (unpacked != data) throw fail(at, "is a chunk whose size is not its data's");
-          walk(data_at + 4, data_at + 4 + data, false);
-        } else if (unpacked > (std::uint64_t{1} << 30)) {
-          throw fail(at, "is a chunk claiming over 1 GiB uncompressed");
-        }
-      }
-      at = data_at + 4 + data;
-    }
+  auto le = [](const std::string& v) {  // a little-endian unsigned field of 4 or 8 bytes
+    std::uint64_t x = 0;
+    for (size_t i = v.size(); i-- > 0;) x = x << 8 | static_cast<unsigned char>(v[i]);
+    return x;
   };
-  walk(13, size, true);
+  auto field = [&](const std::map<std::string, std::string>& f, const char* name, size_t bytes,
+                   std::uint64_t at) {
+    const auto it = f.find(name);
+    if (it == f.end() || it->second.size() != bytes)
+      throw fail(at, std::string("has no ") + std::to_string(bytes) + "-byte '" + name + "' field");
+    return le(it->second);
+  };
+  // Where records start: rosbag follows the offsets of the bag header (index_pos), the chunk
+  // infos (chunk_pos) and the index records (a message's offset in its chunk), and parses a
+  // header wherever they point.
+  std::set<std::uint64_t> top_starts;
+  struct Chunk {
+    bool compressed = false;
+    std::set<std::uint64_t> inner;  // record starts, relative to the chunk's data
+  };
+  std::map<std::uint64_t, Chunk> chunks;
+  Chunk* last_chunk = nullptr;
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> chunk_refs;  // (record, chunk_pos)
+  std::uint64_t index_pos = 0, header_at = 0;
+  std::function<void(std::uint64_t, std::uint64_t, Chunk*)> walk =
+      [&](std::uint64_t begin, std::uint64_t end, Chunk* in_chunk) {
+        for (std::uint64_t at = begin; at < end;) {
+          if (end - at < 8) throw fail(at, "is cut short");
+          const std::uint64_t header = u32(at);
+          if (header > end - at - 8) throw fail(at, "claims a header beyond the end");
+          const std::uint64_t data_at = at + 4 + header;
+          const std::uint64_t data = u32(data_at);
+          if (data > end - data_at - 4) throw fail(at, "claims data beyond the end");
+          // Every record's header is name=value fields, and a connection record's data too
+          // (ros::Header::parse reads past its buffer on a field longer than what is left).
+          const auto f = fields(at + 4, header);
+          const auto op_it = f.find("op");
+          const int op = op_it != f.end() && op_it->second.size() == 1
+                             ? static_cast<unsigned char>(op_it->second[0])
+                             : -1;
+          if (op == 0x07) fields(data_at + 4, data);
+          if (in_chunk) {
+            in_chunk->inner.insert(at - begin);
+          } else {
+            top_starts.insert(at);
+            if (op == 0x03) {  // the bag header
+              index_pos = field(f, "index_pos", 8, at);
+              header_at = at;
+            } else if (op == 0x05) {  // a chunk
+              const auto c = f.find("compression");
+              if (c == f.end()) throw fail(at, "is a chunk without its compression");
+              const std::uint64_t unpacked = field(f, "size", 4, at);
+              Chunk& chunk = chunks[at];
+              last_chunk = &chunk;
+              chunk.compressed = c->second != "none";
+              if (!chunk.compressed) {
+                if (unpacked != data) throw fail(at, "is a chunk whose size is not its data's");
+                walk(data_at + 4, data_at + 4 + data, &chunk);
+              } else if (unpacked > (std::uint64_t{1} << 30)) {
+                throw fail(at, "is a chunk claiming over 1 GiB uncompressed");
+              }
+            } else if (op == 0x04) {  // the index of the chunk before it
+              const std::uint64_t count = field(f, "count", 4, at);
+              if (!last_chunk) throw fail(at, "is an index before any chunk");
+              if (count * 12 != data) throw fail(at, "is an index whose count is not its data's");
+              if (!last_chunk->compressed) {
+                std::string entries(data, '\0');
+                in.seekg(static_cast<std::streamoff>(data_at + 4));
+                if (!in.read(entries.data(), static_cast<std::streamsize>(data)))
+                  throw fail(at, "is cut short");
+                for (std::uint64_t e = 0; e < count; ++e)
+                  if (!last_chunk->inner.count(le(entries.substr(12 * e + 8, 4))))
+                    throw fail(at, "is an index pointing between its chunk's records");
+              }
+            } else if (op == 0x06) {  // a chunk info
+              chunk_refs.emplace_back(at, field(f, "chunk_pos", 8, at));
+            }
+          }
+          at = data_at + 4 + data;
+        }
+      };
+  walk(13, size, nullptr);
+  if (index_pos != 0 && !top_starts.count(index_pos))
+    throw fail(header_at, "is a bag header whose index_pos is not a record");
+  for (const auto& [at, pos] : chunk_refs)
+    if (!chunks.count(pos)) throw fail(at, "is a chunk info whose chunk_pos is not a chunk");
 }
 
 // Opens every bag (InputError naming it when rosbag cannot), sorted by their first message.

@@ -276,6 +276,16 @@ TEST_F(Bags, BadInputIsRefusedNamingBagTopicAndMessage) {
   }
   refused("--bag=" + F("field.bag") + " --topics=" + t_ok,
           "has a header field longer than its header");
+  // A message record's 'time' field one byte short, so its header ends inside the next field's
+  // length (roscpp read 4 bytes past it: the fuzzer's second heap overflow).
+  {
+    std::string text = testing::ReadText(good);
+    const size_t at = text.find(std::string("\x0d\x00\x00\x00time=", 9));
+    ASSERT_NE(at, std::string::npos);
+    text[at] = '\x0c';
+    testing::WriteText(F("short-field.bag"), text);
+  }
+  refused("--bag=" + F("short-field.bag") + " --topics=" + t_ok, "not a readable ROS 1 bag");
   // An image whose data length claims 4 GB in a bag of a few MB (roscpp would zero-fill it
   // before finding the bytes missing: the bag fuzzer's out-of-memory): a corrupt message.
   {
