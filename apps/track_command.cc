@@ -27,15 +27,18 @@ struct TrackInput {
   FrontEndStats stats;
 };
 
+// --run_yaml, or the run.yaml beside --measurements.
+std::string RunYamlOf(const TrackOptions& o) {
+  return o.run_yaml.empty()
+             ? (std::filesystem::path(o.measurements).parent_path() / "run.yaml").string()
+             : o.run_yaml;
+}
+
 TrackInput LoadMeasurementLog(const TrackOptions& o) {
   if (o.measurements.empty())
     throw std::invalid_argument("give --run, or --measurements (with --truth)");
   TrackInput in;
-  const std::string cfg =
-      o.run_yaml.empty()
-          ? (std::filesystem::path(o.measurements).parent_path() / "run.yaml").string()
-          : o.run_yaml;
-  in.config = ReadRunConfig(cfg);
+  in.config = ReadRunConfig(RunYamlOf(o));
   in.log = ReadMeasurementLog(o.measurements);
   if (!o.truth.empty()) in.truth = ReadTruthCsv(o.truth);
   return in;
@@ -87,6 +90,13 @@ void AddFrontEndJson(JsonWriter* json, const TrackInput& in, const FrontEndOptio
       .End();
 }
 
+// The run's sensors, with those the front-end options switch off disabled.
+SensorSuite SensorsFor(const RunConfig& c, const FrontEndOptions& fo) {
+  SensorSuite s = SensorSuite::FromModels(c.camera, c.sonar);
+  s.Enable(fo.camera, fo.sonar);
+  return s;
+}
+
 // What metrics.json says of the input and the options, the same on both paths.
 void AddRunJson(JsonWriter* json, const std::string& front_end, const EstimatorRunOptions& ro,
                 long measurements, long truth_samples, const PipelineOptions& po) {
@@ -118,8 +128,7 @@ TrackResult TrackStreaming(const TrackOptions& o, const std::string& measurement
                            const std::string& truth, const std::string& run_yaml) {
   const PipelineOptions& po = o.pipeline;
   const RunConfig config = ReadRunConfig(run_yaml);
-  SensorSuite sensors = SensorSuite::FromModels(config.camera, config.sonar);
-  sensors.Enable(po.front_end.camera, po.front_end.sonar);
+  const SensorSuite sensors = SensorsFor(config, po.front_end);
   EstimatorRunOptions ro = po.estimators;
   ro.estimator.initial_position = config.initial_position;
 
@@ -186,18 +195,9 @@ TrackResult Track(const TrackOptions& o) {
   const PipelineOptions& po = o.pipeline;
   std::fprintf(stderr, "  effective options (usable as --config):\n%s",
                PipelineOptionsYaml(po).c_str());
-  auto make_sensors = [&](const RunConfig& c) {
-    SensorSuite s = SensorSuite::FromModels(c.camera, c.sonar);
-    s.Enable(po.front_end.camera, po.front_end.sonar);
-    return s;
-  };
   if (o.stream && CanStream(po.estimators)) {
     if (o.run_dir.empty() && !o.measurements.empty()) {
-      const std::string run_yaml =
-          o.run_yaml.empty()
-              ? (std::filesystem::path(o.measurements).parent_path() / "run.yaml").string()
-              : o.run_yaml;
-      return TrackStreaming(o, o.measurements, o.truth, run_yaml);
+      return TrackStreaming(o, o.measurements, o.truth, RunYamlOf(o));
     }
     if (!o.run_dir.empty() && IsMeasurementLogRun(o.run_dir)) {
       const std::string truth = o.run_dir + "/truth.csv";
@@ -209,11 +209,11 @@ TrackResult Track(const TrackOptions& o) {
   std::optional<SensorSuite> suite;
   if (!o.run_dir.empty()) {
     const Run run = LoadRun(o.run_dir);
-    suite.emplace(make_sensors(run.config));
+    suite.emplace(SensorsFor(run.config, po.front_end));
     in = LoadRunAndFrontEnds(o, *suite, run);
   } else {
     in = LoadMeasurementLog(o);
-    suite.emplace(make_sensors(in.config));
+    suite.emplace(SensorsFor(in.config, po.front_end));
   }
   const SensorSuite& sensors = *suite;
   if (in.log.empty())

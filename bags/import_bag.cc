@@ -106,6 +106,13 @@ struct OpenBag {
 // buffer otherwise: tests/fuzz). Only the framing of the format (v2.0) is walked, nothing is
 // interpreted: rosbag parses the bag. The records inside compressed chunks (bz2, lz4) are
 // rosbag's alone to check.
+// An unsigned little-endian integer of `bytes` bytes (the bag format's lengths and offsets).
+std::uint64_t LittleEndian(const char* p, size_t bytes) {
+  std::uint64_t x = 0;
+  for (size_t i = bytes; i-- > 0;) x = x << 8 | static_cast<unsigned char>(p[i]);
+  return x;
+}
+
 void CheckBagRecordSizes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "cannot open the bag");
@@ -114,11 +121,10 @@ void CheckBagRecordSizes(const std::string& path) {
   if (!in.read(magic, 13) || std::string(magic, 13) != "#ROSBAG V2.0\n")
     throw InputError(path, 0, "not a readable ROS 1 bag: no '#ROSBAG V2.0' at its start");
   auto u32 = [&](std::uint64_t at) {
-    unsigned char b[4];
+    char b[4];
     in.seekg(static_cast<std::streamoff>(at));
-    if (!in.read(reinterpret_cast<char*>(b), 4)) throw InputError(path, 0, "truncated bag");
-    return static_cast<std::uint64_t>(b[0] | b[1] << 8 | b[2] << 16) |
-           static_cast<std::uint64_t>(b[3]) << 24;
+    if (!in.read(b, 4)) throw InputError(path, 0, "truncated bag");
+    return LittleEndian(b, 4);
   };
   auto fail = [&](std::uint64_t at, const std::string& what) {
     return InputError(path, 0,
@@ -133,10 +139,7 @@ void CheckBagRecordSizes(const std::string& path) {
     if (!in.read(h.data(), static_cast<std::streamsize>(len))) throw fail(at, "is cut short");
     std::uint64_t p = 0;
     for (; p + 4 <= len;) {
-      const std::uint64_t n =
-          static_cast<unsigned char>(h[p]) | static_cast<unsigned char>(h[p + 1]) << 8 |
-          static_cast<unsigned char>(h[p + 2]) << 16 |
-          static_cast<std::uint64_t>(static_cast<unsigned char>(h[p + 3])) << 24;
+      const std::uint64_t n = LittleEndian(h.data() + p, 4);
       if (n > len - p - 4) throw fail(at, "has a header field longer than its header");
       const std::string field = h.substr(p + 4, n);
       const size_t eq = field.find('=');
@@ -148,17 +151,12 @@ void CheckBagRecordSizes(const std::string& path) {
     return f;
   };
   // Walks records in [begin, end); for each chunk, its inner records when uncompressed.
-  auto le = [](const std::string& v) {  // a little-endian unsigned field of 4 or 8 bytes
-    std::uint64_t x = 0;
-    for (size_t i = v.size(); i-- > 0;) x = x << 8 | static_cast<unsigned char>(v[i]);
-    return x;
-  };
   auto field = [&](const std::map<std::string, std::string>& f, const char* name, size_t bytes,
                    std::uint64_t at) {
     const auto it = f.find(name);
     if (it == f.end() || it->second.size() != bytes)
       throw fail(at, std::string("has no ") + std::to_string(bytes) + "-byte '" + name + "' field");
-    return le(it->second);
+    return LittleEndian(it->second.data(), bytes);
   };
   // Where records start: rosbag follows the offsets of the bag header (index_pos), the chunk
   // infos (chunk_pos) and the index records (a message's offset in its chunk), and parses a
@@ -219,7 +217,7 @@ void CheckBagRecordSizes(const std::string& path) {
                 if (!in.read(entries.data(), static_cast<std::streamsize>(data)))
                   throw fail(at, "is cut short");
                 for (std::uint64_t e = 0; e < count; ++e)
-                  if (!last_chunk->inner.count(le(entries.substr(12 * e + 8, 4))))
+                  if (!last_chunk->inner.count(LittleEndian(entries.data() + 12 * e + 8, 4)))
                     throw fail(at, "is an index pointing between its chunk's records");
               }
             } else if (op == 0x06) {  // a chunk info
@@ -335,31 +333,27 @@ Rigid FromTransform(const TransformMsg& tr) {
 // The image of a sensor_msgs/Image as 8-bit BGR. Throws std::invalid_argument saying why not.
 template <class ImageMsg>
 cv::Mat ToBgr(const ImageMsg& im) {
+  // encoding -> channels, and the conversion to BGR (-1: none). OpenCV names a Bayer pattern
+  // by its second row, as cv_bridge maps them.
+  static const std::map<std::string, std::pair<int, int>> kEncodings = {
+      {"bgr8", {3, -1}},
+      {"rgb8", {3, cv::COLOR_RGB2BGR}},
+      {"bgra8", {4, cv::COLOR_BGRA2BGR}},
+      {"rgba8", {4, cv::COLOR_RGBA2BGR}},
+      {"mono8", {1, cv::COLOR_GRAY2BGR}},
+      {"8UC1", {1, cv::COLOR_GRAY2BGR}},
+      {"bayer_rggb8", {1, cv::COLOR_BayerBG2BGR}},
+      {"bayer_bggr8", {1, cv::COLOR_BayerRG2BGR}},
+      {"bayer_gbrg8", {1, cv::COLOR_BayerGR2BGR}},
+      {"bayer_grbg8", {1, cv::COLOR_BayerGB2BGR}}};
   const std::string enc = Str(im.encoding);
-  int channels = 0, code = -1;
-  if (enc == "bgr8") {
-    channels = 3;
-  } else if (enc == "rgb8") {
-    channels = 3, code = cv::COLOR_RGB2BGR;
-  } else if (enc == "bgra8") {
-    channels = 4, code = cv::COLOR_BGRA2BGR;
-  } else if (enc == "rgba8") {
-    channels = 4, code = cv::COLOR_RGBA2BGR;
-  } else if (enc == "mono8" || enc == "8UC1") {
-    channels = 1, code = cv::COLOR_GRAY2BGR;
-  } else if (enc == "bayer_rggb8") {  // OpenCV names the pattern by the second row (cv_bridge)
-    channels = 1, code = cv::COLOR_BayerBG2BGR;
-  } else if (enc == "bayer_bggr8") {
-    channels = 1, code = cv::COLOR_BayerRG2BGR;
-  } else if (enc == "bayer_gbrg8") {
-    channels = 1, code = cv::COLOR_BayerGR2BGR;
-  } else if (enc == "bayer_grbg8") {
-    channels = 1, code = cv::COLOR_BayerGB2BGR;
-  } else {
+  const auto it = kEncodings.find(enc);
+  if (it == kEncodings.end()) {
     throw std::invalid_argument("image encoding " + Excerpt(enc) +
                                 " is not one camsonar reads (rgb8, bgr8, rgba8, bgra8, mono8, "
                                 "bayer_rggb8/bggr8/gbrg8/grbg8; or publish CompressedImage)");
   }
+  const auto [channels, code] = it->second;
   if (im.width < 16 || im.height < 16 || im.width > kMaxImageSide || im.height > kMaxImageSide)
     throw std::invalid_argument("image of " + std::to_string(im.width) + "x" +
                                 std::to_string(im.height) + " px (16 to 20000 per side)");

@@ -1,6 +1,7 @@
 #include "estimator/ekf.h"
 
 #include <algorithm>
+#include <limits>
 
 #include "estimator/measurement_update.h"
 
@@ -68,15 +69,14 @@ void Ekf::Add(const Measurement& m) {
       Apply(&steps_[j], steps_[j - 1].x, steps_[j - 1].P, steps_[j - 1].t);
     }
   }
-  if (on_final) ReleaseFinalSteps();
+  if (on_final) ReleaseFinalSteps(steps_.back().t - options_.history_s);
 }
 
-void Ekf::ReleaseFinalSteps() {
+void Ekf::ReleaseFinalSteps(double horizon) {
   // A step older than the newest by more than the history is final: PlaceInTime refuses any
   // measurement before it. The newest final step stays as the predecessor a late measurement
   // is re-applied from; the ones before it are dropped in batches (erasing from the front of
   // a vector is linear).
-  const double horizon = steps_.back().t - options_.history_s;
   while (finalised_ < steps_.size() && steps_[finalised_].t < horizon) {
     const Step& s = steps_[finalised_++];
     on_final({s.t, s.x, s.P});
@@ -93,11 +93,7 @@ void Ekf::ReleaseFinalSteps() {
 }
 
 void Ekf::Finish() {
-  if (!on_final) return;
-  for (; finalised_ < steps_.size(); ++finalised_) {
-    const Step& s = steps_[finalised_];
-    on_final({s.t, s.x, s.P});
-  }
+  if (on_final) ReleaseFinalSteps(std::numeric_limits<double>::infinity());
 }
 
 std::vector<StateEstimate> Ekf::Filtered() const {

@@ -51,7 +51,7 @@ class Ekf {
   EstimatorOptions options_;
   double gate_;
   std::vector<Step> steps_;
-  void ReleaseFinalSteps();
+  void ReleaseFinalSteps(double horizon);  // passes on every step before it
 
   EstimatorCounts counts_;  // late, rejected and disabled; fused and gated come from steps_
   // Streaming: how many steps at the front were passed to on_final, and the fused and gated

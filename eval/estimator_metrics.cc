@@ -59,15 +59,7 @@ CramerRaoBounds BoundsAlongTruth(const std::vector<Measurement>& log, const Trut
                                  const SensorSuite& sensors, const EstimatorOptions& eo,
                                  const Eigen::Vector3d& fallback_position) {
   return ComputeCramerRaoBounds(
-      log,
-      [&](double t) {
-        StateVector x = StateVector::Zero(eo.motion.dim());
-        x.head<3>() = truth.At(t);
-        if (eo.motion.dim() == 6) x.tail<3>() = truth.Velocity(t);
-        if (!x.allFinite()) x.head<3>() = fallback_position;
-        return x;
-      },
-      sensors, eo);
+      log, [&](double t) { return TrueStateAt(truth, t, eo, fallback_position); }, sensors, eo);
 }
 
 void PlanarErrors::Add(const Eigen::Vector2d& e, const Eigen::Matrix2d& q) {

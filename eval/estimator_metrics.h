@@ -37,6 +37,18 @@ class TrajectoryScore {
 AxisStats EvaluateTrajectory(const EstimatorRun& run, const TruthTrack& truth,
                              const CramerRaoBounds* bounds);
 
+// The true state at t the bounds are linearised at: position (and, for constant velocity, the
+// velocity) from `truth` (a TruthTrack or TruthStream), `fallback_position` where it has none.
+template <typename Truth>
+StateVector TrueStateAt(Truth& truth, double t, const EstimatorOptions& options,
+                        const Eigen::Vector3d& fallback_position) {
+  StateVector x = StateVector::Zero(options.motion.dim());
+  x.template head<3>() = truth.At(t);
+  if (options.motion.dim() == 6) x.template tail<3>() = truth.Velocity(t);
+  if (!x.allFinite()) x.template head<3>() = fallback_position;
+  return x;
+}
+
 // The bounds along the true trajectory, at the log's measurement times; where the truth has no
 // sample, `fallback_position` stands in.
 CramerRaoBounds BoundsAlongTruth(const std::vector<Measurement>& log, const TruthTrack& truth,

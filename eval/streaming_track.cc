@@ -121,11 +121,7 @@ StreamingTrackResult StreamTrack(const StreamingTrackOptions& o, const SensorSui
         sensors, eo,
         [&](double t) {
           bound_asked = t;
-          StateVector x = StateVector::Zero(eo.motion.dim());
-          x.head<3>() = truth.At(t);
-          if (eo.motion.dim() == 6) x.tail<3>() = truth.Velocity(t);
-          if (!x.allFinite()) x.head<3>() = eo.initial_position;
-          return x;
+          return TrueStateAt(truth, t, eo, eo.initial_position);
         },
         lookahead);
     bounds->on_bound = [&](double t, const StateMatrix& filtering, const StateMatrix& smoothing) {
