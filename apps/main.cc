@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "apps/sonar_commands.h"
+#include "apps/study_command.h"
 #include "apps/track_command.h"
 #include "apps/tracker_eval.h"
 #include "bags/export_bag.h"
@@ -121,6 +122,14 @@ DEFINE_string(frame_id, "base_link", "export-bag: frame_id of the exported messa
 DEFINE_bool(stream, true,
             "track: a measurement log tracked by ekf and fixed_lag only streams in bounded "
             "memory (hour-long logs); false reads it all into memory first.");
+DEFINE_string(spec, "", "study: the study spec (YAML, docs/study.md).");
+DEFINE_int32(jobs, 1, "study: cells run at once, each in its own process.");
+DEFINE_bool(
+    plan, false,
+    "study: print one shell command per cell (for GNU parallel or a Slurm array) and stop.");
+DEFINE_bool(aggregate, false,
+            "study: build the tables and plots from the cell outputs that exist, run nothing.");
+DEFINE_string(cell, "", "study: run the one cell of this name (what the plan's lines do).");
 DEFINE_string(sonar_model, "", "Sonar GPR model file (default: data/sonar/default_model.yaml).");
 
 namespace {
@@ -477,6 +486,20 @@ int CmdDemo() {
   return 0;
 }
 
+int CmdStudy() {
+  camsonar::StudyCommandOptions o;
+  o.spec = FLAGS_spec;
+  o.out_dir = FLAGS_out;
+  std::error_code ec;
+  o.executable = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+  if (ec) throw std::runtime_error("cannot find this executable (/proc/self/exe)");
+  o.jobs = FLAGS_jobs;
+  o.plan = FLAGS_plan;
+  o.aggregate = FLAGS_aggregate;
+  o.cell = FLAGS_cell;
+  return camsonar::RunStudy(o);
+}
+
 const std::map<std::string, Command> kCommands = {
     {"simulate",
      {"simulate a run, a measurement log or a sonar calibration sweep",
@@ -593,6 +616,24 @@ const std::map<std::string, Command> kCommands = {
        "config", "tracker_options", "prior", "prior_sigma_px", "sonar_model", "max_frames",
        "peers"},
       CmdEvalTracker}},
+    {"study",
+     {"a grid of runs x sensor sets x options, each simulated and tracked; Table 1 and EKF vs "
+      "smoothers",
+      "camsonar study --spec=study.yaml --out=DIR [--jobs=N]   run the cells not yet complete\n"
+      "camsonar study --spec=study.yaml --out=DIR --plan       one shell command per cell\n"
+      "camsonar study --spec=study.yaml --out=DIR --aggregate  tables from the cells present\n"
+      "camsonar study --spec=study.yaml --out=DIR --cell=ID    one cell (what a plan line runs)\n"
+      "A cell is `camsonar simulate` (once per scene and seed, shared by the cells that need\n"
+      "it) and `camsonar track` into DIR/cells/ID; a complete cell is not run again. Writes\n"
+      "DIR/table1.md (the paper's Table 1 layout, mean +- sd over seeds, the paper's figures\n"
+      "beside), DIR/ekf_vs_smoothers.md (paired differences, bootstrap intervals, sign tests),\n"
+      "DIR/study.json, boxplots.png, lag_vs_error.png (when lag_s is varied), trajectory.png.\n"
+      "Fan out: camsonar study ... --plan | parallel -j8, or a Slurm array\n"
+      "(scripts/study-slurm.sh), then --aggregate. Spec format: docs/study.md; example\n"
+      "data/studies/table1.yaml. Exit status 1 when a cell failed (each reported with its\n"
+      "command and log), 2 on a bad spec or flag.",
+      {"spec", "out", "jobs", "plan", "aggregate", "cell"},
+      CmdStudy}},
     {"demo",
      {"the main job: simulate the default run when none is given, track it with every estimator",
       "camsonar demo [--run=DIR] [--out=DIR] [--scene=indoor --seed=1 --duration_s=60]\n"
@@ -684,7 +725,7 @@ void CheckOutput(const std::string& command, const Command& c) {
   static const std::set<std::string> kPathFlags = {
       "run",      "sweep_dir", "measurements", "truth",  "run_yaml",    "config", "tracker_options",
       "sequence", "sequences", "video",        "mot_gt", "sonar_model", "scene",  "bag",
-      "topics",   "track"};
+      "topics",   "track",     "spec"};
   bool takes_out = false;
   std::vector<std::string> inputs;
   for (const char* f : c.flags) {

@@ -184,6 +184,7 @@ TrackResult TrackStreaming(const TrackOptions& o, const std::string& measurement
   }
   json.End().End();
   std::ofstream(out.File("metrics.json")) << json.str() << "\n";
+  WriteErrorsCsv(r.estimators, r.stats, out.File("errors.csv"));
   table += FormatPaperTable1();
   out.Commit();
   return {table};
@@ -241,14 +242,18 @@ TrackResult Track(const TrackOptions& o) {
   AddPipelineOptionsJson(&json, po);
   json.Begin("estimators");
   std::string table = EstimatorTableHeader();
+  std::vector<EstimatorSummary> summaries;
+  std::vector<AxisStats> stats;
   for (const EstimatorRun& r : runs) {
     WriteTrajectory(r, out.path());
-    const AxisStats s = EvaluateTrajectory(r, truth, bounds.get());
-    AddEstimatorMetrics(&json, Summarise(r), s);
-    table += EstimatorTableRow(Summarise(r), s);
+    summaries.push_back(Summarise(r));
+    stats.push_back(EvaluateTrajectory(r, truth, bounds.get()));
+    AddEstimatorMetrics(&json, summaries.back(), stats.back());
+    table += EstimatorTableRow(summaries.back(), stats.back());
   }
   json.End().End();
   std::ofstream(out.File("metrics.json")) << json.str() << "\n";
+  WriteErrorsCsv(summaries, stats, out.File("errors.csv"));
   table += FormatPaperTable1();
   if (o.plots && !truth.empty()) WriteTrackPlots(runs, in.truth, out.path());
   out.Commit();

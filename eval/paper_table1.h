@@ -1,5 +1,6 @@
 // The paper's Table 1 (mean absolute error per axis, metres), as data: what our figures are
-// printed beside. SI: simulation; SO: the robot experiment; C, U: camera, ultrasound.
+// printed beside. S: simulation (V-REP), G: the GUTS robot; I: indoor, O: outdoor; C: camera,
+// U: ultrasound (SI(C+U) is the simulated indoor scene with both sensors).
 #pragma once
 
 #include <array>

@@ -20,6 +20,20 @@ cv::Mat PlotPanel(const std::string& title, const std::string& y_label,
                   const std::vector<Series>& series, int width = 1200, int height = 300,
                   const char* x_format = "%.0f s");
 
+// Box plots: groups side by side (e.g. one per sensor set), a box per series in each (median,
+// quartiles, whiskers to the extremes; a mark per value when there are few).
+struct Box {
+  std::string label;
+  cv::Scalar colour;
+  std::vector<double> values;
+};
+struct BoxGroup {
+  std::string label;
+  std::vector<Box> boxes;
+};
+cv::Mat BoxPlotPanel(const std::string& title, const std::string& y_label,
+                     const std::vector<BoxGroup>& groups, int width = 1200, int height = 300);
+
 // Panels stacked vertically, written as PNG (atomically).
 void WritePanels(const std::vector<cv::Mat>& panels, const std::string& path);
 

@@ -62,6 +62,30 @@ std::string EstimatorTableRow(const EstimatorSummary& r, const AxisStats& s) {
   return buf;
 }
 
+const std::vector<std::string>& ErrorsCsvHeader() {
+  static const std::vector<std::string> header = {
+      "estimator", "evaluated", "mae_x",        "mae_y",        "mae_z",        "rmse_x", "rmse_y",
+      "rmse_z",    "nees",      "crlb_ratio_x", "crlb_ratio_y", "crlb_ratio_z", "time_s"};
+  return header;
+}
+
+void WriteErrorsCsv(const std::vector<EstimatorSummary>& runs, const std::vector<AxisStats>& stats,
+                    const std::string& path) {
+  CsvWriter csv(path, ErrorsCsvHeader());
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const AxisStats& s = stats[i];
+    csv.Field(runs[i].name).Field(s.n);
+    for (const Eigen::Vector3d* v : {&s.mae, &s.rmse}) {
+      for (int k = 0; k < 3; ++k) csv.Field((*v)[k], 6);
+    }
+    csv.Field(s.nees, 4);
+    for (int k = 0; k < 3; ++k) csv.Field(s.crlb_ratio[k], 4);
+    csv.Field(runs[i].seconds, 6);
+    csv.EndRow();
+  }
+  csv.Close();
+}
+
 void AddEstimatorMetrics(JsonWriter* json, const EstimatorSummary& r, const AxisStats& s) {
   auto axes = [&](const char* key, const Eigen::Vector3d& v) {
     json->Begin(key).Number("x", v.x()).Number("y", v.y()).Number("z", v.z()).End();

@@ -40,6 +40,10 @@ EstimatorSummary Summarise(const EstimatorRun& run);
 std::string EstimatorTableHeader();
 std::string EstimatorTableRow(const EstimatorSummary& run, const AxisStats& s);
 void AddEstimatorMetrics(JsonWriter* json, const EstimatorSummary& run, const AxisStats& s);
+// errors.csv: one row per estimator (docs/run-format.md), what studies aggregate.
+const std::vector<std::string>& ErrorsCsvHeader();
+void WriteErrorsCsv(const std::vector<EstimatorSummary>& runs, const std::vector<AxisStats>& stats,
+                    const std::string& path);
 
 // positions.png (each axis, truth and estimators) and errors.png (error with +-2 sigma).
 void WriteTrackPlots(const std::vector<EstimatorRun>& runs,

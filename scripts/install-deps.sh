@@ -9,7 +9,8 @@ PACKAGES="g++ make cmake pkg-config \
   libgflags-dev libgoogle-glog-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   librosbag-storage-dev libstd-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev libtf2-msgs-dev \
-  python3-rosbag python3-std-msgs python3-sensor-msgs python3-geometry-msgs python3-tf2-msgs"
+  python3-rosbag python3-std-msgs python3-sensor-msgs python3-geometry-msgs python3-tf2-msgs \
+  parallel"
 
 # Extra packages for one job may follow on the command line (scripts/fuzz.sh: clang).
 PACKAGES="$PACKAGES $*"

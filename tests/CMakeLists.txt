@@ -28,6 +28,9 @@ camsonar_test(tracker_test camsonar_vision)
 camsonar_test(bag_test camsonar_io opencv_imgcodecs)
 add_dependencies(bag_test camsonar)
 target_compile_definitions(bag_test PRIVATE CAMSONAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+camsonar_test(study_test camsonar_eval)
+add_dependencies(study_test camsonar)
+target_compile_definitions(study_test PRIVATE CAMSONAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The libraries' one-way flow (docs/architecture.md), read from the includes.
 add_test(NAME Layers.IncludesFollowTheFlow
