@@ -7,4 +7,5 @@ target_link_libraries(camsonar PRIVATE camsonar_bags camsonar_eval camsonar_sim 
                                        opencv_imgcodecs opencv_videoio)
 install(TARGETS camsonar RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}" COMPONENT runtime)
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/data/scenes" "${PROJECT_SOURCE_DIR}/data/sonar"
+                  "${PROJECT_SOURCE_DIR}/data/studies"
         DESTINATION "${CMAKE_INSTALL_DATADIR}/camsonar/data" COMPONENT runtime)

@@ -685,19 +685,16 @@ StudyAggregate AggregateStudy(const StudySpec& spec, const std::string& study_di
           }
           line += worse.empty() ? "fused beats camera-only and sonar-only on every axis"
                                 : "fused does **not** beat on" + worse;
-          // Where each single sensor fails: its largest ratio to the fused error.
+          // Where each single sensor fails: its largest error (the paper: camera-only's x,
+          // the range it cannot see; sonar-only's z, the height the receiver line cannot).
           auto failing = [&](const Group* g) {
-            int best = 0;
-            double ratio = -1;
-            for (int k = 0; k < 3; ++k) {
-              const double r =
-                  MeanSd(values(*g, est, k)).mean / MeanSd(values(*fused, est, k)).mean;
-              if (r > ratio) ratio = r, best = k;
-            }
-            return best;
+            int worst = 0;
+            for (int k = 1; k < 3; ++k)
+              if (MeanSd(values(*g, est, k)).mean > MeanSd(values(*g, est, worst)).mean) worst = k;
+            return worst;
           };
-          line += std::string("; camera-only fails most on ") + kAxes[failing(camera)] +
-                  " (paper: x), sonar-only on " + kAxes[failing(sonar)] + " (paper: z)";
+          line += std::string("; camera-only's largest error is on ") + kAxes[failing(camera)] +
+                  " (paper: x), sonar-only's on " + kAxes[failing(sonar)] + " (paper: z)";
         } else {
           line += "camera-only or sonar-only cells missing";
         }
