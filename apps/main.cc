@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/calibrate_command.h"
 #include "apps/sonar_commands.h"
 #include "apps/study_command.h"
 #include "apps/track_command.h"
@@ -122,6 +123,25 @@ DEFINE_string(frame_id, "base_link", "export-bag: frame_id of the exported messa
 DEFINE_bool(stream, true,
             "track: a measurement log tracked by ekf and fixed_lag only streams in bounded "
             "memory (hour-long logs); false reads it all into memory first.");
+DEFINE_string(
+    calibration, "",
+    "calibration.yaml (camsonar calibrate) applied over run.yaml: extrinsics, the camera's "
+    "time offset, noise levels.");
+DEFINE_string(params, "extrinsics,time_offset,noise",
+              "calibrate: what to estimate, any of extrinsics, time_offset, noise.");
+DEFINE_double(perturb_extrinsics_deg, 0,
+              "simulate: write run.yaml's camera rotation turned this far about a random axis "
+              "(the data keep the true one, in calibration_truth.yaml).");
+DEFINE_double(perturb_extrinsics_m, 0,
+              "simulate: write run.yaml's t_cam_robot moved this far in a random direction.");
+DEFINE_double(time_offset_s, 0,
+              "simulate: camera stamps on a clock this far ahead of the sonar's.");
+DEFINE_double(noise_scale_camera, 1,
+              "simulate --measurements_only: camera noise drawn with this factor on the logged "
+              "covariance.");
+DEFINE_double(noise_scale_sonar, 1,
+              "simulate --measurements_only: sonar noise drawn with this factor on the logged "
+              "covariance.");
 DEFINE_string(spec, "", "study: the study spec (YAML, docs/study.md).");
 DEFINE_int32(jobs, 1, "study: cells run at once, each in its own process.");
 DEFINE_bool(
@@ -197,6 +217,11 @@ camsonar::SimulateOptions SimulateOptionsFromFlags(const std::string& command_li
   }
   if (!(FLAGS_sweep_step > 0.01)) throw std::invalid_argument("--sweep_step must exceed 0.01 m");
   if (FLAGS_sweep_repeats < 1) throw std::invalid_argument("--sweep_repeats must be at least 1");
+  o.perturb_extrinsics_deg = FLAGS_perturb_extrinsics_deg;
+  o.perturb_extrinsics_m = FLAGS_perturb_extrinsics_m;
+  o.time_offset_s = FLAGS_time_offset_s;
+  o.noise_scale_camera = FLAGS_noise_scale_camera;
+  o.noise_scale_sonar = FLAGS_noise_scale_sonar;
   o.sweep_step = FLAGS_sweep_step;
   o.sweep_repeats = FLAGS_sweep_repeats;
   o.command_line = command_line;
@@ -406,6 +431,7 @@ int CmdTrack() {
   o.sonar_model = SonarModelPath();
   o.pipeline = PipelineOptionsFromFlags();
   o.stream = FLAGS_stream;
+  o.calibration = FLAGS_calibration;
   const camsonar::TrackResult r = camsonar::Track(o);
   std::fputs(r.table.c_str(), stdout);
   std::printf(
@@ -486,6 +512,22 @@ int CmdDemo() {
   return 0;
 }
 
+int CmdCalibrate() {
+  camsonar::CalibrateCommandOptions o;
+  o.input.run_dir = FLAGS_run;
+  o.input.measurements = FLAGS_measurements;
+  o.input.run_yaml = FLAGS_run_yaml;
+  o.input.sonar_model = SonarModelPath();
+  o.input.pipeline = PipelineOptionsFromFlags();
+  o.input.calibration = FLAGS_calibration;
+  o.params = FLAGS_params;
+  o.truth = Given("truth") ? FLAGS_truth : "ignore";
+  o.out_dir = FLAGS_out;
+  std::fputs(camsonar::RunCalibrate(o).c_str(), stdout);
+  std::printf("wrote %s/calibration.yaml, metrics.json, report.png\n", FLAGS_out.c_str());
+  return 0;
+}
+
 int CmdStudy() {
   camsonar::StudyCommandOptions o;
   o.spec = FLAGS_spec;
@@ -508,9 +550,13 @@ const std::map<std::string, Command> kCommands = {
       "                  [--sweep [--sweep_step=M --sweep_repeats=N]]\n"
       "Writes run.yaml, frames.avi, frames.csv, sonar.csv and truth.csv (docs/run-format.md);\n"
       "with --measurements_only run.yaml, measurements.csv and truth.csv; with --sweep run.yaml\n"
-      "and sweep.csv. Scenes are described in docs/scenes.md.",
+      "and sweep.csv. Scenes are described in docs/scenes.md. For calibration studies,\n"
+      "--perturb_extrinsics_deg/_m, --time_offset_s and --noise_scale_camera/_sonar write\n"
+      "run.yaml (and the camera stamps) with those errors while drawing the data with the true\n"
+      "values, which go to calibration_truth.yaml.",
       {"scene", "duration_s", "seed", "out", "robot", "measurements_only", "truth_motion", "sweep",
-       "sweep_step", "sweep_repeats"},
+       "sweep_step", "sweep_repeats", "perturb_extrinsics_deg", "perturb_extrinsics_m",
+       "time_offset_s", "noise_scale_camera", "noise_scale_sonar"},
       CmdSimulate}},
     {"info",
      {"validate a run and print a summary",
@@ -576,8 +622,22 @@ const std::map<std::string, Command> kCommands = {
       "the whole run in memory.",
       {"run", "measurements", "truth", "run_yaml", "config", "out", "estimators", "sensors",
        "motion", "q", "tracker_options", "lag_s", "gate", "loss", "sigma_3d", "sonar_model",
-       "stream"},
+       "stream", "calibration"},
       CmdTrack}},
+    {"calibrate",
+     {"estimate the camera's extrinsics, the camera-sonar time offset and the noise levels",
+      "camsonar calibrate --run=DIR --out=DIR [--params=extrinsics,time_offset,noise]\n"
+      "                   [--truth=use|ignore] [--calibration=FILE] [--config=FILE]\n"
+      "camsonar calibrate --measurements=FILE [--run_yaml=run.yaml] --out=DIR ...\n"
+      "The extrinsics jointly with the trajectory in the batch problem (self-calibration; with\n"
+      "--truth=use against truth.csv), the offset and noise levels by the likelihood of the\n"
+      "EKF's innovations; every parameter with its standard deviation (and, on simulated runs\n"
+      "with calibration_truth.yaml, its Cramer-Rao bound and error). A parameter the run cannot\n"
+      "determine is warned about and held at run.yaml's value. Writes calibration.yaml (for\n"
+      "track --calibration=FILE), metrics.json and report.png; docs/calibration.md.",
+      {"run", "measurements", "run_yaml", "out", "params", "truth", "calibration", "config",
+       "motion", "q", "tracker_options", "sonar_model"},
+      CmdCalibrate}},
     {"eval-tracker",
      {"our tracker beside OpenCV's KCF, CSRT and MOSSE on the same frames; metrics.json",
       "camsonar eval-tracker --sequence=DIR --out=DIR [--tracker_options=FILE] "
@@ -723,9 +783,11 @@ bool ParseFlags(const std::string& command, const Command& c, int argc, char** a
 // (io/output_guard.h). Every path flag the command was given counts as an input.
 void CheckOutput(const std::string& command, const Command& c) {
   static const std::set<std::string> kPathFlags = {
-      "run",      "sweep_dir", "measurements", "truth",  "run_yaml",    "config", "tracker_options",
-      "sequence", "sequences", "video",        "mot_gt", "sonar_model", "scene",  "bag",
-      "topics",   "track",     "spec"};
+      "run",       "sweep_dir",  "measurements",    "truth",
+      "run_yaml",  "config",     "tracker_options", "sequence",
+      "sequences", "video",      "mot_gt",          "sonar_model",
+      "scene",     "bag",        "topics",          "track",
+      "spec",      "calibration"};
   bool takes_out = false;
   std::vector<std::string> inputs;
   for (const char* f : c.flags) {

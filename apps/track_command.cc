@@ -11,6 +11,7 @@
 #include "eval/paper_table1.h"
 #include "eval/streaming_track.h"
 #include "eval/track_report.h"
+#include "io/calibration_file.h"
 #include "io/input_error.h"
 #include "io/run.h"
 
@@ -190,13 +191,43 @@ TrackResult TrackStreaming(const TrackOptions& o, const std::string& measurement
   return {table};
 }
 
+// The log to fuse and the sensors to fuse it with, the calibration applied (extrinsics before
+// the front ends, which project the prior; offset and scales to the log they make).
+void LoadInput(const TrackOptions& o, const CalibrationFile* calibration, TrackInput* in,
+               std::optional<SensorSuite>* suite) {
+  const PipelineOptions& po = o.pipeline;
+  if (!o.run_dir.empty()) {
+    Run run = LoadRun(o.run_dir);
+    if (calibration) ApplyCalibration(*calibration, &run.config, nullptr);
+    suite->emplace(SensorsFor(run.config, po.front_end));
+    *in = LoadRunAndFrontEnds(o, **suite, run);
+    if (calibration) ApplyCalibration(*calibration, &in->config, &in->log);
+  } else {
+    *in = LoadMeasurementLog(o);
+    if (calibration) ApplyCalibration(*calibration, &in->config, &in->log);
+    suite->emplace(SensorsFor(in->config, po.front_end));
+  }
+}
+
 }  // namespace
+
+RunMeasurements LoadRunMeasurements(const TrackOptions& o) {
+  std::optional<CalibrationFile> calibration;
+  if (!o.calibration.empty()) calibration = ReadCalibrationFile(o.calibration);
+  TrackInput in;
+  std::optional<SensorSuite> suite;
+  LoadInput(o, calibration ? &*calibration : nullptr, &in, &suite);
+  return {in.config, in.log, in.truth};
+}
 
 TrackResult Track(const TrackOptions& o) {
   const PipelineOptions& po = o.pipeline;
   std::fprintf(stderr, "  effective options (usable as --config):\n%s",
                PipelineOptionsYaml(po).c_str());
-  if (o.stream && CanStream(po.estimators)) {
+  std::optional<CalibrationFile> calibration;
+  if (!o.calibration.empty()) calibration = ReadCalibrationFile(o.calibration);
+  // A calibration's time offset reorders the log, so a calibrated track is held in memory.
+  if (o.stream && CanStream(po.estimators) && !calibration) {
     if (o.run_dir.empty() && !o.measurements.empty()) {
       return TrackStreaming(o, o.measurements, o.truth, RunYamlOf(o));
     }
@@ -208,20 +239,14 @@ TrackResult Track(const TrackOptions& o) {
   }
   TrackInput in;
   std::optional<SensorSuite> suite;
-  if (!o.run_dir.empty()) {
-    const Run run = LoadRun(o.run_dir);
-    suite.emplace(SensorsFor(run.config, po.front_end));
-    in = LoadRunAndFrontEnds(o, *suite, run);
-  } else {
-    in = LoadMeasurementLog(o);
-    suite.emplace(SensorsFor(in.config, po.front_end));
-  }
+  LoadInput(o, calibration ? &*calibration : nullptr, &in, &suite);
   const SensorSuite& sensors = *suite;
   if (in.log.empty())
     throw InputError(o.run_dir.empty() ? o.measurements : o.run_dir, 0, "no measurements to track");
 
   EstimatorRunOptions ro = po.estimators;
   ro.estimator.initial_position = in.config.initial_position;
+  if (calibration && calibration->q > 0) ro.estimator.motion.q = calibration->q;
   const std::vector<EstimatorRun> runs = RunEstimators(in.log, sensors, ro);
   const TruthTrack truth(in.truth);
   std::unique_ptr<CramerRaoBounds> bounds;
@@ -237,6 +262,7 @@ TrackResult Track(const TrackOptions& o) {
   AddRunJson(&json, in.front_end, ro, static_cast<long>(in.log.size()),
              static_cast<long>(in.truth.size()), po);
   json.String("memory", "in memory");
+  if (!o.calibration.empty()) json.String("calibration", o.calibration);
   const FrontEndOptions& fo = po.front_end;
   if (in.ran_front_ends) AddFrontEndJson(&json, in, fo);
   AddPipelineOptionsJson(&json, po);

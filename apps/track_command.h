@@ -2,8 +2,10 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "eval/pipeline_options.h"
+#include "io/run.h"
 
 namespace camsonar {
 
@@ -14,6 +16,7 @@ struct TrackOptions {
   std::string run_yaml;      // ... and the run.yaml that gives the sensors (default: beside it)
   std::string sonar_model;   // for runs whose sonar readings must be localised
   std::string out_dir;
+  std::string calibration;   // calibration.yaml (camsonar calibrate) applied over run.yaml
   PipelineOptions pipeline;  // front ends, estimators, steering (--config and flags)
   bool plots = true;
   // A measurement log (--measurements, or a run holding only one) tracked by estimators that
@@ -26,5 +29,14 @@ struct TrackResult {
 };
 
 TrackResult Track(const TrackOptions& options);
+
+// The one measurement log `track` would fuse (the run's own, or its front ends' on its frames
+// and readings), with the run's config and truth, the calibration file applied.
+struct RunMeasurements {
+  RunConfig config;
+  std::vector<Measurement> log;
+  std::vector<TruthSample> truth;
+};
+RunMeasurements LoadRunMeasurements(const TrackOptions& options);
 
 }  // namespace camsonar

@@ -41,13 +41,11 @@ Eigen::Matrix<T, 3, 1> RobotToCamera(const CameraModel& cam, const Eigen::Matrix
   return cam.R_cam_robot.cast<T>() * p + cam.t_cam_robot.cast<T>();
 }
 
-// eq. (camera_measure): [u v 1]^T ~ A [R|t] [x 1]^T, with OpenCV's radial/tangential distortion
-// applied to the normalised coordinates. Returns false where the point is not in front of the
-// camera.
+// eq. (camera_measure) from a point already in the camera frame: OpenCV's radial/tangential
+// distortion on the normalised coordinates, then the intrinsics. False behind the camera.
 template <typename T>
-bool ProjectToPixel(const CameraModel& cam, const Eigen::Matrix<T, 3, 1>& p_robot,
-                    Eigen::Matrix<T, 2, 1>* uv) {
-  const Eigen::Matrix<T, 3, 1> pc = RobotToCamera(cam, p_robot);
+bool ProjectCameraPoint(const CameraModel& cam, const Eigen::Matrix<T, 3, 1>& pc,
+                        Eigen::Matrix<T, 2, 1>* uv) {
   if (!(pc.z() > T(kMinProjectionDepthM))) return false;
   const T x = pc.x() / pc.z();
   const T y = pc.y() / pc.z();
@@ -59,6 +57,15 @@ bool ProjectToPixel(const CameraModel& cam, const Eigen::Matrix<T, 3, 1>& p_robo
   (*uv)(0) = T(cam.fx) * xd + T(cam.cx);
   (*uv)(1) = T(cam.fy) * yd + T(cam.cy);
   return true;
+}
+
+// eq. (camera_measure): [u v 1]^T ~ A [R|t] [x 1]^T, with OpenCV's radial/tangential distortion
+// applied to the normalised coordinates. Returns false where the point is not in front of the
+// camera.
+template <typename T>
+bool ProjectToPixel(const CameraModel& cam, const Eigen::Matrix<T, 3, 1>& p_robot,
+                    Eigen::Matrix<T, 2, 1>* uv) {
+  return ProjectCameraPoint(cam, RobotToCamera(cam, p_robot), uv);
 }
 
 }  // namespace camsonar

@@ -1,10 +1,12 @@
 #include "sim/simulate.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <opencv2/videoio.hpp>
 
+#include "io/calibration_file.h"
 #include "io/input_error.h"
 #include "io/run.h"
 #include "sim/render.h"
@@ -14,7 +16,7 @@
 namespace camsonar {
 namespace {
 
-enum Stream : uint64_t { kStamps = 30, kSonarNoise, kMeasurementNoise, kTruthMotion };
+enum Stream : uint64_t { kStamps = 30, kSonarNoise, kMeasurementNoise, kTruthMotion, kCalibration };
 
 // Nominal rate plus jitter; the jitter is bounded so stamps stay strictly increasing.
 std::vector<double> Stamps(double rate_hz, double jitter_s, double offset_s, double duration_s,
@@ -62,6 +64,43 @@ std::string Describe(const Scene& scene, const SimulateOptions& o) {
                   std::to_string(o.seed) + ", " + std::to_string(o.duration_s) + " s";
   if (!o.command_line.empty()) d += "; command: " + o.command_line;
   return d;
+}
+
+bool Perturbed(const SimulateOptions& o) {
+  return o.perturb_extrinsics_deg != 0 || o.perturb_extrinsics_m != 0 || o.time_offset_s != 0 ||
+         o.noise_scale_camera != 1 || o.noise_scale_sonar != 1;
+}
+
+// What run.yaml will say: the true extrinsics with the injected errors. Writes the true values
+// (and the scene's process noise where the truth is drawn from a motion model) beside it.
+RunConfig PerturbedConfig(const RunConfig& truth, const Scene& scene, const SimulateOptions& o,
+                          OutputDir& out) {
+  if (!Perturbed(o)) return truth;
+  Rng rng(o.seed, kCalibration);
+  auto direction = [&]() {
+    Eigen::Vector3d d(rng.Normal(), rng.Normal(), rng.Normal());
+    return Eigen::Vector3d(d.norm() > 0 ? d.normalized() : Eigen::Vector3d::UnitX());
+  };
+  RunConfig c = truth;
+  const Eigen::Vector3d axis = direction(), shift = direction();
+  c.camera.R_cam_robot =
+      Eigen::AngleAxisd(o.perturb_extrinsics_deg * M_PI / 180, axis).toRotationMatrix() *
+      truth.camera.R_cam_robot;
+  c.camera.t_cam_robot = truth.camera.t_cam_robot + o.perturb_extrinsics_m * shift;
+  CalibrationFile f;
+  f.has_extrinsics = true;
+  f.R_cam_robot = truth.camera.R_cam_robot;
+  f.t_cam_robot = truth.camera.t_cam_robot;
+  f.has_time_offset = true;
+  f.time_offset_s = o.time_offset_s;
+  f.q = o.truth_motion == TruthMotion::kRandomWalk         ? scene.random_walk_q
+        : o.truth_motion == TruthMotion::kConstantVelocity ? scene.constant_velocity_q
+                                                           : 0;
+  f.has_scales = true;
+  f.camera_scale = o.noise_scale_camera;
+  f.sonar_scale = o.noise_scale_sonar;
+  WriteCalibrationFile(f, out.File("calibration_truth.yaml"));
+  return c;
 }
 
 SimulationSummary SimulateRendered(const Scene& scene, const SimulateOptions& o, OutputDir& out) {
@@ -119,7 +158,8 @@ SimulationSummary SimulateRendered(const Scene& scene, const SimulateOptions& o,
   if (o.write_video) video.release();
   if (!o.write_video) config.frame_source = FrameSource::kNone;
 
-  WriteRunConfig(config, out.File("run.yaml"));
+  WriteRunConfig(PerturbedConfig(config, scene, o, out), out.File("run.yaml"));
+  for (FrameStamp& f : frames) f.t += o.time_offset_s;  // the camera's own clock
   if (o.write_video) WriteFramesCsv(frames, out.File("frames.csv"));
   WriteSonarCsv(readings, out.File("sonar.csv"));
   WriteTruthCsv(truth, out.File("truth.csv"));
@@ -213,10 +253,10 @@ SimulationSummary SimulateMeasurements(const Scene& scene, const SimulateOptions
       if (ProjectToPixel(config.camera, x, &uv) && uv.x() >= 0 && uv.y() >= 0 &&
           uv.x() < config.camera.width && uv.y() < config.camera.height) {
         Measurement m;
-        m.t = t;
-        m.arrival_t = t + scene.camera_latency_s;
+        m.t = t + o.time_offset_s;  // the camera's own clock
+        m.arrival_t = t + scene.camera_latency_s + o.time_offset_s;
         m.sensor = Sensor::kCamera;
-        m.z = uv + sc * Eigen::Vector2d(n0, n1);
+        m.z = uv + sc * std::sqrt(o.noise_scale_camera) * Eigen::Vector2d(n0, n1);
         m.covariance = sc * sc * Eigen::Matrix2d::Identity();
         log.push_back(m);
       }
@@ -230,7 +270,7 @@ SimulationSummary SimulateMeasurements(const Scene& scene, const SimulateOptions
         m.t = t;
         m.arrival_t = t + scene.sonar_latency_s;
         m.sensor = Sensor::kSonar;
-        m.z = h + ss * Eigen::Vector2d(n0, n1);
+        m.z = h + ss * std::sqrt(o.noise_scale_sonar) * Eigen::Vector2d(n0, n1);
         m.covariance = ss * ss * Eigen::Matrix2d::Identity();
         log.push_back(m);
       }
@@ -244,7 +284,7 @@ SimulationSummary SimulateMeasurements(const Scene& scene, const SimulateOptions
   if (reflections > 0)
     config.description +=
         "; truth reflected at the view's edges " + std::to_string(reflections) + " times";
-  WriteRunConfig(config, out.File("run.yaml"));
+  WriteRunConfig(PerturbedConfig(config, scene, o, out), out.File("run.yaml"));
   WriteMeasurementLog(log, out.File("measurements.csv"));
   WriteTruthCsv(truth, out.File("truth.csv"));
   summary.measurements = static_cast<int>(log.size());
@@ -268,6 +308,20 @@ SimulationSummary SimulateSweepRun(const Scene& scene, const SimulateOptions& o,
 
 SimulationSummary Simulate(const Scene& scene, const SimulateOptions& o,
                            const std::string& out_dir) {
+  if (!(std::abs(o.perturb_extrinsics_deg) <= 90) || !(std::abs(o.perturb_extrinsics_m) <= 2) ||
+      !(std::abs(o.time_offset_s) <= 5))
+    throw std::invalid_argument(
+        "perturbations: |extrinsics| at most 90 deg and 2 m, |time offset| at most 5 s");
+  if (!(o.noise_scale_camera >= 0.01 && o.noise_scale_camera <= 100) ||
+      !(o.noise_scale_sonar >= 0.01 && o.noise_scale_sonar <= 100))
+    throw std::invalid_argument("noise scales must be in [0.01, 100]");
+  if ((o.noise_scale_camera != 1 || o.noise_scale_sonar != 1) &&
+      o.mode != SimulationMode::kMeasurementsOnly)
+    throw std::invalid_argument(
+        "--noise_scale_camera and --noise_scale_sonar need --measurements_only (a rendered "
+        "run's noise is the front ends')");
+  if (Perturbed(o) && o.mode == SimulationMode::kSweep)
+    throw std::invalid_argument("a sweep takes no calibration perturbations");
   if (!(o.duration_s > 0 && o.duration_s <= 24 * 3600.0)) {
     throw std::invalid_argument("duration must be in (0, 86400] s");
   }

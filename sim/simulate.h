@@ -25,6 +25,15 @@ struct SimulateOptions {
   double sweep_x_min = 0.6, sweep_x_max = 8.0, sweep_y_min = -6.0, sweep_y_max = 6.0;
   double sweep_step = 0.25;
   int sweep_repeats = 2;
+  // Calibration studies: run.yaml is written with these errors while the data are drawn with
+  // the true values, which go to calibration_truth.yaml (docs/calibration.md). The extrinsics
+  // are turned by perturb_extrinsics_deg about a random axis and t_cam_robot moved by
+  // perturb_extrinsics_m in a random direction; camera stamps are written on a clock
+  // time_offset_s ahead of the sonar's (frames.csv, or the log's camera rows); with
+  // --measurements_only the measurement noise is drawn with noise_scale x the covariance the log
+  // states.
+  double perturb_extrinsics_deg = 0, perturb_extrinsics_m = 0, time_offset_s = 0;
+  double noise_scale_camera = 1, noise_scale_sonar = 1;
   std::string command_line;  // recorded in run.yaml's description
   std::function<void(double done_s, double total_s)> progress;
 };

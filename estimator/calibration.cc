@@ -1,0 +1,596 @@
+#include "estimator/calibration.h"
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+#include "problems/calibration_residuals.h"
+#include "problems/motion_residuals.h"
+#include "problems/sensor_models.h"
+
+namespace camsonar {
+
+const char* CalibrationParameterName(int i) {
+  static const char* names[kNumCalibrationParameters] = {
+      "rotation_x",    "rotation_y",  "rotation_z", "translation_x",    "translation_y",
+      "translation_z", "time_offset", "log_q",      "log_camera_scale", "log_sonar_scale"};
+  return names[i];
+}
+
+CalibrationVector CalibrationVectorOf(const RunConfig& config, const Eigen::Matrix3d& R,
+                                      const Eigen::Vector3d& t, double time_offset_s, double q,
+                                      double camera_scale, double sonar_scale) {
+  CalibrationVector v;
+  // R = Exp(omega) R0: omega = Log(R R0^T).
+  const Eigen::Matrix<double, 3, 3, Eigen::ColMajor> E = R * config.camera.R_cam_robot.transpose();
+  Eigen::Vector3d omega;
+  ceres::RotationMatrixToAngleAxis(E.data(), omega.data());
+  v.segment<3>(kRotX) = omega;
+  v.segment<3>(kTransX) = t - E * config.camera.t_cam_robot;
+  v(kTimeOffset) = time_offset_s;
+  v(kLogQ) = std::log(q);
+  v(kLogCameraScale) = std::log(camera_scale);
+  v(kLogSonarScale) = std::log(sonar_scale);
+  return v;
+}
+
+namespace {
+
+constexpr double kLog2Pi = 1.8378770664093453;
+// Innovations beyond this squared distance (2 dof, probability 1e-6) are not fused, and add the
+// threshold's cost, which keeps the likelihood continuous in the parameters.
+constexpr double kGate = 27.63;
+
+struct Innovation {
+  Eigen::Vector2d nu = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d S = Eigen::Matrix2d::Identity();
+  bool used = false;
+};
+
+struct Context {
+  const RunConfig& config;
+  const CalibrationOptions& options;
+  std::vector<Measurement> camera, sonar;  // each sorted by time
+  std::vector<TruthSample> truth;
+  mutable int evaluations = 0;
+};
+
+CameraModel CameraOf(const Context& c, const CalibrationVector& v) {
+  CameraModel cam = c.config.camera;
+  CorrectedExtrinsics(c.config.camera, v.segment<3>(kRotX), v.segment<3>(kTransX), &cam.R_cam_robot,
+                      &cam.t_cam_robot);
+  return cam;
+}
+
+// The measurements at the parameters' clock and noise, merged in time order; `ids`, when given,
+// says which measurement each is (camera i: i, sonar j: cameras + j), so that innovations under
+// different offsets, which may order them differently, are compared measurement by measurement.
+std::vector<Measurement> Events(const Context& c, const CalibrationVector& v,
+                                std::vector<size_t>* ids = nullptr) {
+  const double d = v(kTimeOffset), sc = std::exp(v(kLogCameraScale)),
+               su = std::exp(v(kLogSonarScale));
+  std::vector<Measurement> out;
+  out.reserve(c.camera.size() + c.sonar.size());
+  size_t i = 0, j = 0;
+  while (i < c.camera.size() || j < c.sonar.size()) {
+    const bool take_camera =
+        j >= c.sonar.size() || (i < c.camera.size() && c.camera[i].t - d <= c.sonar[j].t);
+    if (ids) ids->push_back(take_camera ? i : c.camera.size() + j);
+    Measurement m = take_camera ? c.camera[i++] : c.sonar[j++];
+    if (m.sensor == Sensor::kCamera) {
+      m.t -= d;
+      m.covariance *= sc;
+    } else {
+      m.covariance *= su;
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
+Eigen::Vector3d TruthAt(const std::vector<TruthSample>& s, double t) {
+  auto it = std::lower_bound(s.begin(), s.end(), t,
+                             [](const TruthSample& a, double x) { return a.t < x; });
+  if (it == s.begin()) return s.front().position;
+  if (it == s.end()) return s.back().position;
+  const TruthSample& b = *it;
+  const TruthSample& a = *(it - 1);
+  const double w = b.t > a.t ? (t - a.t) / (b.t - a.t) : 0;
+  return (1 - w) * a.position + w * b.position;
+}
+
+// The log-likelihood of the measurements with the trajectory marginalised: the EKF's
+// innovations (or, with the truth, the measurements about the true positions and the truth's
+// own increments for q). Optionally each measurement's innovation and the filtered states.
+double LogLikelihood(const Context& c, const CalibrationVector& v,
+                     std::vector<Innovation>* innovations = nullptr,
+                     std::vector<std::pair<double, StateVector>>* filtered = nullptr) {
+  ++c.evaluations;
+  std::vector<size_t> ids;
+  const std::vector<Measurement> events = Events(c, v, &ids);
+  const CameraModel cam = CameraOf(c, v);
+  const CameraProjection camera{cam};
+  const SonarProjection sonar{c.config.sonar.Origin()};
+  MotionSpec motion = c.options.estimator.motion;
+  motion.q = std::exp(v(kLogQ));
+  if (innovations) innovations->assign(events.size(), Innovation());
+  double L = 0;
+  auto add = [&](size_t k, const Eigen::Vector2d& nu, const Eigen::Matrix2d& S) {
+    const Eigen::LLT<Eigen::Matrix2d> llt(S);
+    const double d2 = nu.dot(llt.solve(nu));
+    const double logdet = 2 * std::log(llt.matrixL()(0, 0) * llt.matrixL()(1, 1));
+    L += -0.5 * (std::min(d2, kGate) + logdet + 2 * kLog2Pi);
+    if (innovations) (*innovations)[ids[k]] = {nu, S, d2 < kGate};
+    return d2 < kGate;
+  };
+  auto predict = [&](const Measurement& m, const Eigen::Vector3d& p, Eigen::Vector2d* z,
+                     Eigen::Matrix<double, 2, 3>* H) {
+    return m.sensor == Sensor::kCamera ? EvaluateWithJacobian(camera, p, z, H)
+                                       : EvaluateWithJacobian(sonar, p, z, H);
+  };
+  if (c.options.use_truth) {
+    for (size_t k = 0; k < events.size(); ++k) {
+      Eigen::Vector2d z;
+      Eigen::Matrix<double, 2, 3> H;
+      if (!predict(events[k], TruthAt(c.truth, events[k].t), &z, &H)) continue;
+      add(k, events[k].z - z, events[k].covariance);
+    }
+    // The truth's increments: a random walk's ML q (not used with constant velocity, whose
+    // velocity the truth does not give).
+    if (motion.model == MotionModel::kRandomWalk) {
+      for (size_t k = 1; k < c.truth.size(); ++k) {
+        const double dt = c.truth[k].t - c.truth[k - 1].t;
+        if (!(dt > 0)) continue;
+        const double var = motion.q * dt;
+        L += -0.5 * ((c.truth[k].position - c.truth[k - 1].position).squaredNorm() / var +
+                     3 * std::log(var) + 3 * kLog2Pi);
+      }
+    }
+    return L;
+  }
+  const int n = motion.dim();
+  EstimatorOptions eo = c.options.estimator;
+  eo.initial_position = c.config.initial_position;
+  StateVector x = InitialState(eo);
+  StateMatrix P = InitialCovariance(eo);
+  double t_prev = events.empty() ? 0 : events.front().t;
+  for (size_t k = 0; k < events.size(); ++k) {
+    const Measurement& m = events[k];
+    const double dt = std::max(0.0, m.t - t_prev);
+    if (dt > 0) {
+      const StateMatrix F = motion.Transition(dt);
+      x = F * x;
+      P = F * P * F.transpose() + motion.ProcessNoise(dt);
+      t_prev = m.t;
+    }
+    Eigen::Vector2d z;
+    Eigen::Matrix<double, 2, 3> H3;
+    if (!predict(m, x.head<3>(), &z, &H3)) continue;
+    Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, 6> H = Eigen::MatrixXd::Zero(2, n);
+    H.leftCols<3>() = H3;
+    const Eigen::Matrix2d S = H * P * H.transpose() + m.covariance;
+    const Eigen::Vector2d nu = m.z - z;
+    if (!add(k, nu, S)) continue;
+    const Eigen::Matrix<double, Eigen::Dynamic, 2, 0, 6, 2> K = P * H.transpose() * S.inverse();
+    x += K * nu;
+    const StateMatrix I_KH = StateMatrix::Identity(n, n) - K * H;
+    P = I_KH * P * I_KH.transpose() + K * m.covariance * K.transpose();
+    if (filtered) {
+      if (!filtered->empty() && filtered->back().first == m.t)
+        filtered->back().second = x;
+      else
+        filtered->emplace_back(m.t, x);
+    }
+  }
+  return L;
+}
+
+// The Fisher information of the innovations (expected, Gaussian) and the gradient of the
+// log-likelihood, over the parameters in `free`: per measurement dnu^T S^-1 dnu +
+// 1/2 tr(S^-1 dS S^-1 dS), and -nu^T S^-1 dnu + 1/2 nu^T S^-1 dS S^-1 nu - 1/2 tr(S^-1 dS),
+// the innovations' derivatives by central differences (two filter runs per parameter). With the
+// truth, q's part is analytic (the truth's increments).
+struct Sensitivity {
+  Eigen::MatrixXd information;
+  Eigen::VectorXd gradient;
+};
+Sensitivity Sensitivities(const Context& c, const CalibrationVector& v,
+                          const std::vector<int>& free) {
+  static const double step[kNumCalibrationParameters] = {1e-4, 1e-4, 1e-4, 1e-4, 1e-4,
+                                                         1e-4, 1e-4, 1e-3, 1e-3, 1e-3};
+  std::vector<Innovation> base;
+  LogLikelihood(c, v, &base);
+  const size_t N = base.size();
+  const size_t n = free.size();
+  std::vector<std::vector<Eigen::Vector2d>> dnu(
+      n, std::vector<Eigen::Vector2d>(N, Eigen::Vector2d::Zero()));
+  std::vector<std::vector<Eigen::Matrix2d>> dS(
+      n, std::vector<Eigen::Matrix2d>(N, Eigen::Matrix2d::Zero()));
+  const bool truth_q =
+      c.options.use_truth && c.options.estimator.motion.model == MotionModel::kRandomWalk;
+  for (size_t a = 0; a < n; ++a) {
+    const int i = free[a];
+    if (c.options.use_truth && i == kLogQ) continue;
+    CalibrationVector vp = v, vm = v;
+    vp(i) += step[i];
+    vm(i) -= step[i];
+    std::vector<Innovation> ip, im;
+    LogLikelihood(c, vp, &ip);
+    LogLikelihood(c, vm, &im);
+    for (size_t k = 0; k < N; ++k) {
+      dnu[a][k] = (ip[k].nu - im[k].nu) / (2 * step[i]);
+      dS[a][k] = (ip[k].S - im[k].S) / (2 * step[i]);
+    }
+  }
+  Sensitivity out{Eigen::MatrixXd::Zero(n, n), Eigen::VectorXd::Zero(n)};
+  for (size_t k = 0; k < N; ++k) {
+    if (!base[k].used) continue;
+    const Eigen::Matrix2d Si = base[k].S.inverse();
+    const Eigen::Vector2d Sinu = Si * base[k].nu;
+    for (size_t a = 0; a < n; ++a) {
+      const Eigen::Matrix2d A = Si * dS[a][k];
+      const Eigen::Vector2d Sn = Si * dnu[a][k];
+      out.gradient(a) += -Sinu.dot(dnu[a][k]) + 0.5 * Sinu.dot(dS[a][k] * Sinu) - 0.5 * A.trace();
+      for (size_t b = a; b < n; ++b) {
+        const double f = dnu[b][k].dot(Sn) + 0.5 * (A * Si * dS[b][k]).trace();
+        out.information(a, b) += f;
+        if (b != a) out.information(b, a) += f;
+      }
+    }
+  }
+  if (truth_q) {
+    const double q = std::exp(v(kLogQ));
+    for (size_t a = 0; a < n; ++a) {
+      if (free[a] != kLogQ) continue;
+      for (size_t k = 1; k < c.truth.size(); ++k) {
+        const double dt = c.truth[k].t - c.truth[k - 1].t;
+        if (!(dt > 0)) continue;
+        out.information(a, a) += 1.5;
+        out.gradient(a) +=
+            0.5 * ((c.truth[k].position - c.truth[k - 1].position).squaredNorm() / (q * dt) - 3);
+      }
+    }
+  }
+  return out;
+}
+
+// The posterior mode of the parameters in `free` (the likelihood above times the weak prior) by
+// Fisher scoring, each step halved until the objective rises.
+CalibrationVector Score(const Context& c, CalibrationVector v, const std::vector<int>& free,
+                        const CalibrationVector& prior, const CalibrationVector& prior_sd,
+                        int* iterations) {
+  if (free.empty()) return v;
+  const size_t n = free.size();
+  auto objective = [&](const CalibrationVector& w) {
+    double L = LogLikelihood(c, w);
+    for (int i : free) L -= 0.5 * std::pow((w(i) - prior(i)) / prior_sd(i), 2);
+    return L;
+  };
+  double f = objective(v);
+  for (int it = 0; it < 30; ++it) {
+    ++*iterations;
+    const Sensitivity s = Sensitivities(c, v, free);
+    Eigen::MatrixXd A = s.information;
+    Eigen::VectorXd g = s.gradient;
+    for (size_t a = 0; a < n; ++a) {
+      const double w = 1 / (prior_sd(free[a]) * prior_sd(free[a]));
+      A(a, a) += w;
+      g(a) -= w * (v(free[a]) - prior(free[a]));
+    }
+    const Eigen::VectorXd step = A.ldlt().solve(g);
+    double alpha = 1;
+    bool moved = false;
+    for (int k = 0; k < 12; ++k, alpha *= 0.5) {
+      CalibrationVector w = v;
+      for (size_t a = 0; a < n; ++a) w(free[a]) += alpha * step(a);
+      const double fw = objective(w);
+      if (fw > f) {
+        v = w;
+        f = fw;
+        moved = true;
+        break;
+      }
+    }
+    double size = 0;
+    for (size_t a = 0; a < n; ++a)
+      size = std::max(size, std::abs(alpha * step(a)) / prior_sd(free[a]));
+    if (!moved || size < 1e-6) break;
+  }
+  return v;
+}
+
+// The extrinsics jointly with the trajectory in the batch problem (offset and noise fixed at
+// v's): the smoothers' motion and sonar residuals, the camera's with the extrinsics as
+// parameters, a Gaussian prior on the first state and on the correction.
+CalibrationVector SolveExtrinsics(const Context& c, CalibrationVector v,
+                                  const std::array<bool, kNumCalibrationParameters>& fixed,
+                                  int* iterations, double* cost) {
+  std::vector<std::pair<double, StateVector>> filtered;
+  if (!c.options.use_truth) LogLikelihood(c, v, nullptr, &filtered);
+  const std::vector<Measurement> events = Events(c, v);
+  MotionSpec motion = c.options.estimator.motion;
+  motion.q = std::exp(v(kLogQ));
+  const int dim = motion.dim();
+  // One state per distinct time, started from the filter's estimate (or the truth).
+  std::vector<double> times;
+  std::vector<StateVector> x;
+  std::vector<std::vector<size_t>> at;
+  for (size_t k = 0; k < events.size(); ++k) {
+    if (times.empty() || events[k].t != times.back()) {
+      times.push_back(events[k].t);
+      StateVector s = StateVector::Zero(dim);
+      if (c.options.use_truth) {
+        s.head<3>() = TruthAt(c.truth, events[k].t);
+      } else {
+        auto it = std::lower_bound(
+            filtered.begin(), filtered.end(), events[k].t,
+            [](const std::pair<double, StateVector>& a, double t) { return a.first < t; });
+        if (it == filtered.end()) it = filtered.end() - 1;
+        if (!filtered.empty())
+          s = it->second;
+        else
+          s.head<3>() = c.config.initial_position;
+      }
+      x.push_back(s);
+      at.emplace_back();
+    }
+    at.back().push_back(k);
+  }
+  Eigen::Vector3d omega = v.segment<3>(kRotX), delta = v.segment<3>(kTransX);
+  ceres::Problem problem;
+  const std::unique_ptr<SensorModel> sonar_model =
+      std::make_unique<ModelSensor<SonarProjection>>(SonarProjection{c.config.sonar.Origin()});
+  EstimatorOptions eo = c.options.estimator;
+  eo.initial_position = c.config.initial_position;
+  eo.motion = motion;
+  if (!c.options.use_truth) {
+    const StateMatrix P0 = InitialCovariance(eo);
+    const StateMatrix U = P0.inverse().llt().matrixU();
+    problem.AddResidualBlock(CreatePriorResidual(InitialState(eo), U), nullptr, x[0].data());
+  }
+  problem.AddParameterBlock(omega.data(), 3);
+  problem.AddParameterBlock(delta.data(), 3);
+  for (size_t s = 0; s < x.size(); ++s) {
+    problem.AddParameterBlock(x[s].data(), dim);
+    if (!c.options.use_truth && s > 0)
+      problem.AddResidualBlock(CreateMotionResidual(motion, times[s] - times[s - 1]), nullptr,
+                               x[s - 1].data(), x[s].data());
+    for (size_t k : at[s]) {
+      const Measurement& m = events[k];
+      if (m.sensor == Sensor::kCamera) {
+        problem.AddResidualBlock(dim == 3 ? CameraExtrinsicsResidual<3>::Create(c.config.camera, m)
+                                          : CameraExtrinsicsResidual<6>::Create(c.config.camera, m),
+                                 nullptr, x[s].data(), omega.data(), delta.data());
+      } else {
+        problem.AddResidualBlock(sonar_model->Residual(m, dim), nullptr, x[s].data());
+      }
+    }
+    if (c.options.use_truth) problem.SetParameterBlockConstant(x[s].data());
+  }
+  // The prior on the correction: what keeps an unobservable direction where run.yaml put it.
+  const Eigen::Matrix3d Ur = Eigen::Matrix3d::Identity() / c.options.prior_rotation_rad;
+  const Eigen::Matrix3d Ut = Eigen::Matrix3d::Identity() / c.options.prior_translation_m;
+  problem.AddResidualBlock(CreatePriorResidual(Eigen::Vector3d::Zero(), Ur), nullptr, omega.data());
+  problem.AddResidualBlock(CreatePriorResidual(Eigen::Vector3d::Zero(), Ut), nullptr, delta.data());
+  auto hold = [&](double* block, int first) {
+    std::vector<int> constant;
+    for (int i = 0; i < 3; ++i)
+      if (fixed[first + i]) constant.push_back(i);
+    if (constant.size() == 3)
+      problem.SetParameterBlockConstant(block);
+    else if (!constant.empty())
+      problem.SetManifold(block, new ceres::SubsetManifold(3, constant));
+  };
+  hold(omega.data(), kRotX);
+  hold(delta.data(), kTransX);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_SCHUR;
+  so.max_num_iterations = 50;
+  so.function_tolerance = 1e-12;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  *iterations += static_cast<int>(summary.iterations.size());
+  *cost = summary.final_cost;
+  v.segment<3>(kRotX) = omega;
+  v.segment<3>(kTransX) = delta;
+  return v;
+}
+
+}  // namespace
+
+CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig& config,
+                            const std::vector<TruthSample>& truth, const CalibrationOptions& o,
+                            const CalibrationVector* true_values) {
+  Context c{config, o, {}, {}, truth};
+  for (const Measurement& m : log) (m.sensor == Sensor::kCamera ? c.camera : c.sonar).push_back(m);
+  auto by_time = [](const Measurement& a, const Measurement& b) { return a.t < b.t; };
+  std::stable_sort(c.camera.begin(), c.camera.end(), by_time);
+  std::stable_sort(c.sonar.begin(), c.sonar.end(), by_time);
+  if (o.use_truth && truth.size() < 2)
+    throw std::invalid_argument("--truth=use needs truth.csv with at least 2 samples");
+  const double span = log.empty() ? 0
+                                  : std::max_element(log.begin(), log.end(), by_time)->t -
+                                        std::min_element(log.begin(), log.end(), by_time)->t;
+  if (log.size() < 20 || span < 5)
+    throw std::invalid_argument("the run is too short to calibrate: " + std::to_string(log.size()) +
+                                " measurements over " + std::to_string(span) +
+                                " s (need at least 20 over 5 s)");
+  CalibrationResult r;
+  CalibrationVector prior = CalibrationVector::Zero();
+  prior(kLogQ) = std::log(o.estimator.motion.q);
+  CalibrationVector prior_sd;
+  prior_sd << o.prior_rotation_rad, o.prior_rotation_rad, o.prior_rotation_rad,
+      o.prior_translation_m, o.prior_translation_m, o.prior_translation_m, o.prior_time_offset_s,
+      o.prior_log_scale, o.prior_log_scale, o.prior_log_scale;
+  for (int i = 0; i < kNumCalibrationParameters; ++i) {
+    const bool want = i <= kTransZ ? o.extrinsics : i == kTimeOffset ? o.time_offset : o.noise;
+    r.estimated[i] = want;
+  }
+  // Neither clock can be compared without both sensors; a sensor that is absent has no scale.
+  if (c.camera.empty() || c.sonar.empty()) {
+    if (r.estimated[kTimeOffset])
+      r.warnings.push_back("time_offset: the run has only " +
+                           std::string(c.camera.empty() ? "sonar" : "camera") +
+                           " measurements, so no second clock to compare; held at 0");
+    r.estimated[kTimeOffset] = false;
+  }
+  if (c.camera.empty()) {
+    for (int i = kRotX; i <= kTransZ; ++i) r.estimated[i] = false;
+    r.estimated[kLogCameraScale] = false;
+    if (o.extrinsics) r.warnings.push_back("extrinsics: no camera measurements; held");
+  }
+  if (c.sonar.empty()) r.estimated[kLogSonarScale] = false;
+  if (o.use_truth && o.estimator.motion.model != MotionModel::kRandomWalk)
+    r.estimated[kLogQ] = false;
+
+  CalibrationVector v = prior;
+  r.log_likelihood_before = LogLikelihood(c, v);
+  std::vector<Innovation> before;
+  LogLikelihood(c, v, &before);
+  auto report = [&](const std::string& s) {
+    if (o.progress) o.progress(s);
+  };
+  auto free_of = [&](bool extrinsics) {
+    std::vector<int> f;
+    for (int i = 0; i < kNumCalibrationParameters; ++i)
+      if (r.estimated[i] && !r.held[i] && ((i <= kTransZ) == extrinsics)) f.push_back(i);
+    return f;
+  };
+  auto fixed_mask = [&]() {
+    std::array<bool, kNumCalibrationParameters> m{};
+    for (int i = 0; i < kNumCalibrationParameters; ++i) m[i] = !r.estimated[i] || r.held[i];
+    return m;
+  };
+  auto free_all = [&]() {
+    std::vector<int> f;
+    for (int i = 0; i < kNumCalibrationParameters; ++i)
+      if (r.estimated[i] && !r.held[i]) f.push_back(i);
+    return f;
+  };
+  // The batch problem's joint estimate of the extrinsics as the start (with the truth it is
+  // their maximum-likelihood estimate already; without it the motion prior biases it, see
+  // docs/calibration.md), then every parameter together by scoring the marginal likelihood.
+  // The offset's profile: the likelihood over +-range, the extrinsics at the batch's estimate
+  // and the noise at the prior (with run.yaml's extrinsics a few degrees off, the profile's peak
+  // can lie far from the offset).
+  auto profile_offset = [&]() {
+    if (!r.estimated[kTimeOffset]) return;
+    double best = -1e300, best_d = 0;
+    const int n = 50;
+    for (int i = 0; i <= n; ++i) {
+      CalibrationVector w = v;
+      w(kTimeOffset) = -o.offset_range_s + 2 * o.offset_range_s * i / n;
+      const double L = LogLikelihood(c, w);
+      r.offset_profile.emplace_back(w(kTimeOffset), L);
+      if (L > best) best = L, best_d = w(kTimeOffset);
+    }
+    v(kTimeOffset) = best_d;
+    report("time offset profile: best at " + std::to_string(best_d) + " s");
+  };
+  auto solve = [&]() {
+    const bool extrinsics = !free_of(true).empty();
+    if (extrinsics) v = SolveExtrinsics(c, v, fixed_mask(), &r.batch_iterations, &r.batch_cost);
+    if (r.offset_profile.empty()) {
+      profile_offset();
+      if (extrinsics) v = SolveExtrinsics(c, v, fixed_mask(), &r.batch_iterations, &r.batch_cost);
+    }
+    report("batch extrinsics: log-likelihood " + std::to_string(LogLikelihood(c, v)));
+    v = Score(c, v, free_all(), prior, prior_sd, &r.rounds);
+    report("scoring (" + std::to_string(r.rounds) + " iterations): log-likelihood " +
+           std::to_string(LogLikelihood(c, v)));
+  };
+  solve();
+  // Observability: the posterior of every estimated parameter against its prior. One not
+  // determined (posterior sd above kHeldRatio of the prior's) is held at the prior and the
+  // rest solved again without it.
+  auto posterior = [&](const std::vector<int>& f, Eigen::MatrixXd* info) {
+    *info = Sensitivities(c, v, f).information;
+    Eigen::MatrixXd A = *info;
+    for (size_t a = 0; a < f.size(); ++a) A(a, a) += 1 / (prior_sd(f[a]) * prior_sd(f[a]));
+    return Eigen::MatrixXd(A.inverse());
+  };
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::vector<int> f = free_all();
+    if (f.empty()) break;
+    Eigen::MatrixXd info;
+    const Eigen::MatrixXd C = posterior(f, &info);
+    // Rank: eigenvalues of the information scaled by the prior's deviations.
+    Eigen::MatrixXd scaled = info;
+    for (size_t a = 0; a < f.size(); ++a)
+      for (size_t b = 0; b < f.size(); ++b) scaled(a, b) *= prior_sd(f[a]) * prior_sd(f[b]);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled);
+    r.scaled_information_eigenvalues.assign(eig.eigenvalues().data(),
+                                            eig.eigenvalues().data() + f.size());
+    r.rank = static_cast<int>(std::count_if(r.scaled_information_eigenvalues.begin(),
+                                            r.scaled_information_eigenvalues.end(),
+                                            [](double e) { return e >= 3; }));
+    bool any = false;
+    for (size_t a = 0; a < f.size(); ++a) {
+      const double ratio = std::sqrt(C(a, a)) / prior_sd(f[a]);
+      if (ratio > kHeldRatio) {
+        r.held[f[a]] = true;
+        v(f[a]) = prior(f[a]);
+        any = true;
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "%s: not determined by this run (posterior sd %.3g of the prior's %.3g); "
+                      "held at its prior",
+                      CalibrationParameterName(f[a]), std::sqrt(C(a, a)), prior_sd(f[a]));
+        r.warnings.push_back(buf);
+      } else {
+        r.std_dev(f[a]) = std::sqrt(C(a, a));
+      }
+    }
+    if (!any) break;
+    r.std_dev.setConstant(std::nan(""));
+    solve();
+  }
+  {
+    const std::vector<int> f = free_all();
+    if (!f.empty()) {
+      Eigen::MatrixXd info;
+      const Eigen::MatrixXd C = posterior(f, &info);
+      for (size_t a = 0; a < f.size(); ++a) r.std_dev(f[a]) = std::sqrt(C(a, a));
+      if (true_values) {
+        // The Cramer-Rao bound: the inverse Fisher information at the true values (no prior).
+        const Eigen::MatrixXd It = Sensitivities(c, *true_values, f).information;
+        const Eigen::MatrixXd B = It.inverse();
+        for (size_t a = 0; a < f.size(); ++a) r.bound(f[a]) = std::sqrt(B(a, a));
+      }
+    }
+  }
+  r.value = v;
+  r.log_likelihood = LogLikelihood(c, v);
+  std::vector<Innovation> after;
+  LogLikelihood(c, v, &after);
+  // Residuals per measurement (innovations are indexed by measurement: cameras, then sonar).
+  {
+    auto norm = [](const Innovation& i) { return std::sqrt(i.nu.dot(i.S.inverse() * i.nu)); };
+    for (size_t k = 0; k < before.size() && k < after.size(); ++k) {
+      const bool camera = k < c.camera.size();
+      const Measurement& m = camera ? c.camera[k] : c.sonar[k - c.camera.size()];
+      r.residuals.push_back({camera ? m.t - v(kTimeOffset) : m.t,
+                             camera ? Sensor::kCamera : Sensor::kSonar, norm(before[k]),
+                             norm(after[k])});
+    }
+  }
+  r.likelihood_evaluations = c.evaluations;
+  CorrectedExtrinsics(config.camera, v.segment<3>(kRotX), v.segment<3>(kTransX), &r.R_cam_robot,
+                      &r.t_cam_robot);
+  r.time_offset_s = v(kTimeOffset);
+  r.q = std::exp(v(kLogQ));
+  r.camera_scale = std::exp(v(kLogCameraScale));
+  r.sonar_scale = std::exp(v(kLogSonarScale));
+  return r;
+}
+
+}  // namespace camsonar

@@ -1,0 +1,103 @@
+// Calibration from a recorded run (docs/calibration.md): the camera's extrinsics, the
+// camera-sonar time offset and the noise levels, each with its standard deviation and, where
+// the true values are known, its Cramer-Rao bound; parameters the run cannot determine are
+// reported and held at their prior.
+//
+// How: the extrinsics are estimated jointly with the whole trajectory in the batch problem, from
+// the smoothers' own residuals (the camera's with the extrinsics as parameters,
+// problems/calibration_residuals.h). The offset and the noise levels maximise the likelihood of
+// the measurements with the trajectory marginalised, which the EKF's innovations give exactly
+// for a linear-Gaussian model (the prediction-error decomposition): a joint MAP over trajectory
+// and noise would shrink the noise towards zero. The offset starts from a profile of that
+// likelihood over +-0.5 s. The uncertainty of all parameters together is the inverse of the
+// Fisher information of that marginal likelihood (from the innovations' sensitivities).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "estimator/estimate.h"
+#include "io/run.h"
+#include "models/measurement.h"
+
+namespace camsonar {
+
+// The parameter vector: corrections to run.yaml's extrinsics (a rotation vector in the camera
+// frame, radians, and a translation, metres: R = Exp(omega) R0, t = Exp(omega) t0 + delta), the
+// camera clock's offset (s), log of the process noise q, log of the camera and sonar covariance
+// scales.
+enum CalibrationParameter {
+  kRotX,
+  kRotY,
+  kRotZ,
+  kTransX,
+  kTransY,
+  kTransZ,
+  kTimeOffset,
+  kLogQ,
+  kLogCameraScale,
+  kLogSonarScale,
+  kNumCalibrationParameters
+};
+using CalibrationVector = Eigen::Matrix<double, kNumCalibrationParameters, 1>;
+const char* CalibrationParameterName(int i);
+
+struct CalibrationOptions {
+  bool extrinsics = true, time_offset = true, noise = true;  // what to estimate (--params)
+  bool use_truth = false;      // the trajectory from truth.csv instead of estimated with it
+  EstimatorOptions estimator;  // motion model (its q the starting value), initial prior
+  // The prior: a standard deviation per parameter, what a run that says nothing leaves. A
+  // parameter whose posterior standard deviation is more than kHeldRatio of it is not
+  // determined by the run: warned about and held at the prior's value.
+  double prior_rotation_rad = 10 * 3.14159265358979 / 180, prior_translation_m = 0.3,
+         prior_time_offset_s = 0.5, prior_log_scale = 1.0;
+  double offset_range_s = 0.5;  // the offset profile's half-width
+  int max_rounds = 4;
+  std::function<void(const std::string&)> progress;
+};
+inline constexpr double kHeldRatio = 0.5;
+
+struct CalibrationResult {
+  CalibrationVector value = CalibrationVector::Zero();  // the estimate (held ones at the prior)
+  CalibrationVector std_dev = CalibrationVector::Constant(std::nan(""));
+  CalibrationVector bound = CalibrationVector::Constant(std::nan(""));  // CRLB at the true values
+  std::array<bool, kNumCalibrationParameters> estimated{}, held{};
+  std::vector<std::string> warnings;
+  // The corrected calibration itself.
+  Eigen::Matrix3d R_cam_robot;
+  Eigen::Vector3d t_cam_robot;
+  double time_offset_s = 0, q = 0, camera_scale = 1, sonar_scale = 1;
+  // Eigenvalues of the run's information, each parameter scaled by its prior deviation (a
+  // direction with eigenvalue under 3 is one the run shrinks by less than half).
+  std::vector<double> scaled_information_eigenvalues;
+  int rank = 0;
+  int rounds = 0, likelihood_evaluations = 0, batch_iterations = 0;
+  double log_likelihood_before = 0, log_likelihood = 0, batch_cost = 0;
+  std::vector<std::pair<double, double>> offset_profile;  // (offset s, log-likelihood)
+  // Whitened innovation norms per measurement before and after, by sensor, for the report.
+  struct Residual {
+    double t;
+    Sensor sensor;
+    double before, after;
+  };
+  std::vector<Residual> residuals;
+};
+
+// The true values, where a simulated run has them (calibration_truth.yaml), as a parameter
+// vector relative to `config`.
+CalibrationVector CalibrationVectorOf(const RunConfig& config, const Eigen::Matrix3d& R,
+                                      const Eigen::Vector3d& t, double time_offset_s, double q,
+                                      double camera_scale, double sonar_scale);
+
+// `log`: the measurement log (camera stamps on the camera's clock); `truth`: truth.csv's samples
+// (needed with use_truth, optional otherwise); `true_values`: where known, for the bounds.
+// Throws std::invalid_argument when the run is too short to calibrate.
+CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig& config,
+                            const std::vector<TruthSample>& truth,
+                            const CalibrationOptions& options,
+                            const CalibrationVector* true_values = nullptr);
+
+}  // namespace camsonar
