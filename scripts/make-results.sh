@@ -47,15 +47,24 @@ if cmp -s "$OUT/table1/table1.md" "$OUT/table1-plan/table1.md" &&
 fi
 
 echo "make-results: benchmarks (one core)" >&2
-bench() {  # program filter -> "name median_time unit" lines
+bench() {  # program filter -> table rows: the median time, and per-step counters where given
   if [ -x "$BUILD/tests/bench/$1" ]; then
-    $PIN "$BUILD/tests/bench/$1" --benchmark_filter="$2" --benchmark_repetitions=5 \
-      --benchmark_report_aggregates_only=true --benchmark_format=csv 2>/dev/null |
-      awk -F, '$1 ~ /_median"?$/ { gsub(/"/, "", $1); sub(/_median$/, "", $1); printf "| %s | %.3f %s |\n", $1, $3, $5 }'
+    $PIN "$BUILD/tests/bench/$1" --benchmark_filter="$2" --benchmark_repetitions="${3:-5}" \
+      --benchmark_format=json 2>/dev/null |
+      /usr/bin/python3 -c '
+import json, sys
+runs = json.load(sys.stdin)["benchmarks"]
+many = any(r.get("run_type") == "aggregate" for r in runs)
+for r in runs:
+    if many and r.get("aggregate_name") != "median":
+        continue
+    extra = "; ".join("%s %.3g" % (k, r[k]) for k in ("median_ms", "p99_ms") if k in r)
+    print("| %s | %.3f %s%s |" % (r["run_name"], r["real_time"], r["time_unit"], " (per step: " + extra + ")" if extra else ""))'
   fi
 }
 BENCH=$(
-  bench estimator_bench 'BM_EkfUpdates|BM_FixedLagStep|BM_Batch'
+  bench estimator_bench 'BM_EkfUpdates|BM_Batch' 5
+  bench estimator_bench 'BM_FixedLagStep' 1
   bench tracker_bench 'BM_CamsonarTracker/0|BM_OpenCvCsrt|BM_OpenCvKcf'
   bench sonar_bench 'BM_GprLocalise|BM_TrilaterationLocalise'
 )
@@ -75,7 +84,7 @@ if [ -n "$PETS" ] && [ -f "$PETS/vtest.avi" ] && [ -f "$PETS/gt-dev.txt" ]; then
   echo "make-results: PETS 2009 S2L1 (real footage)" >&2
   $PIN "$CAMSONAR" eval-tracker --video="$PETS/vtest.avi" --mot_gt="$PETS/gt-dev.txt" --ids=all \
     --out="$OUT/tracker/pets09" > "$OUT/tracker/pets09.log" 2>&1 || true
-  PETS_ROWS=$(awk '$1 == "mean" { printf "| %s | %s | %s | %s | %s | %s |\n", $2, $3, $4, $5, $6, $7 }' "$OUT/tracker/pets09.log")
+  PETS_ROWS=$(awk '$1 == "mean" && $2 != "over" { printf "| %s | %s | %s | %s | %s | %s |\n", $2, $3, $4, $5, $6, $7 }' "$OUT/tracker/pets09.log")
 fi
 
 CPU=$(awk -F': ' '/model name/ { print $2; exit }' /proc/cpuinfo 2>/dev/null || echo unknown)

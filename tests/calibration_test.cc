@@ -1,0 +1,277 @@
+// Calibration: recovery of injected extrinsics, offset and noise levels on short exact-model runs
+// (tolerances from the reported bound), the observability warnings, the calibration file, and
+// the CLI against bad input.
+#include "estimator/calibration.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "io/calibration_file.h"
+#include "io/csv.h"
+#include "io/input_error.h"
+#include "io/run.h"
+#include "sim/scene.h"
+#include "sim/simulate.h"
+#include "tests/test_util.h"
+
+namespace camsonar {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ReadText;
+using testing::RunShell;
+using testing::TempDir;
+using testing::WriteText;
+
+std::string Cli(const std::string& args) { return std::string(CAMSONAR_BINARY) + " " + args; }
+
+// A measurements-only random-walk run with errors injected into run.yaml.
+std::string SimulatePerturbed(const TempDir& dir, uint64_t seed, double duration_s = 60) {
+  SimulateOptions o;
+  o.mode = SimulationMode::kMeasurementsOnly;
+  o.truth_motion = TruthMotion::kRandomWalk;
+  o.duration_s = duration_s;
+  o.seed = seed;
+  o.perturb_extrinsics_deg = 3;
+  o.perturb_extrinsics_m = 0.1;
+  o.time_offset_s = 0.06;
+  o.noise_scale_camera = 1.8;
+  o.noise_scale_sonar = 0.6;
+  const std::string out = dir.File("run" + std::to_string(seed));
+  Simulate(LoadScene(std::string(CAMSONAR_DATA_DIR) + "/scenes/indoor.yaml"), o, out);
+  return out;
+}
+
+CalibrationVector TrueValues(const std::string& run_dir, const RunConfig& config) {
+  const CalibrationFile t = ReadCalibrationFile(run_dir + "/calibration_truth.yaml");
+  return CalibrationVectorOf(config, t.R_cam_robot, t.t_cam_robot, t.time_offset_s, t.q,
+                             t.camera_scale, t.sonar_scale);
+}
+
+// Every estimated parameter within 4 of its Cramer-Rao standard deviations of the truth, and
+// the reported deviation within a factor 1.5 of the bound.
+void ExpectWithinBounds(const CalibrationResult& r, const CalibrationVector& truth) {
+  for (int i = 0; i < kNumCalibrationParameters; ++i) {
+    if (!r.estimated[i] || r.held[i]) continue;
+    ASSERT_TRUE(std::isfinite(r.bound(i))) << CalibrationParameterName(i);
+    EXPECT_LE(std::abs(r.value(i) - truth(i)), 4 * r.bound(i))
+        << CalibrationParameterName(i) << ": " << r.value(i) << " against " << truth(i)
+        << ", bound " << r.bound(i);
+    EXPECT_GT(r.std_dev(i), r.bound(i) / 1.5) << CalibrationParameterName(i);
+    EXPECT_LT(r.std_dev(i), r.bound(i) * 1.5) << CalibrationParameterName(i);
+  }
+}
+
+TEST(Calibration, RecoversInjectedErrorsAgainstTheTruth) {
+  TempDir dir;
+  const std::string run_dir = SimulatePerturbed(dir, 4);
+  const camsonar::Run run = LoadRun(run_dir);
+  const CalibrationVector truth = TrueValues(run_dir, run.config);
+  CalibrationOptions o;
+  o.use_truth = true;
+  const CalibrationResult r = Calibrate(run.measurements, run.config, run.truth, o, &truth);
+  for (int i = 0; i < kNumCalibrationParameters; ++i) {
+    EXPECT_TRUE(r.estimated[i]) << CalibrationParameterName(i);
+    EXPECT_FALSE(r.held[i]) << CalibrationParameterName(i);
+  }
+  EXPECT_TRUE(r.warnings.empty());
+  ExpectWithinBounds(r, truth);
+  // The injected errors were far larger than what is left.
+  EXPECT_GT(truth.segment<3>(kRotX).norm(), 20 * (r.value - truth).segment<3>(kRotX).norm());
+  EXPECT_GT(std::abs(truth(kTimeOffset)), 20 * std::abs(r.value(kTimeOffset) - truth(kTimeOffset)));
+  EXPECT_GT(r.log_likelihood, r.log_likelihood_before);
+}
+
+TEST(Calibration, SelfCalibratesWithoutTruthAndHoldsWhatTheRunCannotSay) {
+  TempDir dir;
+  const std::string run_dir = SimulatePerturbed(dir, 5);
+  const camsonar::Run run = LoadRun(run_dir);
+  const CalibrationVector truth = TrueValues(run_dir, run.config);
+  const CalibrationResult r =
+      Calibrate(run.measurements, run.config, {}, CalibrationOptions(), &truth);
+  ExpectWithinBounds(r, truth);
+  // The sonar says almost nothing of the person's height, so the camera's pitch (about its x
+  // axis) trades with it: held at run.yaml's value, with a warning.
+  EXPECT_TRUE(r.held[kRotX]);
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings[0].find("rotation_x: not determined by this run"), std::string::npos)
+      << r.warnings[0];
+  EXPECT_EQ(r.value(kRotX), 0);
+}
+
+TEST(Calibration, WarnsOnARunWithoutLateralMotionAndOnACameraOnlyRunForTheOffset) {
+  TempDir dir;
+  const std::string run_dir = SimulatePerturbed(dir, 6, 30);
+  const camsonar::Run run = LoadRun(run_dir);
+  // The person standing still at one place: the measurements of a single position.
+  std::vector<Measurement> still;
+  const Eigen::Vector3d p(3.0, 0.2, 0.05);
+  const CameraModel& cam = run.config.camera;
+  for (int k = 0; k < 300; ++k) {
+    Measurement m;
+    m.t = m.arrival_t = 0.1 * k;
+    if (k % 5 == 0) {
+      m.sensor = Sensor::kSonar;
+      m.z = SonarMeasurementModel<double>(p - run.config.sonar.Origin());
+      m.covariance = 0.01 * Eigen::Matrix2d::Identity();
+    } else {
+      m.sensor = Sensor::kCamera;
+      Eigen::Vector2d uv;
+      ASSERT_TRUE(ProjectToPixel(cam, p, &uv));
+      m.z = uv;
+      m.covariance = 4 * Eigen::Matrix2d::Identity();
+    }
+    still.push_back(m);
+  }
+  RunConfig config = run.config;
+  config.initial_position = p;
+  CalibrationOptions only_extrinsics;
+  only_extrinsics.time_offset = only_extrinsics.noise = false;
+  const CalibrationResult r = Calibrate(still, config, {}, only_extrinsics);
+  int held = 0;
+  for (int i = kRotX; i <= kTransZ; ++i) held += r.held[i];
+  EXPECT_GE(held, 3) << "one position cannot fix six extrinsic parameters";
+  EXPECT_GE(r.warnings.size(), 3u);
+  // Camera only: no second clock.
+  std::vector<Measurement> camera_only;
+  for (const Measurement& m : run.measurements)
+    if (m.sensor == Sensor::kCamera) camera_only.push_back(m);
+  CalibrationOptions offset_only;
+  offset_only.extrinsics = offset_only.noise = false;
+  const CalibrationResult c = Calibrate(camera_only, run.config, {}, offset_only);
+  EXPECT_FALSE(c.estimated[kTimeOffset]);
+  ASSERT_FALSE(c.warnings.empty());
+  EXPECT_NE(c.warnings[0].find("time_offset: the run has only camera measurements"),
+            std::string::npos)
+      << c.warnings[0];
+  // Too short to calibrate.
+  std::vector<Measurement> few(still.begin(), still.begin() + 10);
+  EXPECT_THROW(Calibrate(few, config, {}, only_extrinsics), std::invalid_argument);
+}
+
+TEST(CalibrationFile, RoundTripAndApply) {
+  TempDir dir;
+  CalibrationFile c;
+  c.has_extrinsics = true;
+  c.R_cam_robot = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  c.t_cam_robot = Eigen::Vector3d(0.01, -0.2, 0.3);
+  c.has_time_offset = true;
+  c.time_offset_s = 0.042;
+  c.q = 0.3;
+  c.has_scales = true;
+  c.camera_scale = 1.5;
+  c.sonar_scale = 0.7;
+  WriteCalibrationFile(c, dir.File("c.yaml"));
+  const CalibrationFile d = ReadCalibrationFile(dir.File("c.yaml"));
+  EXPECT_TRUE(d.has_extrinsics && d.has_time_offset && d.has_scales);
+  EXPECT_LT((d.R_cam_robot - c.R_cam_robot).norm(), 1e-12);
+  EXPECT_LT((d.t_cam_robot - c.t_cam_robot).norm(), 1e-12);
+  EXPECT_DOUBLE_EQ(d.time_offset_s, 0.042);
+  EXPECT_DOUBLE_EQ(d.q, 0.3);
+  EXPECT_DOUBLE_EQ(d.camera_scale, 1.5);
+  EXPECT_DOUBLE_EQ(d.sonar_scale, 0.7);
+  RunConfig config;
+  std::vector<Measurement> log(2);
+  log[0].sensor = Sensor::kSonar;
+  log[0].t = log[0].arrival_t = 1.0;
+  log[0].covariance = Eigen::Matrix2d::Identity();
+  log[1].sensor = Sensor::kCamera;
+  log[1].t = log[1].arrival_t = 1.02;  // taken at sonar time 0.978: before the sonar's
+  log[1].covariance = Eigen::Matrix2d::Identity();
+  ApplyCalibration(d, &config, &log);
+  EXPECT_LT((config.camera.R_cam_robot - c.R_cam_robot).norm(), 1e-12);
+  EXPECT_EQ(log[0].sensor, Sensor::kCamera);
+  EXPECT_NEAR(log[0].t, 0.978, 1e-12);
+  EXPECT_DOUBLE_EQ(log[0].covariance(0, 0), 1.5);
+  EXPECT_DOUBLE_EQ(log[1].covariance(0, 0), 0.7);
+  // Bad files: file and field named.
+  const std::string head = "%YAML:1.0\nformat: camsonar-calibration\n";
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {head + "camera:\n  R_cam_robot: [1, 0, 0, 0, 1, 0, 0, 0.5, 1]\n  t_cam_robot: [0, 0, 0]\n",
+       "is not a rotation"},
+      {head + "camera:\n  R_cam_robot: [1, 0, 0, 0, 1, 0, 0, 0, -1]\n  t_cam_robot: [0, 0, 0]\n",
+       "is not a rotation"},
+      {head + "time_ofset_s: 0.1\n", "'time_ofset_s': unknown field"},
+      {head + "noise:\n  camera_scal: 2\n", "'noise.camera_scal': unknown field"},
+      {head + "noise:\n  camera_scale: -2\n", "out of range"},
+      {"%YAML:1.0\ntime_offset_s: 0.1\n", "field 'format'"},
+  };
+  for (size_t i = 0; i < bad.size(); ++i) {
+    const std::string p = dir.File("bad" + std::to_string(i) + ".yaml");
+    WriteText(p, bad[i].first);
+    try {
+      ReadCalibrationFile(p);
+      ADD_FAILURE() << "accepted: " << bad[i].first;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(bad[i].second), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
+    }
+  }
+}
+
+// The EKF's mean absolute error summed over axes, from a track output's errors.csv.
+double EkfError(const std::string& dir) {
+  const std::vector<std::string> h = {
+      "estimator", "evaluated", "mae_x",        "mae_y",        "mae_z",        "rmse_x", "rmse_y",
+      "rmse_z",    "nees",      "crlb_ratio_x", "crlb_ratio_y", "crlb_ratio_z", "time_s"};
+  for (const CsvRow& row : ReadCsv(dir + "/errors.csv", h))
+    if (row.fields[0] == "ekf")
+      return ParseCsvNumber(dir, row, 2, h) + ParseCsvNumber(dir, row, 3, h) +
+             ParseCsvNumber(dir, row, 4, h);
+  return std::nan("");
+}
+
+TEST(CalibrateCli, CalibrationLowersTracksErrorAndBadInputExitsTwo) {
+  TempDir dir;
+  const std::string run = SimulatePerturbed(dir, 7);
+  testing::ShellResult r = RunShell(Cli("calibrate --run=" + run + " --out=" + dir.File("cal")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("time_offset"), std::string::npos) << r.output;
+  for (const char* f : {"calibration.yaml", "metrics.json", "report.png"})
+    EXPECT_TRUE(fs::exists(dir.File("cal") + "/" + f)) << f;
+  const std::string metrics = ReadText(dir.File("cal/metrics.json"));
+  EXPECT_NE(metrics.find("\"crlb\""), std::string::npos);
+  EXPECT_NE(metrics.find("\"rotation_deg\""), std::string::npos);
+  r = RunShell(Cli("track --run=" + run + " --estimators=ekf --out=" + dir.File("t0")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = RunShell(Cli("track --run=" + run + " --estimators=ekf --calibration=" +
+                   dir.File("cal/calibration.yaml") + " --out=" + dir.File("t1")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_LT(EkfError(dir.File("t1")), EkfError(dir.File("t0")));
+
+  // Bad input: exit 2, the reason named, nothing written.
+  WriteText(dir.File("bad.yaml"),
+            "%YAML:1.0\nformat: camsonar-calibration\ncamera:\n  R_cam_robot: [1, 0, 0, 0, 1, 0, "
+            "0, 0.5, 1]\n  t_cam_robot: [0, 0, 0]\n");
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"calibrate --run=" + run + " --params=extrinsics,focal --out=" + dir.File("x"),
+       "'focal' is not a parameter"},
+      {"calibrate --run=" + run + " --truth=maybe --out=" + dir.File("x"), "use or ignore"},
+      {"calibrate --run=" + run + " --calibration=" + dir.File("bad.yaml") +
+           " --out=" + dir.File("x"),
+       "is not a rotation"},
+      {"track --run=" + run + " --calibration=" + dir.File("bad.yaml") + " --out=" + dir.File("x"),
+       "is not a rotation"},
+      {"calibrate --out=" + dir.File("x"), "exactly one of --run and --measurements"},
+  };
+  for (const auto& [args, message] : bad) {
+    r = RunShell(Cli(args));
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(message), std::string::npos) << args << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(dir.File("x"))) << args;
+  }
+  // A run too short to calibrate.
+  r = RunShell(Cli("simulate --measurements_only --duration_s=2 --out=" + dir.File("short")));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = RunShell(Cli("calibrate --run=" + dir.File("short") + " --out=" + dir.File("x")));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("too short to calibrate"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.File("x")));
+}
+
+}  // namespace
+}  // namespace camsonar
