@@ -25,7 +25,7 @@ std::string RunCalibrate(const CalibrateCommandOptions& o) {
   if (o.truth != "use" && o.truth != "ignore")
     throw std::invalid_argument("--truth must be use or ignore, not " + Excerpt(o.truth));
   CalibrationOptions co;
-  co.extrinsics = co.time_offset = co.noise = false;
+  co.extrinsics = co.time_offset = co.q = co.camera_scale = co.sonar_scale = false;
   {
     std::stringstream in(o.params);
     std::string p;
@@ -36,10 +36,17 @@ std::string RunCalibrate(const CalibrateCommandOptions& o) {
       } else if (p == "time_offset") {
         co.time_offset = true;
       } else if (p == "noise") {
-        co.noise = true;
+        co.q = co.camera_scale = co.sonar_scale = true;
+      } else if (p == "q") {
+        co.q = true;
+      } else if (p == "camera_scale") {
+        co.camera_scale = true;
+      } else if (p == "sonar_scale") {
+        co.sonar_scale = true;
       } else {
-        throw std::invalid_argument("--params: " + Excerpt(p) +
-                                    " is not a parameter (extrinsics, time_offset, noise)");
+        throw std::invalid_argument(
+            "--params: " + Excerpt(p) +
+            " is not a parameter (extrinsics, time_offset, noise = q, camera_scale, sonar_scale)");
       }
       if (!seen.insert(p).second) throw std::invalid_argument("--params: " + p + " twice");
     }

@@ -128,7 +128,8 @@ DEFINE_string(
     "calibration.yaml (camsonar calibrate) applied over run.yaml: extrinsics, the camera's "
     "time offset, noise levels.");
 DEFINE_string(params, "extrinsics,time_offset,noise",
-              "calibrate: what to estimate, any of extrinsics, time_offset, noise.");
+              "calibrate: what to estimate, any of extrinsics, time_offset, noise (= q, "
+              "camera_scale, sonar_scale).");
 DEFINE_double(perturb_extrinsics_deg, 0,
               "simulate: write run.yaml's camera rotation turned this far about a random axis "
               "(the data keep the true one, in calibration_truth.yaml).");

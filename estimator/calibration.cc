@@ -432,7 +432,11 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
       o.prior_translation_m, o.prior_translation_m, o.prior_translation_m, o.prior_time_offset_s,
       o.prior_log_scale, o.prior_log_scale, o.prior_log_scale;
   for (int i = 0; i < kNumCalibrationParameters; ++i) {
-    const bool want = i <= kTransZ ? o.extrinsics : i == kTimeOffset ? o.time_offset : o.noise;
+    const bool want = i <= kTransZ           ? o.extrinsics
+                      : i == kTimeOffset     ? o.time_offset
+                      : i == kLogQ           ? o.q
+                      : i == kLogCameraScale ? o.camera_scale
+                                             : o.sonar_scale;
     r.estimated[i] = want;
   }
   // Neither clock can be compared without both sensors; a sensor that is absent has no scale.

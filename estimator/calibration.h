@@ -46,7 +46,8 @@ using CalibrationVector = Eigen::Matrix<double, kNumCalibrationParameters, 1>;
 const char* CalibrationParameterName(int i);
 
 struct CalibrationOptions {
-  bool extrinsics = true, time_offset = true, noise = true;  // what to estimate (--params)
+  // What to estimate (--params): the extrinsics, the offset, and each noise level.
+  bool extrinsics = true, time_offset = true, q = true, camera_scale = true, sonar_scale = true;
   bool use_truth = false;      // the trajectory from truth.csv instead of estimated with it
   EstimatorOptions estimator;  // motion model (its q the starting value), initial prior
   // The prior: a standard deviation per parameter, what a run that says nothing leaves. A

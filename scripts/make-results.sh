@@ -20,7 +20,7 @@ command -v taskset >/dev/null && PIN="taskset -c 0"
 
 mkdir -p "$OUT"
 # Only our own outputs are ever removed: each carries .camsonar-output.
-for d in table1 table1-plan tracker; do
+for d in table1 table1-plan tracker calibration; do
   if [ -e "$OUT/$d" ]; then
     [ -e "$OUT/$d/.camsonar-output" ] || { echo "make-results: $OUT/$d is not ours; move it" >&2; exit 2; }
     rm -rf "$OUT/$d"
@@ -87,6 +87,9 @@ if [ -n "$PETS" ] && [ -f "$PETS/vtest.avi" ] && [ -f "$PETS/gt-dev.txt" ]; then
   PETS_ROWS=$(awk '$1 == "mean" && $2 != "over" { printf "| %s | %s | %s | %s | %s | %s |\n", $2, $3, $4, $5, $6, $7 }' "$OUT/tracker/pets09.log")
 fi
 
+echo "make-results: the calibration study (20 seeds, measurements-only)" >&2
+CALIB=$(CAMSONAR="$CAMSONAR" sh "$ROOT/scripts/calibration-study.sh" 20 "$OUT/calibration" 2>&1 | sed -n '/^--truth=ignore/,$p')
+
 CPU=$(awk -F': ' '/model name/ { print $2; exit }' /proc/cpuinfo 2>/dev/null || echo unknown)
 {
   echo "# Results"
@@ -108,6 +111,10 @@ CPU=$(awk -F': ' '/model name/ { print $2; exit }' /proc/cpuinfo 2>/dev/null || 
   echo "### EKF against the smoothers"
   echo
   sed -e '1d' -e 's/^## /#### /' "$OUT/table1/ekf_vs_smoothers.md"
+  echo
+  echo "## Calibration (\`sh scripts/calibration-study.sh 20\`, docs/calibration.md)"
+  echo
+  printf '%s\n' "$CALIB"
   echo
   echo "## Benchmarks (Google Benchmark, median of 5, one core)"
   echo
@@ -146,6 +153,9 @@ CPU=$(awk -F': ' '/model name/ { print $2; exit }' /proc/cpuinfo 2>/dev/null || 
   echo "Known, and measured elsewhere:"
   echo
   echo "* The tracker's lost flag on PETS 2009's clear frames is above the 5% target (docs/vision.md)."
+  echo "* Calibration: reported deviations about a third too small (parameter NEES above its"
+  echo "  dimension); on rendered runs calibrating does not lower the estimators' errors, and"
+  echo "  calibrating the noise levels there is harmful (docs/calibration.md)."
   echo "* Our simulator is kinder than the paper's V-REP scenes: see docs/scenes.md and issue 11."
   echo "* \`--measurements_only\` runs draw the same person path in both scenes (the scene sets"
   echo "  only the rendered world), so measurements-only studies do not compare scenes."

@@ -130,7 +130,8 @@ TEST(Calibration, WarnsOnARunWithoutLateralMotionAndOnACameraOnlyRunForTheOffset
   RunConfig config = run.config;
   config.initial_position = p;
   CalibrationOptions only_extrinsics;
-  only_extrinsics.time_offset = only_extrinsics.noise = false;
+  only_extrinsics.time_offset = only_extrinsics.q = only_extrinsics.camera_scale =
+      only_extrinsics.sonar_scale = false;
   const CalibrationResult r = Calibrate(still, config, {}, only_extrinsics);
   int held = 0;
   for (int i = kRotX; i <= kTransZ; ++i) held += r.held[i];
@@ -141,7 +142,8 @@ TEST(Calibration, WarnsOnARunWithoutLateralMotionAndOnACameraOnlyRunForTheOffset
   for (const Measurement& m : run.measurements)
     if (m.sensor == Sensor::kCamera) camera_only.push_back(m);
   CalibrationOptions offset_only;
-  offset_only.extrinsics = offset_only.noise = false;
+  offset_only.extrinsics = offset_only.q = offset_only.camera_scale = offset_only.sonar_scale =
+      false;
   const CalibrationResult c = Calibrate(camera_only, run.config, {}, offset_only);
   EXPECT_FALSE(c.estimated[kTimeOffset]);
   ASSERT_FALSE(c.warnings.empty());
