@@ -111,7 +111,8 @@ Eigen::Vector3d TruthAt(const std::vector<TruthSample>& s, double t) {
 // own increments for q). Optionally each measurement's innovation and the filtered states.
 double LogLikelihood(const Context& c, const CalibrationVector& v,
                      std::vector<Innovation>* innovations = nullptr,
-                     std::vector<std::pair<double, StateVector>>* filtered = nullptr) {
+                     std::vector<std::pair<double, StateVector>>* filtered = nullptr,
+                     double* nees = nullptr) {
   ++c.evaluations;
   std::vector<size_t> ids;
   const std::vector<Measurement> events = Events(c, v, &ids);
@@ -161,6 +162,8 @@ double LogLikelihood(const Context& c, const CalibrationVector& v,
   StateVector x = InitialState(eo);
   StateMatrix P = InitialCovariance(eo);
   double t_prev = events.empty() ? 0 : events.front().t;
+  double nees_sum = 0;
+  long nees_n = 0;
   for (size_t k = 0; k < events.size(); ++k) {
     const Measurement& m = events[k];
     const double dt = std::max(0.0, m.t - t_prev);
@@ -182,6 +185,12 @@ double LogLikelihood(const Context& c, const CalibrationVector& v,
     x += K * nu;
     const StateMatrix I_KH = StateMatrix::Identity(n, n) - K * H;
     P = I_KH * P * I_KH.transpose() + K * m.covariance * K.transpose();
+    if (nees && !c.truth.empty()) {  // against the truth: the filter's consistency
+      const Eigen::Vector3d e = x.head<3>() - TruthAt(c.truth, m.t);
+      const Eigen::Matrix3d Pp = P.topLeftCorner<3, 3>();
+      nees_sum += e.dot(Pp.ldlt().solve(e));
+      ++nees_n;
+    }
     if (filtered) {
       if (!filtered->empty() && filtered->back().first == m.t)
         filtered->back().second = x;
@@ -189,7 +198,31 @@ double LogLikelihood(const Context& c, const CalibrationVector& v,
         filtered->emplace_back(m.t, x);
     }
   }
+  if (nees) *nees = nees_n > 0 ? nees_sum / nees_n : std::nan("");
   return L;
+}
+
+// The factor on the logged camera covariance that makes the EKF (with v's other parameters and
+// the motion model's own q) consistent against the truth, its NEES equal to 3: bisection on
+// the factor's logarithm over [1/150, 150].
+double ConsistentCameraScale(const Context& c, CalibrationVector v, double q) {
+  CalibrationOptions o = c.options;
+  o.use_truth = false;
+  const Context run{c.config, o, c.camera, c.sonar, c.truth};
+  v(kLogQ) = std::log(q);
+  auto nees_at = [&](double log_scale) {
+    v(kLogCameraScale) = log_scale;
+    double nees = 0;
+    LogLikelihood(run, v, nullptr, nullptr, &nees);
+    return nees;
+  };
+  double lo = -5, hi = 5;
+  if (!(nees_at(lo) > 3) || !(nees_at(hi) < 3)) return std::nan("");
+  for (int i = 0; i < 40; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (nees_at(mid) > 3 ? lo : hi) = mid;
+  }
+  return std::exp(0.5 * (lo + hi));
 }
 
 // The Fisher information of the innovations (expected, Gaussian) and the gradient of the
@@ -587,6 +620,7 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
                              norm(after[k])});
     }
   }
+  if (!truth.empty()) r.consistent_camera_scale = ConsistentCameraScale(c, v, o.estimator.motion.q);
   r.likelihood_evaluations = c.evaluations;
   CorrectedExtrinsics(config.camera, v.segment<3>(kRotX), v.segment<3>(kTransX), &r.R_cam_robot,
                       &r.t_cam_robot);

@@ -78,6 +78,10 @@ struct CalibrationResult {
   int rounds = 0, likelihood_evaluations = 0, batch_iterations = 0;
   double log_likelihood_before = 0, log_likelihood = 0, batch_cost = 0;
   std::vector<std::pair<double, double>> offset_profile;  // (offset s, log-likelihood)
+  // Where truth.csv exists: the camera covariance factor that makes the EKF consistent (NEES 3
+  // against the truth) with the estimated extrinsics and offset, the sonar's estimated factor
+  // and the motion model's own q; NaN when no factor in [1/150, 150] does.
+  double consistent_camera_scale = std::nan("");
   // Whitened innovation norms per measurement before and after, by sensor, for the report.
   struct Residual {
     double t;

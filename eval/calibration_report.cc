@@ -99,6 +99,13 @@ std::string FormatCalibration(const CalibrationResult& r, const CalibrationVecto
     out += std::string("  ") + Unit(i) + state + "\n";
   }
   for (const std::string& w : r.warnings) out += "warning: " + w + "\n";
+  if (std::isfinite(r.consistent_camera_scale)) {
+    std::snprintf(buf, sizeof buf,
+                  "against the truth, the EKF is consistent (NEES 3) with the camera's logged "
+                  "covariance x %.3g (at the motion model's q)\n",
+                  r.consistent_camera_scale);
+    out += buf;
+  }
   return out;
 }
 
@@ -123,6 +130,7 @@ void WriteCalibrationMetrics(const CalibrationResult& r, const CalibrationVector
   j.Number("time_offset_s", r.time_offset_s).Number("q", r.q);
   j.Number("camera_scale", r.camera_scale).Number("sonar_scale", r.sonar_scale);
   j.End();
+  j.Number("consistent_camera_scale", r.consistent_camera_scale);
   if (truth_file) {
     const CalibrationErrors e = ErrorsAgainst(r, *truth_file);
     j.Begin("errors")

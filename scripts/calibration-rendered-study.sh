@@ -1,0 +1,88 @@
+#!/bin/sh
+# Calibration on rendered runs (docs/calibration.md): both scenes, seeds 1..N, 2-minute runs with
+# the robot following and 3 deg, 10 cm and an offset drawn per seed injected; calibrate the
+# extrinsics and the offset through the front ends, with and without the truth; track with and
+# without each calibration. Prints per run the calibration's errors and each estimator's error
+# summed over axes and NEES before and after.
+#   sh scripts/calibration-rendered-study.sh [SEEDS=5] [OUT=out/calibration-rendered] [JOBS=2]
+set -eu
+cd "$(dirname "$0")/.."
+SEEDS=${1:-5}
+OUT=${2:-out/calibration-rendered}
+JOBS=${3:-2}
+CAMSONAR=${CAMSONAR:-$(pwd)/build/apps/camsonar}
+PY=/usr/bin/python3
+mkdir -p "$OUT"
+[ -e "$OUT/.camsonar-output" ] || touch "$OUT/.camsonar-output"
+export OUT CAMSONAR PY
+for scene in indoor outdoor; do
+  seed=1
+  while [ "$seed" -le "$SEEDS" ]; do
+    echo "$scene $seed"
+    seed=$((seed + 1))
+  done
+done > "$OUT/jobs.txt"
+# One job per run, JOBS at a time (xargs, POSIX), each with its log.
+while read -r scene seed; do
+  echo "$scene $seed"
+done < "$OUT/jobs.txt" | xargs -P "$JOBS" -n 2 sh -c '
+  set -eu
+  run="$OUT/$0$1"
+  offset=$($PY -c "import random; print(\"%.4f\" % random.Random($1).uniform(0, 0.1))")
+  {
+    "$CAMSONAR" simulate --scene="$0" --seed="$1" --robot=follow --duration_s=120 \
+      --perturb_extrinsics_deg=3 --perturb_extrinsics_m=0.1 --time_offset_s="$offset" --out="$run"
+    "$CAMSONAR" track --run="$run" --out="$run-track"
+    for truth in ignore use; do
+      "$CAMSONAR" calibrate --run="$run" --params=extrinsics,time_offset --truth=$truth --out="$run-cal-$truth"
+      "$CAMSONAR" track --run="$run" --calibration="$run-cal-$truth/calibration.yaml" --out="$run-track-$truth"
+    done
+  } > "$run.log" 2>&1 || echo "calibration-rendered-study: $0 $1 failed (see $run.log)" >&2
+'
+$PY - "$OUT" <<'PYEOF'
+import csv, json, os, sys
+out = sys.argv[1]
+def errors(d):
+    rows = {}
+    with open(os.path.join(d, "errors.csv")) as f:
+        for r in csv.DictReader(f):
+            rows[r["estimator"]] = (float(r["mae_x"]) + float(r["mae_y"]) + float(r["mae_z"]), float(r["nees"]))
+    return rows
+print("| run | calibration | rotation error deg | translation error m | offset error ms (sd) | camera scale for NEES 3 | EKF sum MAE m (NEES) | fixed-lag | batch |")
+print("|---|---|---|---|---|---|---|---|---|")
+totals = {}
+for line in open(os.path.join(out, "jobs.txt")):
+    scene, seed = line.split()
+    run = os.path.join(out, scene + seed)
+    try:
+        base = errors(run + "-track")
+    except OSError:
+        continue
+    def cells(e):
+        return " | ".join("%.3f (%.2f)" % e[k] for k in ("ekf", "fixed_lag", "batch"))
+    print("| %s %s | none | | | | | %s |" % (scene, seed, cells(base)))
+    for k in ("ekf", "fixed_lag", "batch"):
+        totals.setdefault(("none", k), []).append(base[k])
+    for truth in ("ignore", "use"):
+        try:
+            m = json.load(open(run + "-cal-%s/metrics.json" % truth))
+            e = errors(run + "-track-%s" % truth)
+        except OSError:
+            continue
+        er = m["errors"]
+        sd = m["parameters"]["time_offset"]["sd"]
+        print("| %s %s | %s | %.3f | %.4f | %.1f (%.1f) | %.3g | %s |" % (
+            scene, seed, "self" if truth == "ignore" else "truth", er["rotation_deg"], er["translation_m"],
+            1000 * er["time_offset_s"], 1000 * sd if sd == sd else float("nan"), m.get("consistent_camera_scale", float("nan")), cells(e)))
+        for k in ("ekf", "fixed_lag", "batch"):
+            totals.setdefault((truth, k), []).append(e[k])
+print()
+print("| calibration | EKF mean of sum MAE m (mean NEES) | fixed-lag | batch |")
+print("|---|---|---|---|")
+for cal in ("none", "ignore", "use"):
+    row = []
+    for k in ("ekf", "fixed_lag", "batch"):
+        v = totals.get((cal, k), [])
+        row.append("%.4f (%.2f)" % (sum(a for a, _ in v) / len(v), sum(b for _, b in v) / len(v)) if v else "")
+    print("| %s | %s |" % ({"none": "none", "ignore": "self-calibrated", "use": "with the truth"}[cal], " | ".join(row)))
+PYEOF
