@@ -32,6 +32,10 @@ TEST(StudySpec, ReadsTheShippedTable1Spec) {
   ASSERT_EQ(cells.size(), 60u);
   EXPECT_EQ(cells[0].id, "indoor-seed01-follow-60s.camera+sonar");
   EXPECT_EQ(cells[59].id, "outdoor-seed10-follow-60s.sonar");
+  const StudySpec lag = LoadStudySpec(std::string(CAMSONAR_DATA_DIR) + "/studies/lag.yaml");
+  ASSERT_EQ(lag.vary.size(), 1u);
+  EXPECT_EQ(lag.vary[0].values, (std::vector<std::string>{"0.25", "0.5", "1", "2", "4"}));
+  EXPECT_EQ(StudyCells(lag).size(), 50u);
 }
 
 TEST(StudySpec, RejectsEveryClassOfBadInputWithFileAndLine) {
