@@ -14,7 +14,7 @@ BUILD="${CAMSONAR_FUZZ_BUILD:-build-fuzz}"
 CXX=clang++ cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCAMSONAR_FUZZ=ON \
   -DCAMSONAR_BUILD_TESTS=OFF >/dev/null
 cmake --build "$BUILD" -j"${CAMSONAR_JOBS:-$(nproc)}"
-READERS="${*:-run_yaml frames_csv sonar_csv truth_csv sweep_csv measurement_log scene sonar_model tracker_options mot otb topics_yaml bag}"
+READERS="${*:-run_yaml frames_csv sonar_csv truth_csv sweep_csv measurement_log scene sonar_model tracker_options mot otb topics_yaml bag study_spec calibration}"
 
 # Seeds: what camsonar itself writes, and the shipped scenes and sonar model.
 SEEDS="$BUILD/seeds"
@@ -22,7 +22,8 @@ rm -rf "$SEEDS"
 mkdir -p "$SEEDS"
 "$BUILD/apps/camsonar" simulate --duration_s=2 --seed=1 --out="$SEEDS/run" >/dev/null
 "$BUILD/apps/camsonar" simulate --sweep --sweep_step=1 --out="$SEEDS/sweep" >/dev/null
-"$BUILD/apps/camsonar" simulate --measurements_only --duration_s=3 --out="$SEEDS/m" >/dev/null
+"$BUILD/apps/camsonar" simulate --measurements_only --duration_s=3 --time_offset_s=0.05 \
+  --perturb_extrinsics_deg=2 --out="$SEEDS/m" >/dev/null
 seed() {  # reader -> seed files
   case "$1" in
     run_yaml) echo "$SEEDS/run/run.yaml $SEEDS/m/run.yaml" ;;
@@ -41,6 +42,8 @@ seed() {  # reader -> seed files
       echo "$SEEDS/gt.txt" ;;
     otb) printf '10,20,30,40\nNaN,NaN,NaN,NaN\n' >"$SEEDS/otb.txt"; echo "$SEEDS/otb.txt" ;;
     topics_yaml) echo "data/rosbag/topics.yaml" ;;
+    study_spec) echo "data/studies/table1.yaml data/studies/lag.yaml" ;;
+    calibration) echo "$SEEDS/m/calibration_truth.yaml" ;;
     bag) /usr/bin/python3 tests/fuzz/make_seed_bag.py "$SEEDS/seed.bag" && echo "$SEEDS/seed.bag" ;;
   esac
 }

@@ -2,7 +2,7 @@
 # -DCAMSONAR_FUZZ=ON and clang, which then instruments every library too.
 set(CAMSONAR_FUZZ_READERS
     run_yaml frames_csv sonar_csv truth_csv sweep_csv measurement_log scene sonar_model
-    tracker_options mot otb topics_yaml bag)
+    tracker_options mot otb topics_yaml bag study_spec calibration)
 foreach(reader ${CAMSONAR_FUZZ_READERS})
   add_executable(fuzz_${reader} fuzz_readers.cc)
   target_compile_definitions(fuzz_${reader} PRIVATE CAMSONAR_FUZZ_READER="${reader}")

@@ -15,6 +15,8 @@
 #include "bags/import_bag.h"
 #include "eval/mot.h"
 #include "eval/sequence.h"
+#include "eval/study.h"
+#include "io/calibration_file.h"
 #include "io/input_error.h"
 #include "io/measurement_log.h"
 #include "io/run.h"
@@ -82,6 +84,10 @@ void Read(const uint8_t* data, size_t size) {
     std::filesystem::remove_all(o.out_dir);
     std::filesystem::create_directories(o.out_dir);
     ImportBags(o);
+  } else if (reader == "study_spec") {
+    LoadStudySpec(Write("study.yaml", data, size));
+  } else if (reader == "calibration") {
+    ReadCalibrationFile(Write("calibration.yaml", data, size));
   } else if (reader == "otb") {
     std::filesystem::create_directories(Dir() + "/otb/img");
     Write("otb/groundtruth_rect.txt", data, size);
