@@ -71,9 +71,12 @@ for line in open(os.path.join(out, "jobs.txt")):
             continue
         er = m["errors"]
         sd = m["parameters"]["time_offset"]["sd"]
+        sd = float("nan") if sd is None else sd
+        scale = m.get("consistent_camera_scale")
+        scale = float("nan") if scale is None else scale
         print("| %s %s | %s | %.3f | %.4f | %.1f (%.1f) | %.3g | %s |" % (
             scene, seed, "self" if truth == "ignore" else "truth", er["rotation_deg"], er["translation_m"],
-            1000 * er["time_offset_s"], 1000 * sd if sd == sd else float("nan"), m.get("consistent_camera_scale", float("nan")), cells(e)))
+            1000 * er["time_offset_s"], 1000 * sd, scale, cells(e)))
         for k in ("ekf", "fixed_lag", "batch"):
             totals.setdefault((truth, k), []).append(e[k])
 print()

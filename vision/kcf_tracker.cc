@@ -111,27 +111,36 @@ KcfTracker::~KcfTracker() = default;
 KcfTracker::KcfTracker(KcfTracker&&) noexcept = default;
 
 std::vector<cv::Point2d> KcfTracker::PeopleCandidates(const cv::Mat& frame,
-                                                      const cv::Point2d& around) {
+                                                      const cv::Point2d& around, double radius) {
   if (!people_) people_ = std::make_unique<PeopleDetector>();
   const cv::Size win = people_->hog.winSize;  // 64 x 128
   const double w = target_.width * scale_, h = target_.height * scale_;
   const double f = o_.people_detector_px / h;  // resampling that makes the target that tall
-  const double r = o_.people_search_radius * w;
-  const cv::Rect roi = cv::Rect(cv::Point(static_cast<int>(std::floor(around.x - w / 2 - r)),
-                                          static_cast<int>(std::floor(around.y - h / 2 - r))),
-                                cv::Point(static_cast<int>(std::ceil(around.x + w / 2 + r)),
-                                          static_cast<int>(std::ceil(around.y + h / 2 + r)))) &
-                       cv::Rect(0, 0, frame.cols, frame.rows);
+  const double r = (radius >= 0 ? radius : o_.people_search_radius) * w;
+  const cv::Rect want(cv::Point(static_cast<int>(std::floor(around.x - w / 2 - r)),
+                                static_cast<int>(std::floor(around.y - h / 2 - r))),
+                      cv::Point(static_cast<int>(std::ceil(around.x + w / 2 + r)),
+                                static_cast<int>(std::ceil(around.y + h / 2 + r))));
+  const cv::Rect roi = want & cv::Rect(0, 0, frame.cols, frame.rows);
   if (roi.width < 2 || roi.height < 2) return {};
+  // A region too large to search quickly (a huge box) is not searched.
+  if (static_cast<double>(want.width) * want.height * f * f > (1 << 20)) return {};
   cv::Size size(static_cast<int>(std::lround(roi.width * f)),
                 static_cast<int>(std::lround(roi.height * f)));
-  // A region too large to search quickly (a huge box) is not searched.
-  if (size.area() > 1 << 20) return {};
   cv::Mat image;
   cv::resize(frame(roi), image, size, 0, 0, cv::INTER_LINEAR);
+  // The part of the region off the image is its edge replicated: the detector's window needs
+  // a margin around a person, and a walker cut by the image's border has none.
+  const int pad_left = static_cast<int>(std::lround((roi.x - want.x) * f)),
+            pad_top = static_cast<int>(std::lround((roi.y - want.y) * f));
+  cv::copyMakeBorder(image, image, pad_top,
+                     static_cast<int>(std::lround((want.br().y - roi.br().y) * f)), pad_left,
+                     static_cast<int>(std::lround((want.br().x - roi.br().x) * f)),
+                     cv::BORDER_REPLICATE);
   if (image.cols < win.width || image.rows < win.height)
     cv::copyMakeBorder(image, image, 0, std::max(0, win.height - image.rows), 0,
                        std::max(0, win.width - image.cols), cv::BORDER_REPLICATE);
+  const double origin_x = roi.x - pad_left / f, origin_y = roi.y - pad_top / f;
   std::vector<cv::Point> found;
   std::vector<double> weights;
   people_->hog.detect(image, found, weights, o_.people_hit_threshold, cv::Size(8, 8));
@@ -141,8 +150,8 @@ std::vector<cv::Point2d> KcfTracker::PeopleCandidates(const cv::Mat& frame,
             [&](size_t a, size_t b) { return weights[a] > weights[b]; });
   std::vector<cv::Point2d> out;
   for (size_t i : order)
-    out.emplace_back(roi.x + (found[i].x + win.width / 2.0) / f,
-                     roi.y + (found[i].y + win.height / 2.0) / f);
+    out.emplace_back(origin_x + (found[i].x + win.width / 2.0) / f,
+                     origin_y + (found[i].y + win.height / 2.0) / f);
   return out;
 }
 
@@ -575,6 +584,16 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
     } else if (!use_prior && o_.pce_weak_ratio < o_.pce_lost_ratio &&
                det.pce >= PceThreshold(o_.pce_weak_ratio, reference)) {
       ok = true;  // weak, but nothing better anywhere near: still the person
+    } else if (!use_prior && o_.people_detector && o_.people_verify_ratio < o_.pce_lost_ratio &&
+               det.pce >= PceThreshold(o_.people_verify_ratio, reference) && colours_match(det)) {
+      // Weak, but a person stands there: the detector confirms it.
+      const double w = target_.width * scale_;
+      for (const cv::Point2d& p : PeopleCandidates(frame, det.centre, 0.5)) {
+        if (std::hypot(p.x - det.centre.x, p.y - det.centre.y) <= 0.25 * w) {
+          ok = true;
+          break;
+        }
+      }
     }
   }
   out.pce = det.pce;

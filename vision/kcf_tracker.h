@@ -127,6 +127,14 @@ struct TrackerOptions {
   // frame's box at most this. On the development set the same person's distance to its first
   // frame exceeds 0.48 on 5% of frames, so this rejects gross mismatches only; 1: off.
   double color_names_max_distance = 0.5;
+  // Without a prior, a detection between people_verify_ratio and pce_lost_ratio of the
+  // reference that no re-detection beats counts as the person (tracked, no model update) when
+  // OpenCV's people detector finds a person within a quarter box width of it and its colours
+  // match: the filter's view of a walker fades as the pose changes, the detector's does not. 1:
+  // off. On the development set (docs/vision.md) the lost flag on clear frames 0.138 -> 0.126, of
+  // which with the box on the person 0.072 -> 0.056, mean AUC 0.343 -> 0.345; 0.1 to 0.4 give the
+  // same (the thresholds' floor, 0.05, decides); rendered runs unchanged.
+  double people_verify_ratio = 0.3;
   // eq. (Q-Ck): Q_C = diag(q_c / PCE) in normalised image coordinates, written in px^2.
   double q_c = 0.002;
 
@@ -179,6 +187,7 @@ void TrackerOptions::VisitFields(TrackerOptions* o, Visitor* f) {
   f->Number("people_hit_threshold", -10, 10, &o->people_hit_threshold);
   f->Number("people_pce_ratio", 0, 10, &o->people_pce_ratio);
   f->Number("color_names_max_distance", 0, 1, &o->color_names_max_distance);
+  f->Number("people_verify_ratio", 0, 1, &o->people_verify_ratio);
   f->Number("q_c", 1e-9, 1, &o->q_c);
 }
 
@@ -239,7 +248,9 @@ class KcfTracker {
   double ReferencePce() const;
   double PceThreshold(double ratio, double reference) const;
   // The people detector's candidate centres near `around`, strongest first.
-  std::vector<cv::Point2d> PeopleCandidates(const cv::Mat& frame, const cv::Point2d& around);
+  // `radius`: box widths around `around` on every side (people_search_radius by default).
+  std::vector<cv::Point2d> PeopleCandidates(const cv::Mat& frame, const cv::Point2d& around,
+                                            double radius = -1);
   // Mean Color Names (10-D) inside the target's box at `centre`, current scale.
   std::vector<double> MeanColorNames(const cv::Mat& frame, const cv::Point2d& centre) const;
 
