@@ -41,12 +41,15 @@ cv::Mat PlotPanel(const std::string& title, const std::string& y_label,
   auto X = [&](double t) { return left + (t - t0) / (t1 - t0) * (width - left - right); };
   auto Y = [&](double y) { return top + (y1 - y) / (y1 - y0) * (height - top - bottom); };
   const cv::Scalar grid(225, 225, 225), ink(40, 40, 40);
+  // Enough decimals that the ticks, a fifth of the range apart, read differently.
+  const int decimals =
+      std::clamp(static_cast<int>(std::ceil(-std::log10(std::max((y1 - y0) / 5, 1e-9)))) + 1, 2, 6);
   for (int i = 0; i <= 5; ++i) {  // grid and tick labels
     const double yv = y0 + (y1 - y0) * i / 5, tv = t0 + (t1 - t0) * i / 5;
     cv::line(img, {left, Px(Y(yv))}, {width - right, Px(Y(yv))}, grid);
     cv::line(img, {Px(X(tv)), top}, {Px(X(tv)), height - bottom}, grid);
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%.2f", yv);
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, yv);
     cv::putText(img, buf, {5, Px(Y(yv)) + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, ink);
     std::snprintf(buf, sizeof buf, x_format, tv);
     cv::putText(img, buf, {Px(X(tv)) - 15, height - bottom + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
