@@ -39,7 +39,7 @@ for truth in ["ignore", "use"]:
             rows.append(json.load(open("%s/cal%d-%s/metrics.json" % (out, s, truth))))
         except OSError:
             pass
-    print("\n--truth=%s: %d runs" % (truth, len(rows)))
+    print("\n--truth=%s: %d runs\n" % (truth, len(rows)))
     print("| parameter | estimated in | RMS error | mean CRLB | RMS / CRLB | mean reported sd | observed sd of error | sd ratio |")
     print("|---|---|---|---|---|---|---|---|")
     nees = []
