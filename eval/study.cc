@@ -147,9 +147,18 @@ std::string OptionValue(const SpecReader& r, const std::string& flag, const std:
   return v;
 }
 
+// A regular file at `p`; false (not an exception) for a name the file system refuses, e.g. one
+// too long (found by tests/fuzz).
+bool IsFile(const std::string& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+
 std::string Resolve(const std::string& spec_path, const std::string& p) {
   if (p.empty() || p[0] == '/') return p;
-  return (fs::absolute(spec_path).parent_path() / p).lexically_normal().string();
+  std::error_code ec;
+  const fs::path base = fs::absolute(spec_path, ec).parent_path();
+  return (base / p).lexically_normal().string();
 }
 
 }  // namespace
@@ -204,7 +213,7 @@ StudySpec LoadStudySpec(const std::string& path) {
   str("config", &s.config);
   if (!s.config.empty()) {
     s.config = Resolve(path, s.config);
-    if (!fs::is_regular_file(s.config)) throw r.Fail("config", "no such file: " + s.config);
+    if (!IsFile(s.config)) throw r.Fail("config", "no such file: " + s.config);
   }
   if (!root["scenes"].empty()) {
     for (const std::string& scene : r.Strings(root["scenes"], "scenes")) {
@@ -213,7 +222,7 @@ StudySpec LoadStudySpec(const std::string& path) {
         continue;
       }
       const std::string p = Resolve(path, scene);
-      if (!fs::is_regular_file(p))
+      if (!IsFile(p))
         throw r.Fail("scenes", "'" + Excerpt(scene) + "' is neither indoor, outdoor nor a file");
       s.scenes.push_back(p);
     }
@@ -249,7 +258,7 @@ StudySpec LoadStudySpec(const std::string& path) {
   if (!root["runs"].empty()) {
     for (const std::string& run : r.Strings(root["runs"], "runs")) {
       const std::string p = Resolve(path, run);
-      if (!fs::is_regular_file(p + "/run.yaml"))
+      if (!IsFile(p + "/run.yaml"))
         throw r.Fail("runs", "'" + Excerpt(run) + "' is not a run directory (no run.yaml)");
       s.runs.push_back(p);
     }
@@ -424,7 +433,7 @@ using CellErrors = std::map<std::string, EstimatorErrors>;  // by estimator
 CellErrors ReadCellErrors(const std::string& dir) {
   CellErrors out;
   const std::string path = dir + "/errors.csv";
-  if (!fs::is_regular_file(path)) return out;
+  if (!IsFile(path)) return out;
   try {
     const std::vector<std::string>& h = ErrorsCsvHeader();
     for (const CsvRow& row : ReadCsv(path, h)) {

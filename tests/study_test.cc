@@ -71,6 +71,9 @@ TEST(StudySpec, RejectsEveryClassOfBadInputWithFileAndLine) {
        "non-empty list", 6},
       {head + "runs: [no-such-run]\nsensor_sets: [sonar]\n", "not a run directory", 2},
       {head + "scenes: [indoor]\nseeds: [1]\nsensor_sets: [sonar]\nseed_count: 3\n", "not both", 5},
+      // A name the file system refuses (too long: found by tests/fuzz) is bad input too.
+      {head + "scenes: [" + std::string(300, 'x') + "]\nseeds: [1]\nsensor_sets: [sonar]\n",
+       "neither indoor", 2},
       {"scenes: [indoor\n", "", 0},  // not YAML
   };
   for (size_t i = 0; i < cases.size(); ++i) {
