@@ -490,9 +490,8 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
     r.estimated[kLogQ] = false;
 
   CalibrationVector v = prior;
-  r.log_likelihood_before = LogLikelihood(c, v);
   std::vector<Innovation> before;
-  LogLikelihood(c, v, &before);
+  r.log_likelihood_before = LogLikelihood(c, v, &before);
   auto report = [&](const std::string& s) {
     if (o.progress) o.progress(s);
   };
@@ -606,9 +605,8 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
     }
   }
   r.value = v;
-  r.log_likelihood = LogLikelihood(c, v);
   std::vector<Innovation> after;
-  LogLikelihood(c, v, &after);
+  r.log_likelihood = LogLikelihood(c, v, &after);
   // Residuals per measurement (innovations are indexed by measurement: cameras, then sonar).
   {
     auto norm = [](const Innovation& i) { return std::sqrt(i.nu.dot(i.S.inverse() * i.nu)); };
