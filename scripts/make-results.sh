@@ -152,7 +152,9 @@ CPU=$(awk -F': ' '/model name/ { print $2; exit }' /proc/cpuinfo 2>/dev/null || 
   echo
   echo "Known, and measured elsewhere:"
   echo
-  echo "* The tracker's lost flag on PETS 2009's clear frames is above the 5% target (docs/vision.md)."
+  echo "* Without a prior the tracker's lost flag rarely catches drift: on PETS 2009 its box is off"
+  echo "  the person (IoU < 0.1) on 37% of clear frames and flagged lost on 2 points of those"
+  echo "  (captures by look-alikes, drift onto the background; docs/vision.md)."
   echo "* Calibration: reported deviations about a third too small (parameter NEES above its"
   echo "  dimension); on rendered runs calibrating does not lower the estimators' errors, and"
   echo "  calibrating the noise levels there is harmful (docs/calibration.md)."

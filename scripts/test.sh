@@ -29,6 +29,9 @@ if [ "$SANITIZE" -eq 1 ]; then
   export ASAN_OPTIONS UBSAN_OPTIONS OPENCV_VIDEOIO_PRIORITY_GPHOTO2
 fi
 sh scripts/build.sh
+# The real-footage tests (PETS 2009's vtest.avi, from Debian's opencv-doc package) skip without it.
+CAMSONAR_VTEST="$(sh scripts/fetch-vtest.sh "${CAMSONAR_BUILD_DIR:-build}/test-data")"
+export CAMSONAR_VTEST
 (
   cd "${CAMSONAR_BUILD_DIR:-build}"
   # A hung test fails after CAMSONAR_TEST_TIMEOUT seconds (default 600) instead of blocking CI.

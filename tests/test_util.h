@@ -56,11 +56,13 @@ inline std::string ReadText(const std::string& path) {
 // PETS 2009 S2L1 as Debian's opencv-doc ships it, or $CAMSONAR_VTEST: the real footage the
 // regression tests use when it is there (they skip with SkipWithoutVtest's message otherwise).
 inline std::string VtestVideo() {
-  if (const char* env = std::getenv("CAMSONAR_VTEST")) return env;
+  if (const char* env = std::getenv("CAMSONAR_VTEST"); env && *env) return env;
   return "/usr/share/doc/opencv-doc/examples/data/vtest.avi";
 }
 inline std::string NoVtestMessage(const std::string& video) {
-  return "no " + video + " (apt-get install opencv-doc, or set CAMSONAR_VTEST)";
+  return "no " + video +
+         " (scripts/fetch-vtest.sh fetches it; or apt-get install opencv-doc, or set "
+         "CAMSONAR_VTEST)";
 }
 
 }  // namespace camsonar::testing

@@ -259,6 +259,68 @@ TEST(KcfTracker, PeopleDetectorRefindsAWalkerWithoutAPrior) {
   }
 }
 
+// While a loss lasts the walker walks on: the detector's region grows with the lost frames
+// (people_radius_growth) and finds the walker where a fixed region no longer reaches.
+TEST(KcfTracker, GrowingSearchRefindsAWalkerThatWalkedOnWhileLost) {
+  const std::string video = testing::VtestVideo();
+  if (!std::filesystem::exists(video)) GTEST_SKIP() << testing::NoVtestMessage(video);
+  cv::VideoCapture cap(video);
+  ASSERT_TRUE(cap.isOpened());
+  const int kShown = 3, kLast = 16;
+  std::vector<cv::Mat> frames(kLast + 1);
+  for (cv::Mat& f : frames) ASSERT_TRUE(cap.read(f));
+  const cv::Mat grey(frames[0].size(), CV_8UC3, cv::Scalar(128, 128, 128));
+  const PixelBox first{653, 282, 42, 81};
+  // Where the walker is in the last frame: MOTChallenge's box of PETS09-S2L1 person 19 in frame
+  // 17 (1-based), centre (498.3, 276.6), 3.4 box widths from where it was in frame 3.
+  const PixelBox seen{498.3, 276.6, 34.7, 85.2};
+  TrackerOptions o;
+  o.redetect_grid = 1;
+  TrackerOutput left;
+  for (const double growth : {0.25, 0.0}) {
+    o.people_radius_growth = growth;
+    KcfTracker t(o, CameraModel());
+    t.Init(frames[0], first);
+    for (int k = 1; k < kShown; ++k) left = t.Update(frames[k]);
+    for (int k = kShown; k < kLast; ++k) EXPECT_TRUE(t.Update(grey).lost) << k;
+    const TrackerOutput out = t.Update(frames[kLast]);
+    const double error = std::hypot(out.box.u - seen.u, out.box.v - seen.v);
+    if (growth > 0) {
+      EXPECT_FALSE(out.lost);
+      EXPECT_LT(error, 10) << out.box.u << " " << out.box.v;
+    } else {
+      EXPECT_TRUE(out.lost || error > 20) << out.box.u << " " << out.box.v;
+    }
+  }
+  // The walker left the fixed region: more than 2 box widths and half a width from where the
+  // track last saw it.
+  EXPECT_GT(std::abs(seen.u - left.box.u), 2.5 * first.w);
+}
+
+// Without a prior, a peak centred off the image is a lost frame, not the person: the window
+// there is mostly the image's replicated border.
+TEST(KcfTracker, APeakOffTheImageIsLostWithoutAPrior) {
+  cv::Mat frame(240, 320, CV_8UC3, cv::Scalar(90, 110, 70));
+  cv::Mat person = frame.clone();
+  cv::rectangle(person, cv::Rect(150, 40, 20, 60), cv::Scalar(30, 30, 200), cv::FILLED);
+  TrackerOptions o;
+  o.people_detector = false;
+  KcfTracker t(o, CameraModel());
+  t.Init(person, {160, 70, 20, 60});
+  // The person moves down until it is cut by the bottom edge and its centre leaves the image.
+  bool lost_off_image = false;
+  for (int dy = 10; dy <= 200; dy += 10) {
+    cv::Mat f = frame.clone();
+    cv::rectangle(f, cv::Rect(150, 40 + dy, 20, 60), cv::Scalar(30, 30, 200), cv::FILLED);
+    const TrackerOutput out = t.Update(f);
+    if (out.box.v >= f.rows || out.box.v < 0) {
+      EXPECT_TRUE(out.lost) << dy;
+    }
+    if (70 + dy >= f.rows + 15 && out.lost) lost_off_image = true;
+  }
+  EXPECT_TRUE(lost_off_image);
+}
+
 TEST(Pce, SinglePeakIsOneAndFlatIsOneOverN) {
   // eqs. (PCE, Ey) on response maps, as the tracker computes them.
   cv::Mat r = cv::Mat::zeros(16, 16, CV_32F);

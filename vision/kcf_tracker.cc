@@ -93,7 +93,8 @@ std::string TrackerOptions::ToString() const {
                      : std::string(" (fixed)"))
     << ", reacquire_pce " << reacquire_pce << ", reacquire_radius " << reacquire_radius
     << ", people_detector " << people_detector << " (after " << people_after_lost
-    << " lost frames, radius " << people_search_radius << ", " << people_detector_px << " px, hit "
+    << " lost frames, radius " << people_search_radius << " + " << people_radius_growth
+    << " a frame up to " << people_search_radius_max << ", " << people_detector_px << " px, hit "
     << people_hit_threshold << "), color_names_max_distance " << color_names_max_distance
     << ", scales " << num_scales << " x " << scale_step << ", prior_gate " << prior_gate << ", q_c "
     << q_c;
@@ -530,8 +531,15 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
   const double reference = ReferencePce();
   const double lost_threshold = PceThreshold(o_.pce_lost_ratio, reference),
                learn_threshold = PceThreshold(o_.pce_learn_ratio, reference);
+  // Without a prior, a peak whose centre is off the image is not the person in view, whatever
+  // its PCE: the window there is mostly the image's replicated border, and a track that slides
+  // onto it stays there. (With a prior the front end's box gate refuses such a measurement, and
+  // the track may follow a person out of view and back.)
+  auto in_image = [&](const cv::Point2d& c) {
+    return use_prior || (c.x >= 0 && c.y >= 0 && c.x < frame.cols && c.y < frame.rows);
+  };
   auto accepted = [&](const Detection& d) {
-    if (!gated_in(d.centre)) return false;
+    if (!in_image(d.centre) || !gated_in(d.centre)) return false;
     if (d.pce >= lost_threshold) return true;
     if (!use_prior || d.pce < o_.reacquire_pce) return false;
     return std::hypot(d.centre.x - prior->uv.x(), d.centre.y - prior->uv.y()) <= weak_radius;
@@ -567,25 +575,32 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
     const double people_threshold = PceThreshold(o_.people_pce_ratio, reference);
     if (!use_prior && o_.people_detector && lost_run_ >= o_.people_after_lost) {
       // At most 4 people, strongest first: each costs a correlation.
-      std::vector<cv::Point2d> people = PeopleCandidates(frame, around);
+      const double radius =
+          std::max(o_.people_search_radius,
+                   std::min(o_.people_search_radius_max,
+                            o_.people_search_radius +
+                                o_.people_radius_growth * (lost_run_ - o_.people_after_lost)));
+      std::vector<cv::Point2d> people = PeopleCandidates(frame, around, radius);
       if (people.size() > 4) people.resize(4);
       candidates.insert(candidates.end(), people.begin(), people.end());
     }
     Detection best;
     for (size_t i = 0; i < candidates.size(); ++i) {
       const Detection d = Detect(frame, candidates[i], nullptr);
-      const bool passes = i < num_grid ? accepted(d) : d.pce >= people_threshold;
+      const bool passes =
+          i < num_grid ? accepted(d) : in_image(d.centre) && d.pce >= people_threshold;
       if (passes && d.pce > best.pce && colours_match(d)) best = d;
     }
     if (best.pce > 0) {
       det = best;
       ok = true;
       out.redetected = true;
-    } else if (!use_prior && o_.pce_weak_ratio < o_.pce_lost_ratio &&
+    } else if (!use_prior && o_.pce_weak_ratio < o_.pce_lost_ratio && in_image(det.centre) &&
                det.pce >= PceThreshold(o_.pce_weak_ratio, reference)) {
       ok = true;  // weak, but nothing better anywhere near: still the person
     } else if (!use_prior && o_.people_detector && o_.people_verify_ratio < o_.pce_lost_ratio &&
-               det.pce >= PceThreshold(o_.people_verify_ratio, reference) && colours_match(det)) {
+               in_image(det.centre) && det.pce >= PceThreshold(o_.people_verify_ratio, reference) &&
+               colours_match(det)) {
       // Weak, but a person stands there: the detector confirms it.
       const double w = target_.width * scale_;
       for (const cv::Point2d& p : PeopleCandidates(frame, det.centre, 0.5)) {

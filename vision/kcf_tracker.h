@@ -119,6 +119,11 @@ struct TrackerOptions {
   bool people_detector = true;
   int people_after_lost = 5;
   double people_search_radius = 2.0;
+  // While the loss lasts the region grows by people_radius_growth box widths a frame, up to
+  // people_search_radius_max: the walker does not wait where the track lost it (a walker at
+  // 1.4 m/s filmed at 10 frames/s moves 0.3 of its width a frame). 0: a fixed region.
+  double people_radius_growth = 0.25;
+  double people_search_radius_max = 6.0;
   double people_detector_px = 96;
   double people_hit_threshold = 0;  // the SVM's own decision boundary
   double people_pce_ratio = 0.35;
@@ -183,6 +188,8 @@ void TrackerOptions::VisitFields(TrackerOptions* o, Visitor* f) {
   f->Bool("people_detector", &o->people_detector);
   f->Integer("people_after_lost", 0, 1000, &o->people_after_lost);
   f->Number("people_search_radius", 0, 20, &o->people_search_radius);
+  f->Number("people_radius_growth", 0, 20, &o->people_radius_growth);
+  f->Number("people_search_radius_max", 0, 20, &o->people_search_radius_max);
   f->Number("people_detector_px", 48, 256, &o->people_detector_px);
   f->Number("people_hit_threshold", -10, 10, &o->people_hit_threshold);
   f->Number("people_pce_ratio", 0, 10, &o->people_pce_ratio);
