@@ -35,7 +35,8 @@ DEFINE_string(out, "",
               "camsonar wrote it (a directory holding .camsonar-output); an --out that is or "
               "holds an input is refused.");
 DEFINE_string(scene, "indoor",
-              "Scene: indoor, outdoor (data/scenes/NAME.yaml) or a YAML file path.");
+              "Scene: indoor, outdoor, indoor-hard, outdoor-hard (data/scenes/NAME.yaml) or a YAML "
+              "file path.");
 DEFINE_double(duration_s, 60.0, "Simulated duration in seconds.");
 DEFINE_uint64(seed, 1, "Random seed; the same seed gives byte-identical CSV files.");
 DEFINE_string(robot, "static",
@@ -546,7 +547,8 @@ int CmdStudy() {
 const std::map<std::string, Command> kCommands = {
     {"simulate",
      {"simulate a run, a measurement log or a sonar calibration sweep",
-      "camsonar simulate --scene=indoor|outdoor|FILE --duration_s=N --seed=N --out=DIR\n"
+      "camsonar simulate --scene=indoor|outdoor|indoor-hard|outdoor-hard|FILE --duration_s=N "
+      "--seed=N --out=DIR\n"
       "                  [--robot=static|follow] [--measurements_only [--truth_motion=...]]\n"
       "                  [--sweep [--sweep_step=M --sweep_repeats=N]]\n"
       "Writes run.yaml, frames.avi, frames.csv, sonar.csv and truth.csv (docs/run-format.md);\n"

@@ -27,42 +27,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The 1-based line of `key` in the spec's text: at the top level (column 1), or, with a parent,
-// the first line below the parent's that holds "key:" further indented. 0 when not found.
-int KeyLine(const std::string& text, const std::string& key, const std::string& parent = "") {
-  std::istringstream in(text);
-  std::string line;
-  int n = 0;
-  bool inside = parent.empty();
-  auto starts = [](const std::string& l, size_t indent, const std::string& k) {
-    return l.compare(indent, k.size(), k) == 0 && l.size() > indent + k.size() &&
-           (l[indent + k.size()] == ':' || l[indent + k.size()] == ' ');
-  };
-  while (std::getline(in, line)) {
-    ++n;
-    const size_t indent = line.find_first_not_of(' ');
-    if (indent == std::string::npos) continue;
-    if (!parent.empty()) {
-      if (indent == 0) {
-        if (inside) return 0;
-        inside = starts(line, 0, parent);
-        continue;
-      }
-      if (inside && starts(line, indent, key)) return n;
-    } else if (indent == 0 && starts(line, 0, key)) {
-      return n;
-    }
-  }
-  return 0;
-}
-
 class SpecReader {
  public:
   SpecReader(std::string path, std::string text) : path_(std::move(path)), text_(std::move(text)) {}
   InputError Fail(const std::string& key, const std::string& what,
                   const std::string& parent = "") const {
     const std::string name = parent.empty() ? key : parent + "." + key;
-    return InputError(path_, KeyLine(text_, key, parent), "field '" + name + "': " + what);
+    return InputError(path_, YamlKeyLine(text_, key, parent), "field '" + name + "': " + what);
   }
   std::vector<std::string> Strings(const cv::FileNode& n, const std::string& key) const {
     std::vector<std::string> out;
@@ -217,13 +188,16 @@ StudySpec LoadStudySpec(const std::string& path) {
   }
   if (!root["scenes"].empty()) {
     for (const std::string& scene : r.Strings(root["scenes"], "scenes")) {
-      if (scene == "indoor" || scene == "outdoor") {
+      if (scene == "indoor" || scene == "outdoor" || scene == "indoor-hard" ||
+          scene == "outdoor-hard") {  // the shipped scenes, by name
         s.scenes.push_back(scene);
         continue;
       }
       const std::string p = Resolve(path, scene);
       if (!IsFile(p))
-        throw r.Fail("scenes", "'" + Excerpt(scene) + "' is neither indoor, outdoor nor a file");
+        throw r.Fail("scenes", "'" + Excerpt(scene) +
+                                   "' is neither a shipped scene (indoor, outdoor, indoor-hard, "
+                                   "outdoor-hard) nor a file");
       s.scenes.push_back(p);
     }
   }

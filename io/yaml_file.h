@@ -11,6 +11,7 @@
 #include <iterator>
 #include <opencv2/core.hpp>
 #include <set>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -132,6 +133,36 @@ inline void RejectDuplicateKeys(const cv::FileNode& n, const std::string& path,
       RejectDuplicateKeys(n[static_cast<int>(i)], path, name + "[" + std::to_string(i) + "]",
                           depth + 1);
   }
+}
+
+// The 1-based line of `key` in a YAML file's text: at the top level (column 1), or, with a parent,
+// the first line below the parent's that holds "key:" further indented. 0 when not found.
+inline int YamlKeyLine(const std::string& text, const std::string& key,
+                       const std::string& parent = "") {
+  std::istringstream in(text);
+  std::string line;
+  int n = 0;
+  bool inside = parent.empty();
+  auto starts = [](const std::string& l, size_t indent, const std::string& k) {
+    return l.compare(indent, k.size(), k) == 0 && l.size() > indent + k.size() &&
+           (l[indent + k.size()] == ':' || l[indent + k.size()] == ' ');
+  };
+  while (std::getline(in, line)) {
+    ++n;
+    const size_t indent = line.find_first_not_of(' ');
+    if (indent == std::string::npos) continue;
+    if (!parent.empty()) {
+      if (indent == 0) {
+        if (inside) return 0;
+        inside = starts(line, 0, parent);
+        continue;
+      }
+      if (inside && starts(line, indent, key)) return n;
+    } else if (indent == 0 && starts(line, 0, key)) {
+      return n;
+    }
+  }
+  return 0;
 }
 
 // `what` names the file in the "missing" message, e.g. "scene file". The file must be a regular

@@ -2,7 +2,11 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
 #include <opencv2/core.hpp>
+#include <set>
 
 #include "io/input_error.h"
 #include "io/yaml_file.h"
@@ -12,66 +16,114 @@ namespace {
 
 class SceneReader {
  public:
-  SceneReader(const std::string& path, const cv::FileNode& root) : path_(path), root_(root) {}
+  SceneReader(const std::string& path, const cv::FileNode& root, std::string text)
+      : path_(path), root_(root), text_(std::move(text)) {}
 
-  void Number(const char* section, const char* key, double lo, double hi, double* out) const {
+  void Number(const char* section, const char* key, double lo, double hi, double* out) {
     const cv::FileNode n = Node(section, key);
     if (n.empty()) return;
     *out = Check(section, key, n, lo, hi);
   }
-  void Integer(const char* section, const char* key, int lo, int hi, int* out) const {
+  void Integer(const char* section, const char* key, int lo, int hi, int* out) {
     double v = *out;
     Number(section, key, lo, hi, &v);
+    if (v != std::floor(v)) Fail(section, key, "must be a whole number");
     *out = static_cast<int>(v);
   }
   template <size_t N>
   void Numbers(const char* section, const char* key, double lo, double hi,
-               std::array<double, N>* out) const {
+               std::array<double, N>* out) {
     const cv::FileNode n = Node(section, key);
     if (n.empty()) return;
     if (!n.isSeq() || n.size() != N)
       Fail(section, key, "expected " + std::to_string(N) + " numbers");
     for (size_t i = 0; i < N; ++i) (*out)[i] = Check(section, key, n[static_cast<int>(i)], lo, hi);
   }
-  void Flag(const char* section, const char* key, bool* out) const {
+  // A flat list of numbers taken N at a time, at most `max_groups` groups.
+  template <size_t N>
+  void Groups(const char* section, const char* key, double lo, double hi, size_t max_groups,
+              std::vector<std::array<double, N>>* out) {
     const cv::FileNode n = Node(section, key);
     if (n.empty()) return;
-    if (!n.isInt()) Fail(section, key, "expected 0 or 1");
+    if (!n.isSeq() || n.size() % N != 0 || n.size() > N * max_groups)
+      Fail(section, key,
+           "expected a list of numbers, " + std::to_string(N) + " per entry, at most " +
+               std::to_string(max_groups) + " entries");
+    out->assign(n.size() / N, {});
+    for (size_t i = 0; i < n.size(); ++i)
+      (*out)[i / N][i % N] = Check(section, key, n[static_cast<int>(i)], lo, hi);
+  }
+  void Flag(const char* section, const char* key, bool* out) {
+    const cv::FileNode n = Node(section, key);
+    if (n.empty()) return;
+    if (!n.isInt() || (static_cast<int>(n) != 0 && static_cast<int>(n) != 1))
+      Fail(section, key, "expected 0 or 1");
     *out = static_cast<int>(n) != 0;
   }
-  std::string String(const char* key) const {
-    const cv::FileNode n = root_[key];
+  std::string String(const char* key) {
+    const cv::FileNode n = Node("", key);
     if (n.empty() || !n.isString()) Fail("", key, "missing or not a string");
     return static_cast<std::string>(n);
   }
+  [[noreturn]] void Fail(const char* section, const char* key, const std::string& what) const {
+    const std::string name = *section ? std::string(section) + "." + key : std::string(key);
+    throw InputError(path_, YamlKeyLine(text_, key, section), "field '" + name + "': " + what);
+  }
+  // A field nothing asked for is a typo or a field of another version: refused, with its line.
+  void RejectUnknown() const {
+    for (const std::string& k : root_.keys()) {
+      const auto it = taken_.find("");
+      const bool top = it != taken_.end() && it->second.count(k);
+      const auto sec = taken_.find(k);
+      if (!top && sec == taken_.end()) Fail("", k.c_str(), "unknown field");
+      if (sec == taken_.end()) continue;
+      const cv::FileNode s = root_[k];
+      if (!s.isMap()) {
+        throw InputError(path_, YamlKeyLine(text_, k), "field '" + k + "': must be a mapping");
+      }
+      for (const std::string& f : s.keys())
+        if (!sec->second.count(f)) Fail(k.c_str(), f.c_str(), "unknown field");
+    }
+  }
 
  private:
-  cv::FileNode Node(const char* section, const char* key) const {
+  cv::FileNode Node(const char* section, const char* key) {
+    taken_[section].insert(key);
+    if (*section) taken_[""];  // the section itself is known
     if (!*section) return root_[key];
     const cv::FileNode s = root_[section];
     if (s.empty()) return cv::FileNode();
-    if (!s.isMap())
-      throw InputError(path_, 0, std::string("field '") + section + "': must be a mapping");
+    if (!s.isMap()) {
+      throw InputError(path_, YamlKeyLine(text_, section),
+                       std::string("field '") + section + "': must be a mapping");
+    }
     return s[key];
   }
-  double Check(const char* section, const char* key, const cv::FileNode& n, double lo,
-               double hi) const {
-    return YamlNumber(n, path_, *section ? std::string(section) + "." + key : std::string(key), lo,
-                      hi);
-  }
-  [[noreturn]] void Fail(const char* section, const char* key, const std::string& what) const {
+  double Check(const char* section, const char* key, const cv::FileNode& n, double lo, double hi) {
     const std::string name = *section ? std::string(section) + "." + key : std::string(key);
-    throw InputError(path_, 0, "field '" + name + "': " + what);
+    try {
+      return YamlNumber(n, path_, name, lo, hi);
+    } catch (const InputError& e) {  // the same message, with the field's line
+      const std::string what = e.what();
+      const std::string prefix = path_ + ": ";
+      throw InputError(path_, YamlKeyLine(text_, key, section),
+                       what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what);
+    }
   }
   std::string path_;
   cv::FileNode root_;
+  std::string text_;
+  std::map<std::string, std::set<std::string>> taken_;
 };
 
 }  // namespace
 
 Scene LoadScene(const std::string& path) {
   cv::FileStorage storage = OpenYaml(path, "scene file");
-  const SceneReader r(path, storage.root());
+  std::ifstream in(path, std::ios::binary);
+  SceneReader r(
+      path, storage.root(),
+      std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()));
   Scene s;
   s.name = r.String("name");
   r.Flag("", "outdoor", &s.outdoor);
@@ -100,7 +152,7 @@ Scene LoadScene(const std::string& path) {
   r.Numbers("sonar", "receivers_y", -2, 2, &s.receivers_y);
   for (int i = 1; i < kNumReceivers; ++i) {
     if (!(s.receivers_y[i] > s.receivers_y[i - 1])) {
-      throw InputError(path, 0, "field 'sonar.receivers_y': must increase");
+      r.Fail("sonar", "receivers_y", "must increase");
     }
   }
   r.Number("sonar", "emitter_radius_m", 0, 0.3, &s.emitter_radius_m);
@@ -114,6 +166,12 @@ Scene LoadScene(const std::string& path) {
   r.Number("sonar", "dropout_prob", 0, 1, &s.dropout_prob);
   r.Number("sonar", "multipath_prob", 0, 1, &s.multipath_prob);
   r.Numbers("sonar", "multipath_extra_m", 0, 20, &s.multipath_extra_m);
+  r.Flag("sonar", "line_of_sight", &s.line_of_sight);
+  r.Flag("sonar", "floor_echo", &s.floor_echo);
+  r.Number("sonar", "body_radius_m", 0.05, 1.0, &s.body_radius_m);
+  r.Number("sonar", "interference_prob", 0, 1, &s.interference_prob);
+  r.Number("sonar", "interference_window_s", 1e-3, kMaxTofS, &s.interference_window_s);
+  r.Number("sonar", "air_jitter_per_m", 0, 0.1, &s.air_jitter_per_m);
 
   r.Number("person", "height_m", 1.0, 2.3, &s.person_height_m);
   r.Numbers("person", "skin_bgr", 0, 255, &s.skin);
@@ -147,6 +205,14 @@ Scene LoadScene(const std::string& path) {
   r.Number("measurements", "constant_velocity_q", 0, 100, &s.constant_velocity_q);
   r.Number("measurements", "camera_latency_s", 0, 5, &s.camera_latency_s);
   r.Number("measurements", "sonar_latency_s", 0, 5, &s.sonar_latency_s);
+
+  r.Groups("", "walls", -1000, 1000, 64, &s.walls);
+  for (const auto& w : s.walls) {
+    if (std::hypot(w[2] - w[0], w[3] - w[1]) < 0.1)
+      r.Fail("", "walls", "a wall is shorter than 0.1 m");
+  }
+  r.Number("", "wall_height_m", 0.5, 20, &s.wall_height_m);
+  r.RejectUnknown();
   return s;
 }
 

@@ -37,6 +37,22 @@ struct Scene {
   double dropout_prob = 0.02;
   double multipath_prob = 0.05;
   std::array<double, 2> multipath_extra_m{0.3, 2.5};
+  // The geometry of sound (sim/acoustics.h): paths blocked by people and panels, echoes off
+  // the floor and off reflecting panels (walls, vans, cabinets) when the direct path is blocked.
+  bool line_of_sight = true;
+  bool floor_echo = true;
+  double body_radius_m = 0.2;  // other people, as cylinders, for the sound
+  // Other ultrasonic sources: per receiver and reading, the chance that a foreign pulse arrives
+  // first (uniform over interference_window_s after the trigger).
+  double interference_prob = 0.0;
+  double interference_window_s = 0.03;
+  // Air currents: extra path noise, its standard deviation per metre travelled.
+  double air_jitter_per_m = 0.0;
+
+  // Walls (world frame, full height wall_height_m): reflect sound, block sound and view, and
+  // keep the person's walk on their side. Each is [x0, y0, x1, y1].
+  std::vector<std::array<double, 4>> walls;
+  double wall_height_m = 2.6;
 
   // Robot following (--robot=follow): the paper's proportional controller.
   double follow_distance_m = 3.0;

@@ -16,7 +16,14 @@
 namespace camsonar {
 namespace {
 
-enum Stream : uint64_t { kStamps = 30, kSonarNoise, kMeasurementNoise, kTruthMotion, kCalibration };
+enum Stream : uint64_t {
+  kStamps = 30,
+  kSonarNoise,
+  kMeasurementNoise,
+  kTruthMotion,
+  kCalibration,
+  kSonarSurroundings
+};
 
 // Nominal rate plus jitter; the jitter is bounded so stamps stay strictly increasing.
 std::vector<double> Stamps(double rate_hz, double jitter_s, double offset_s, double duration_s,
@@ -111,7 +118,8 @@ SimulationSummary SimulateRendered(const Scene& scene, const SimulateOptions& o,
   config.frame_source = FrameSource::kVideo;
   config.video_file = "frames.avi";
 
-  Rng stamps(o.seed, kStamps), sonar_rng(o.seed, kSonarNoise);
+  Rng stamps(o.seed, kStamps), sonar_rng(o.seed, kSonarNoise),
+      surroundings_rng(o.seed, kSonarSurroundings);
   const std::vector<double> frame_t =
       Stamps(scene.camera_rate_hz, scene.camera_jitter_s, 0.0, o.duration_s, stamps);
   const std::vector<double> sonar_t =
@@ -145,8 +153,10 @@ SimulationSummary SimulateRendered(const Scene& scene, const SimulateOptions& o,
       ++next_frame;
     }
     if (next_sonar < sonar_t.size() && sonar_t[next_sonar] == t) {
+      const AcousticWorld acoustics = world.AcousticsAt(t);
       readings.push_back(SimulateSonarReading(scene, config.sonar, t, s.position,
-                                              world.HeadingInRobot(t), sonar_rng));
+                                              world.HeadingInRobot(t), sonar_rng,
+                                              {&acoustics, &surroundings_rng}));
       ++next_sonar;
     }
     truth.push_back(s);

@@ -1,6 +1,7 @@
 #include "sim/sonar_sim.h"
 
 #include <cmath>
+#include <optional>
 
 namespace camsonar {
 
@@ -9,8 +10,8 @@ double AngleDependentDelayM(const Scene& scene, double angle_rad) {
 }
 
 SonarReading SimulateSonarReading(const Scene& scene, const SonarArray& array, double t,
-                                  const Eigen::Vector3d& pod_robot, double heading_robot,
-                                  Rng& rng) {
+                                  const Eigen::Vector3d& pod_robot, double heading_robot, Rng& rng,
+                                  const SonarSurroundings& surroundings) {
   SonarReading out;
   out.t = t;
   const auto emitters = EmitterPositions(array, pod_robot, heading_robot);
@@ -25,16 +26,37 @@ SonarReading SimulateSonarReading(const Scene& scene, const SonarArray& array, d
     // Draw every random number whatever the outcome, so one dropout does not reshuffle the rest.
     const double u_drop = rng.Uniform(), u_mp = rng.Uniform(), extra = rng.Uniform();
     const double noise = rng.Normal(0, scene.tof_noise_s);
-    if (d.x() <= 0 || std::abs(angle) > half_beam || u_drop < scene.dropout_prob) {
-      out.tof_s[i] = std::nan("");
-      continue;
+    // Interference and air currents draw from their own generator, every time.
+    double u_int = 1, t_int = 0, air = 0;
+    if (surroundings.rng) {
+      u_int = surroundings.rng->Uniform();
+      t_int = surroundings.rng->Uniform(0, scene.interference_window_s);
+      air = surroundings.rng->Normal(0, 1);
     }
-    double path = first + AngleDependentDelayM(scene, angle);
+    double path;
+    if (surroundings.world && scene.line_of_sight) {
+      const std::optional<Arrival> a =
+          FirstArrival(*surroundings.world, pod_robot, emitters, r, half_beam);
+      if (!a || u_drop < scene.dropout_prob) {
+        out.tof_s[i] = u_int < scene.interference_prob ? t_int : std::nan("");
+        continue;
+      }
+      path = a->path_m + AngleDependentDelayM(scene, a->angle_rad);
+    } else {
+      if (d.x() <= 0 || std::abs(angle) > half_beam || u_drop < scene.dropout_prob) {
+        out.tof_s[i] = u_int < scene.interference_prob ? t_int : std::nan("");
+        continue;
+      }
+      path = first + AngleDependentDelayM(scene, angle);
+    }
+    path += scene.air_jitter_per_m * path * air;
     if (u_mp < scene.multipath_prob) {
       path += scene.multipath_extra_m[0] +
               extra * (scene.multipath_extra_m[1] - scene.multipath_extra_m[0]);
     }
-    const double tof = path / array.speed_of_sound_mps + trigger + noise;
+    double tof = path / array.speed_of_sound_mps + trigger + noise;
+    // A foreign pulse heard before the pod's own is what the receiver reports.
+    if (u_int < scene.interference_prob && t_int < tof) tof = t_int;
     out.tof_s[i] = (tof > 0 && tof <= kMaxTofS) ? tof : std::nan("");
   }
   return out;
@@ -43,7 +65,9 @@ SonarReading SimulateSonarReading(const Scene& scene, const SonarArray& array, d
 std::vector<SweepSample> SimulateSweep(const Scene& scene, const SonarArray& array, uint64_t seed,
                                        double x_min, double x_max, double y_min, double y_max,
                                        double step, int repeats) {
-  Rng rng(seed, 40);
+  Rng rng(seed, 40), extra(seed, 41);
+  SonarSurroundings open_space;
+  if (scene.interference_prob > 0 || scene.air_jitter_per_m > 0) open_space.rng = &extra;
   std::vector<SweepSample> out;
   const Eigen::Vector3d o = array.Origin();
   double t = 0;
@@ -59,7 +83,7 @@ std::vector<SweepSample> SimulateSweep(const Scene& scene, const SonarArray& arr
         const double z = std::clamp(rng.Uniform(-0.35, 0.25), -0.9 * s.x_u, 0.9 * s.x_u);
         const Eigen::Vector3d pod = o + Eigen::Vector3d(std::sqrt(s.x_u * s.x_u - z * z), s.y_u, z);
         const double heading = rng.Uniform(-M_PI, M_PI);
-        s.reading = SimulateSonarReading(scene, array, t, pod, heading, rng);
+        s.reading = SimulateSonarReading(scene, array, t, pod, heading, rng, open_space);
         t += 1.0 / scene.sonar_rate_hz;
         out.push_back(s);
       }

@@ -35,6 +35,7 @@ World::World(const Scene& scene, double duration_s, uint64_t seed, bool follow_r
     : scene_(scene), duration_(duration_s), follow_(follow_robot) {
   Rng motion(seed, kMotion), height(seed, kHeight), occl(seed, kOcclusion),
       distr(seed, kDistractor), clutter(seed, kClutter);
+  PlaceWalls();
   ScheduleHeight(height);
   SimulateMotion(motion);
   PlaceOcclusions(occl);
@@ -80,7 +81,14 @@ void World::SimulateMotion(Rng& rng) {
     segment_time = 0;
     return Eigen::Vector2d(robot.x, robot.y) + range * Dir(robot.yaw + bearing);
   };
-  Eigen::Vector2d waypoint = new_waypoint();
+  // With walls, a waypoint behind one (or within 0.5 m of one) is drawn again (scenes without
+  // walls draw exactly as before).
+  auto reachable_waypoint = [&]() -> Eigen::Vector2d {
+    Eigen::Vector2d w = new_waypoint();
+    for (int tries = 0; tries < 50 && CrossesWall(pos, w, 0.5); ++tries) w = new_waypoint();
+    return w;
+  };
+  Eigen::Vector2d waypoint = reachable_waypoint();
   for (size_t k = 0; k < n; ++k) {
     const double t = k * kDt;
     // Store, then step: sample k is the state at t.
@@ -104,10 +112,11 @@ void World::SimulateMotion(Rng& rng) {
 
     // The person steers toward the waypoint with bounded turn rate and acceleration.
     segment_time += kDt;
-    if ((waypoint - pos).norm() < 0.4 || segment_time > 12.0) waypoint = new_waypoint();
+    if ((waypoint - pos).norm() < 0.4 || segment_time > 12.0) waypoint = reachable_waypoint();
     const Eigen::Vector2d to_wp = waypoint - pos;
     heading += Clamp(Wrap(std::atan2(to_wp.y(), to_wp.x()) - heading), -1.2 * kDt, 1.2 * kDt);
     speed += Clamp(target_speed - speed, -0.6 * kDt, 0.6 * kDt);
+    const Eigen::Vector2d before = pos;
     pos += speed * kDt * Dir(heading);
     phase += 2 * M_PI * speed * kDt / 1.3;  // a 1.3 m stride
     // Keep 1.5 - 8 m (by default) from the robot.
@@ -115,6 +124,10 @@ void World::SimulateMotion(Rng& rng) {
     const double r = rel.norm();
     if (r < s.range_min_m) pos = Eigen::Vector2d(robot.x, robot.y) + rel / r * s.range_min_m;
     if (r > s.range_max_m) pos = Eigen::Vector2d(robot.x, robot.y) + rel / r * s.range_max_m;
+    if (!s.walls.empty() && CrossesWall(before, pos, 0.25)) {  // a wall: stop, and turn away
+      pos = before;
+      waypoint = reachable_waypoint();
+    }
 
     if (follow_) {  // the paper's proportional controller on translation and orientation
       const Eigen::Vector3d local = WorldToRobot(robot, Eigen::Vector3d(pos.x(), pos.y(), 0));
@@ -179,6 +192,75 @@ bool World::PanelAt(const Panel& p, double t, Eigen::Vector2d* a, Eigen::Vector2
   *a = centre - p.half_width * n;
   *b = centre + p.half_width * n;
   return true;
+}
+
+void World::PlaceWalls() {
+  for (const auto& w : scene_.walls) {
+    Panel p;
+    p.a = Eigen::Vector2d(w[0], w[1]);
+    p.b = Eigen::Vector2d(w[2], w[3]);
+    p.height = scene_.wall_height_m;
+    p.kind = PanelKind::kWall;
+    p.colour = scene_.outdoor ? Bgr{120, 130, 150} : Bgr{200, 205, 210};
+    panels_.push_back(p);
+  }
+}
+
+// Whether the segment from -> to passes within `margin` of a wall, or ends that close to one.
+bool World::CrossesWall(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
+                        double margin) const {
+  for (const auto& w : scene_.walls) {
+    const Eigen::Vector2d a(w[0], w[1]), b(w[2], w[3]);
+    auto dist = [&](const Eigen::Vector2d& p) {  // point to the wall's segment
+      const Eigen::Vector2d ab = b - a;
+      const double u = Clamp((p - a).dot(ab) / ab.squaredNorm(), 0, 1);
+      return (a + u * ab - p).norm();
+    };
+    if (dist(to) < margin) return true;
+    const Eigen::Vector2d d = to - from, e = b - a, f = a - from;
+    const double den = d.x() * e.y() - d.y() * e.x();
+    if (std::abs(den) < 1e-12) continue;
+    const double t = (f.x() * e.y() - f.y() * e.x()) / den;
+    const double u = (f.x() * d.y() - f.y() * d.x()) / den;
+    if (t >= 0 && t <= 1 && u >= 0 && u <= 1) return true;
+  }
+  return false;
+}
+
+AcousticWorld World::AcousticsAt(double t) const {
+  AcousticWorld w;
+  const Scene& s = scene_;
+  const double ground = GroundZ(s);
+  w.floor_echo = s.floor_echo;
+  w.floor_z = ground;
+  const Pose2 robot = Robot(t);
+  auto local = [&](const Eigen::Vector2d& p) -> Eigen::Vector2d {
+    return WorldToRobot(robot, Eigen::Vector3d(p.x(), p.y(), 0)).head<2>();
+  };
+  for (const Figure& f : figures_) {
+    if (t < f.t_begin || t > f.t_end) continue;
+    AcousticBody b;
+    b.centre = local(FigurePosition(f, t));
+    b.radius = s.body_radius_m;
+    b.bottom = ground;
+    b.top = ground + f.height;
+    w.bodies.push_back(b);
+  }
+  for (const Panel& p : panels_) {
+    AcousticPanel a;
+    Eigen::Vector2d pa, pb;
+    if (!PanelAt(p, t, &pa, &pb)) continue;
+    a.a = local(pa);
+    a.b = local(pb);
+    a.bottom = ground + p.bottom;
+    a.top = a.bottom + p.height;
+    // Hard flat surfaces reflect; foliage, chairs and thin posts scatter.
+    a.reflects = p.kind == PanelKind::kWall || p.kind == PanelKind::kCar ||
+                 p.kind == PanelKind::kCabinet || p.kind == PanelKind::kCounter ||
+                 p.kind == PanelKind::kPillar;
+    w.panels.push_back(a);
+  }
+  return w;
 }
 
 void World::PlaceOcclusions(Rng& rng) {

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sim/acoustics.h"
 #include "sim/random.h"
 #include "sim/scene.h"
 
@@ -72,6 +73,10 @@ class World {
     return f.start + f.velocity * (t - f.t_begin);
   }
 
+  // What the sound meets at time t, in the robot frame: the other people, every panel (the
+  // scene's walls, the scripted occluders and the clutter) and the floor.
+  AcousticWorld AcousticsAt(double t) const;
+
   const std::vector<Figure>& figures() const { return figures_; }
   const std::vector<Panel>& panels() const { return panels_; }
   const std::vector<OcclusionEvent>& occlusion_events() const { return occlusions_; }
@@ -83,6 +88,8 @@ class World {
   void PlaceOcclusions(Rng& rng);
   void PlaceDistractors(Rng& rng);
   void PlaceClutter(Rng& rng);
+  void PlaceWalls();
+  bool CrossesWall(const Eigen::Vector2d& from, const Eigen::Vector2d& to, double margin) const;
   size_t Index(double t, double* frac) const;
 
   const Scene& scene_;

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <opencv2/videoio.hpp>
 
@@ -248,6 +249,160 @@ TEST(SonarSimulation, GeometryDelayDropoutAndMultipath) {
   }
 }
 
+// A quiet scene: no noise, no random dropouts or multipath, no angle delay; what changes an
+// arrival is geometry alone.
+Scene QuietScene() {
+  Scene scene = SceneNamed("indoor");
+  scene.trigger_jitter_s = scene.tof_noise_s = 0;
+  scene.dropout_prob = scene.multipath_prob = 0;
+  scene.angle_delay_m_per_rad2 = 0;
+  return scene;
+}
+
+// The shortest emitter-to-receiver path through the mirror image of each emitter.
+double ShortestImagePath(const std::array<Eigen::Vector3d, kNumEmitters>& emitters,
+                         const Eigen::Vector3d& receiver,
+                         const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& mirror) {
+  double best = 1e9;
+  for (const Eigen::Vector3d& e : emitters) best = std::min(best, (mirror(e) - receiver).norm());
+  return best;
+}
+
+TEST(SonarLineOfSight, APodBehindAVanHasNoDirectArrivalAtTheBlockedReceivers) {
+  const Scene scene = QuietScene();
+  const RunConfig c = RunConfigForScene(scene, Eigen::Vector3d(4, 0, 0));
+  const Eigen::Vector3d pod(4.0, 0.3, 0.0);
+  const auto emitters = EmitterPositions(c.sonar, pod, 0.3);
+  const double ground = GroundZ(scene);
+  // The van's side, 2 m out, in the way of the receivers at y = 0.1 and 0.3 only, from the
+  // ground to 1.35 m above the receiver line.
+  AcousticWorld world;
+  world.floor_z = ground;
+  world.panels.push_back({Eigen::Vector2d(2.0, 0.14), Eigen::Vector2d(2.0, 3.0), ground, 1.35});
+  Rng rng(1, 1);
+  const SonarReading r = SimulateSonarReading(scene, c.sonar, 0, pod, 0.3, rng, {&world});
+  for (int i = 0; i < 2; ++i) {  // open: the direct path, as in free field
+    double first = 1e9;
+    for (const auto& e : emitters) first = std::min(first, (e - c.sonar.receivers[i]).norm());
+    EXPECT_NEAR(r.tof_s[i] * c.sonar.speed_of_sound_mps, first, 1e-9) << i;
+  }
+  for (int i = 2; i < 4; ++i) EXPECT_TRUE(std::isnan(r.tof_s[i])) << i << " " << r.tof_s[i];
+  // With 0.3 m of ground clearance under the van, the floor's echo passes beneath it: the
+  // blocked receivers hear the pod late, by the floor's geometry.
+  world.panels[0].bottom = ground + 0.3;
+  world.floor_echo = true;
+  const SonarReading late = SimulateSonarReading(scene, c.sonar, 0, pod, 0.3, rng, {&world});
+  for (int i = 2; i < 4; ++i) {
+    const double expected = ShortestImagePath(emitters, c.sonar.receivers[i], [&](auto e) {
+      return Eigen::Vector3d(e.x(), e.y(), 2 * ground - e.z());
+    });
+    EXPECT_NEAR(late.tof_s[i] * c.sonar.speed_of_sound_mps, expected, 1e-9) << i;
+    EXPECT_GT(expected - (pod - c.sonar.receivers[i]).norm(), 0.2);
+  }
+  // A person standing in the way blocks as the van does.
+  AcousticWorld crowd;
+  crowd.bodies.push_back({Eigen::Vector2d(2.0, 0.2), 0.2, ground, ground + 1.8});
+  const SonarReading hidden = SimulateSonarReading(scene, c.sonar, 0, pod, 0.3, rng, {&crowd});
+  EXPECT_TRUE(std::isnan(hidden.tof_s[2]) && std::isnan(hidden.tof_s[3]));
+  // And nothing in the way changes nothing.
+  const AcousticWorld empty;
+  const SonarReading open = SimulateSonarReading(scene, c.sonar, 0, pod, 0.3, rng, {&empty});
+  const SonarReading free_field = SimulateSonarReading(scene, c.sonar, 0, pod, 0.3, rng);
+  for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(open.tof_s[i], free_field.tof_s[i]);
+}
+
+TEST(SonarLineOfSight, AWallEchoArrivesWithTheDelayItsGeometryImplies) {
+  Scene scene = QuietScene();
+  scene.angle_delay_m_per_rad2 = 0.12;  // applies at the echo's own angle of arrival
+  const RunConfig c = RunConfigForScene(scene, Eigen::Vector3d(4, 0, 0));
+  const Eigen::Vector3d pod(4.0, 0.0, 0.1);
+  const auto emitters = EmitterPositions(c.sonar, pod, 2.0);
+  const double ground = GroundZ(scene), wall_y = 1.5;
+  AcousticWorld world;
+  world.floor_z = ground;
+  // A corridor wall at y = 1.5 and, in the direct path, a screen that reflects nothing.
+  world.panels.push_back(
+      {Eigen::Vector2d(0.5, wall_y), Eigen::Vector2d(9.0, wall_y), ground, ground + 2.6, true});
+  world.panels.push_back(
+      {Eigen::Vector2d(2.0, -0.6), Eigen::Vector2d(2.0, 0.6), ground, ground + 2.0, false});
+  Rng rng(1, 1);
+  const SonarReading r = SimulateSonarReading(scene, c.sonar, 0, pod, 2.0, rng, {&world});
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d& rec = c.sonar.receivers[i];
+    const double path = ShortestImagePath(
+        emitters, rec, [&](auto e) { return Eigen::Vector3d(e.x(), 2 * wall_y - e.y(), e.z()); });
+    // The last leg comes from the reflection point on the wall, halfway along in x for a pod
+    // and receiver at about the same distance from it.
+    const Arrival a = *FirstArrival(world, pod, emitters, rec, M_PI / 3);
+    EXPECT_EQ(a.reflector, 0);
+    EXPECT_NEAR(a.path_m, path, 1e-9);
+    EXPECT_NEAR(r.tof_s[i] * c.sonar.speed_of_sound_mps,
+                path + scene.angle_delay_m_per_rad2 * a.angle_rad * a.angle_rad, 1e-9)
+        << i;
+    EXPECT_GT(a.angle_rad, 0.5);  // from the wall's side, not straight ahead
+  }
+  // Beyond the wall's end the mirror point misses it: no echo, no arrival.
+  world.panels[0].b = Eigen::Vector2d(1.0, wall_y);
+  const SonarReading none = SimulateSonarReading(scene, c.sonar, 0, pod, 2.0, rng, {&world});
+  for (double tof : none.tof_s) EXPECT_TRUE(std::isnan(tof));
+}
+
+TEST(SonarLineOfSight, RenderedRunsLoseEchoesBehindOccludersAndInterferenceArrivesEarly) {
+  // The indoor walk with its trolleys and passers-by: some receivers are blocked, and only
+  // while something stands between the pod and them.
+  Scene scene = QuietScene();
+  const World world(scene, 60, 3, false);
+  const RunConfig c = RunConfigForScene(scene, world.PodInRobot(0));
+  Rng rng(3, 3), extra(3, 4);
+  int blocked = 0, readings = 0;
+  for (double t = 0.1; t < 60; t += 0.2) {
+    const AcousticWorld w = world.AcousticsAt(t);
+    const Eigen::Vector3d pod = world.PodInRobot(t);
+    const double heading = world.HeadingInRobot(t);
+    const SonarReading open = SimulateSonarReading(scene, c.sonar, t, pod, heading, rng);
+    const SonarReading real = SimulateSonarReading(scene, c.sonar, t, pod, heading, rng, {&w});
+    const auto emitters = EmitterPositions(c.sonar, pod, heading);
+    for (int i = 0; i < 4; ++i) {
+      if (std::isnan(open.tof_s[i])) continue;
+      ++readings;
+      const Eigen::Vector3d& rec = c.sonar.receivers[i];
+      bool any_open = false;
+      const Eigen::Vector3d* nearest = &emitters[0];
+      for (const auto& e : emitters) {
+        any_open |= PathOpen(w, e, rec);
+        if ((e - rec).norm() < (*nearest - rec).norm()) nearest = &e;
+      }
+      if (PathOpen(w, *nearest, rec)) {
+        EXPECT_DOUBLE_EQ(real.tof_s[i], open.tof_s[i]);
+      } else if (any_open) {  // another emitter's path, at most its 12 cm further
+        EXPECT_GT(real.tof_s[i], open.tof_s[i]);
+        EXPECT_LT((real.tof_s[i] - open.tof_s[i]) * c.sonar.speed_of_sound_mps, 0.121);
+      } else {
+        ++blocked;
+        EXPECT_TRUE(std::isnan(real.tof_s[i]) || real.tof_s[i] > open.tof_s[i]);
+      }
+    }
+  }
+  EXPECT_GT(blocked, 5);
+  EXPECT_LT(blocked, readings / 4);
+  // Interference: a foreign pulse is heard first, never later than the pod's own.
+  scene.interference_prob = 0.5;
+  int early = 0;
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::Vector3d pod(6.0, 0.0, 0.0);
+    const SonarReading clean = SimulateSonarReading(scene, c.sonar, 0, pod, 0, rng);
+    Rng copy = rng;
+    const SonarReading noisy =
+        SimulateSonarReading(scene, c.sonar, 0, pod, 0, copy, {nullptr, &extra});
+    rng = copy;
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_LE(noisy.tof_s[i], clean.tof_s[i] + 1e-15);
+      early += noisy.tof_s[i] < clean.tof_s[i];
+    }
+  }
+  EXPECT_GT(early, 200);  // about half of 800 echoes, less those after the pod's own pulse
+}
+
 TEST(SonarSimulation, SweepCoversTheGridAndRoundTrips) {
   const Scene scene = SceneNamed("indoor");
   TempDir dir;
@@ -286,6 +441,55 @@ TEST(SceneFile, BadScenesAreRejectedWithTheFieldNamed) {
   EXPECT_THROW(LoadScene(dir.File("missing.yaml")), InputError);
   WriteText(dir.File("d.yaml"), "%YAML:1.0\n---\nname: minimal\n");
   EXPECT_EQ(LoadScene(dir.File("d.yaml")).name, "minimal");  // everything else has defaults
+}
+
+TEST(SceneFile, NewFieldsAreValidatedWithFileAndLine) {
+  TempDir dir;
+  auto expect_bad = [&](const std::string& body, const std::string& field, int line) {
+    WriteText(dir.File("s.yaml"), "%YAML:1.0\n---\nname: x\n" + body);
+    try {
+      LoadScene(dir.File("s.yaml"));
+      ADD_FAILURE() << body;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+      EXPECT_EQ(e.line(), line) << e.what();
+      EXPECT_EQ(e.file(), dir.File("s.yaml"));
+    }
+  };
+  expect_bad("walls: [0, 1, 2]\n", "walls", 4);                     // not 4 per wall
+  expect_bad("walls: [0, 1, 0, 1.05]\n", "shorter than 0.1 m", 4);  // too short
+  expect_bad("walls: [0, 1, 5000, 1]\n", "out of range", 4);        // absurd
+  expect_bad("walls: wall\n", "walls", 4);
+  expect_bad("wall_height_m: 0\n", "wall_height_m", 4);
+  expect_bad("sonar:\n  rate_hz: 5\n  line_of_sight: 2\n", "sonar.line_of_sight", 6);
+  expect_bad("sonar:\n  interference_prob: 1.5\n", "sonar.interference_prob", 5);
+  expect_bad("sonar:\n  air_jitter_per_m: -0.01\n", "sonar.air_jitter_per_m", 5);
+  expect_bad("sonar:\n  body_radius_m: x\n", "sonar.body_radius_m", 5);
+  expect_bad("sonar:\n  floor_echoes: 1\n", "sonar.floor_echoes': unknown field", 5);  // a typo
+  expect_bad("wals: [0, 1, 2, 1]\n", "wals': unknown field", 4);
+  expect_bad("person:\n  height_m: 1.8\nsonar: 3\n", "sonar", 6);
+  // Every shipped scene reads.
+  for (const char* name : {"indoor", "outdoor", "indoor-hard", "outdoor-hard"})
+    EXPECT_NO_THROW(SceneNamed(name)) << name;
+}
+
+TEST(SceneFile, TheWalkKeepsToItsSideOfTheWalls) {
+  Scene scene = SceneNamed("indoor");
+  // A room 5 m wide along the robot's view, from 3 m behind it to 9 m out.
+  scene.walls = {{-3, -2.5, 9, -2.5}, {-3, 2.5, 9, 2.5}, {9, -2.5, 9, 2.5}, {-3, -2.5, -3, 2.5}};
+  scene.leave_view_prob = 0.3;
+  for (const bool follow : {false, true}) {
+    const World world(scene, 120, 11, follow);
+    int wall_panels = 0;
+    for (const Panel& p : world.panels()) wall_panels += p.kind == PanelKind::kWall;
+    EXPECT_EQ(wall_panels, 4);
+    for (double t = 0; t < 120; t += 0.05) {
+      const Eigen::Vector3d p = world.Person(t).pod_world;
+      EXPECT_LT(std::abs(p.y()), 2.5) << t << " follow " << follow;
+      EXPECT_LT(p.x(), 9.0) << t;
+      EXPECT_GT(p.x(), -3.0) << t;
+    }
+  }
 }
 
 }  // namespace

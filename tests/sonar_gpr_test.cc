@@ -289,6 +289,41 @@ TEST_F(TrainedModel, ModelFileRoundTripsAndCorruptFilesAreRejected) {
   EXPECT_THROW(SonarGprModel::Load(dir.File("missing.yaml")), InputError);
 }
 
+// A pod behind a van's corner: one receiver hears only the floor's late echo (the van stands
+// 0.3 m off the ground); the localiser leaves it out and fixes from the other three.
+TEST(SonarEvaluation, LocaliserCopesWithAReceiverBlockedBehindAVan) {
+  Scene scene = LoadScene(std::string(CAMSONAR_DATA_DIR) + "/scenes/indoor.yaml");
+  scene.dropout_prob = scene.multipath_prob = 0;
+  const RunConfig config = RunConfigForScene(scene, Eigen::Vector3d(4, 0, 0));
+  const SonarGprModel model =
+      SonarGprModel::Load(std::string(CAMSONAR_DATA_DIR) + "/sonar/default_model.yaml");
+  const SonarLocaliser gpr(model, config.sonar.speed_of_sound_mps);
+  const double ground = GroundZ(scene);
+  AcousticWorld van;
+  van.floor_echo = true;
+  van.floor_z = ground;
+  van.panels.push_back(
+      {Eigen::Vector2d(2.0, 0.245), Eigen::Vector2d(2.0, 3.0), ground + 0.3, ground + 1.8});
+  Rng rng(5, 5);
+  int fixes = 0, dropped = 0, blocked = 0;
+  double error = 0;
+  for (int k = 0; k < 50; ++k) {
+    const Eigen::Vector3d pod(4.0, 0.3, -0.05);
+    const SonarReading open = SimulateSonarReading(scene, config.sonar, 0, pod, 0.1 * k, rng);
+    const SonarReading r = SimulateSonarReading(scene, config.sonar, 0, pod, 0.1 * k, rng, {&van});
+    blocked += r.tof_s[3] > open.tof_s[3] + 0.2 / config.sonar.speed_of_sound_mps;
+    const auto fix = gpr.Localise(r);
+    if (!fix) continue;
+    ++fixes;
+    dropped += fix->dropped;
+    error += (fix->z - SonarMeasurementModel<double>(pod - config.sonar.Origin())).norm();
+  }
+  EXPECT_EQ(blocked, 50);  // the late floor echo every time
+  EXPECT_GE(fixes, 45);
+  EXPECT_GE(dropped, 40);  // recognised as late and left out
+  EXPECT_LT(error / fixes, 0.15);
+}
+
 TEST(SonarEvaluation, GprBeatsTrilaterationWithConsistentCovariance) {
   // A short rendered-free run: the indoor walk's sonar readings with truth.
   const Scene scene = LoadScene(std::string(CAMSONAR_DATA_DIR) + "/scenes/indoor.yaml");

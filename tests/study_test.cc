@@ -56,7 +56,7 @@ TEST(StudySpec, RejectsEveryClassOfBadInputWithFileAndLine) {
       {head + "scenes: [indoor]\nseeds: [1.5]\nsensor_sets: [sonar]\n", "whole numbers", 3},
       {head + "scenes: [indoor]\nsensor_sets: [sonar]\n", "need seeds", 2},
       {head + "scenes: [indoor]\nseeds: [1]\nsensor_sets: [radar]\n", "a set is camera", 4},
-      {head + "scenes: [nowhere]\nseeds: [1]\nsensor_sets: [sonar]\n", "neither indoor", 2},
+      {head + "scenes: [nowhere]\nseeds: [1]\nsensor_sets: [sonar]\n", "neither a shipped scene", 2},
       {head + "scenes: [indoor]\nseeds: [1]\nsensor_sets: [sonar]\nduration_s: -3\n",
        "must be in [1, 86400]", 5},
       {head + "scenes: [indoor]\nseeds: [1]\nsensor_sets: [sonar]\nestimators: \"ekf,ukf\"\n",
@@ -73,7 +73,7 @@ TEST(StudySpec, RejectsEveryClassOfBadInputWithFileAndLine) {
       {head + "scenes: [indoor]\nseeds: [1]\nsensor_sets: [sonar]\nseed_count: 3\n", "not both", 5},
       // A name the file system refuses (too long: found by tests/fuzz) is bad input too.
       {head + "scenes: [" + std::string(300, 'x') + "]\nseeds: [1]\nsensor_sets: [sonar]\n",
-       "neither indoor", 2},
+       "neither a shipped scene", 2},
       {"scenes: [indoor\n", "", 0},  // not YAML
   };
   for (size_t i = 0; i < cases.size(); ++i) {

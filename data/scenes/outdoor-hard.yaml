@@ -1,0 +1,75 @@
+%YAML:1.0
+---
+# The street made hard (docs/scenes.md): between two building fronts 12 m apart that echo the
+# sonar, passers-by every 3 s (half dressed like the target), a van every 10 s, another
+# ultrasonic source (a parking sensor), wind, fast-changing light and more sensor noise.
+name: outdoor-hard
+outdoor: 1
+far_distance_m: 35.0
+robot:
+  sonar_height_m: 0.85
+  camera_position: [ 0.0, 0.0, 0.12 ]
+  camera_pitch_deg: 4.0
+camera:
+  image_width: 640
+  image_height: 480
+  fx: 525.0
+  fy: 525.0
+  rate_hz: 25.0
+  jitter_s: 0.003
+sonar:
+  receivers_y: [ -0.3, -0.1, 0.1, 0.3 ]
+  emitter_radius_m: 0.06
+  temperature_c: 12.0
+  rate_hz: 5.0
+  stamp_jitter_s: 0.002
+  trigger_jitter_s: 2.0e-5
+  tof_noise_s: 3.0e-5
+  angle_delay_m_per_rad2: 0.12
+  beam_half_angle_deg: 60.0
+  dropout_prob: 0.02
+  multipath_prob: 0.10
+  multipath_extra_m: [ 0.3, 2.5 ]
+  line_of_sight: 1
+  floor_echo: 1
+  body_radius_m: 0.22
+  interference_prob: 0.03
+  interference_window_s: 0.03
+  air_jitter_per_m: 0.004
+person:
+  height_m: 1.75
+  skin_bgr: [ 120, 150, 200 ]
+  shirt_bgr: [ 160, 90, 30 ]
+  trousers_bgr: [ 90, 60, 40 ]
+  speed_min_mps: 0.3
+  speed_max_mps: 1.8
+  range_min_m: 1.5
+  range_max_m: 8.0
+  max_bearing_deg: 25.0
+  leave_view_prob: 0.12
+  crouch_per_min: 1.5
+  raise_per_min: 1.0
+hardness:
+  distractors_per_min: 20.0
+  distractor_same_clothes: 0.5
+  distractor_in_front: 0.5
+  occlusions_per_min: 6.0
+  occlusion_duration_s: [ 0.5, 4.0 ]
+  partial_occlusion_fraction: 0.4
+  clutter_props: 30
+  light_variation: 0.45
+  light_period_s: 20.0
+  light_events_per_min: 4.0
+  noise_sigma: 8.0
+  blur_exposure_s: 0.03
+measurements:
+  camera_sigma_px: 3.0
+  sonar_sigma_m: 0.05
+  random_walk_q: 0.25
+  constant_velocity_q: 0.01
+  camera_latency_s: 0.0
+  sonar_latency_s: 0.0
+# The building fronts, world frame (the robot's start): 6 m either side along the street.
+walls: [ -200.0, -6.0, 200.0, -6.0,
+         -200.0, 6.0, 200.0, 6.0 ]
+wall_height_m: 8.0
