@@ -1,4 +1,4 @@
-add_executable(camsonar main.cc calibrate_command.cc sonar_commands.cc study_command.cc track_command.cc tracker_eval.cc)
+add_executable(camsonar main.cc closed_loop.cc calibrate_command.cc sonar_commands.cc study_command.cc track_command.cc tracker_eval.cc)
 target_include_directories(camsonar PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(
   camsonar PRIVATE CAMSONAR_DATA_DIR="${CAMSONAR_DATA_DIR}"

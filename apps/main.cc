@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "apps/calibrate_command.h"
+#include "apps/closed_loop.h"
 #include "apps/sonar_commands.h"
 #include "apps/study_command.h"
 #include "apps/track_command.h"
@@ -41,6 +42,12 @@ DEFINE_double(duration_s, 60.0, "Simulated duration in seconds.");
 DEFINE_uint64(seed, 1, "Random seed; the same seed gives byte-identical CSV files.");
 DEFINE_string(robot, "static",
               "Robot motion: static, or follow (the paper's proportional controller).");
+DEFINE_string(
+    steer, "estimate",
+    "simulate --robot=follow: what the robot steers on: estimate (its own, from the front "
+    "ends and the EKF run live on what is simulated, as the paper's robot does; --config "
+    "and --sonar_model apply) or truth (the true position). Rendered runs only: "
+    "--measurements_only always steers on the truth.");
 DEFINE_bool(
     measurements_only, false,
     "Skip rendering: write measurements.csv straight from the models with known Gaussian noise.");
@@ -201,6 +208,10 @@ camsonar::SimulateOptions SimulateOptionsFromFlags(const std::string& command_li
                                 camsonar::Excerpt(FLAGS_robot));
   }
   o.follow_robot = FLAGS_robot == "follow";
+  if (FLAGS_steer != "estimate" && FLAGS_steer != "truth") {
+    throw std::invalid_argument("--steer must be estimate or truth, not " +
+                                camsonar::Excerpt(FLAGS_steer));
+  }
   if (FLAGS_measurements_only && FLAGS_sweep) {
     throw std::invalid_argument("--measurements_only and --sweep exclude each other");
   }
@@ -236,11 +247,30 @@ camsonar::SimulateOptions SimulateOptionsFromFlags(const std::string& command_li
 std::string g_command_line;
 std::vector<std::string> g_bags;  // every --bag given (gflags keeps only the last)
 
+std::string SonarModelPath();
+camsonar::PipelineOptions PipelineOptionsFromFlags();
+
 int CmdSimulate() {
   RequireFlag(FLAGS_out, "out");
   const camsonar::Scene scene = camsonar::LoadScene(ScenePath(FLAGS_scene));
-  const camsonar::SimulateOptions o = SimulateOptionsFromFlags(g_command_line);
+  camsonar::SimulateOptions o = SimulateOptionsFromFlags(g_command_line);
+  std::unique_ptr<camsonar::EstimateSteering> steering;
+  if (o.follow_robot && FLAGS_steer == "estimate" &&
+      o.mode == camsonar::SimulationMode::kRendered) {
+    steering =
+        std::make_unique<camsonar::EstimateSteering>(PipelineOptionsFromFlags(), SonarModelPath());
+    o.steering = steering.get();
+  }
   const camsonar::SimulationSummary s = camsonar::Simulate(scene, o, FLAGS_out);
+  if (steering) {
+    const camsonar::FrontEndStats& st = steering->stats();
+    std::fprintf(stderr,
+                 "  closed loop: the robot steered on its estimate (%ld camera measurements of "
+                 "%ld frames, %ld sonar fixes of %ld readings; stopped, estimate lost, on %ld "
+                 "samples)\n",
+                 st.camera_measurements, st.frames, st.sonar.fixes, st.sonar.readings,
+                 steering->stopped_samples());
+  }
   std::printf(
       "wrote %s: %d frames, %d sonar readings, %d measurements, %d sweep samples in %.1f s\n",
       FLAGS_out.c_str(), s.frames, s.sonar_readings, s.measurements, s.sweep_samples, s.seconds);
@@ -549,17 +579,39 @@ const std::map<std::string, Command> kCommands = {
      {"simulate a run, a measurement log or a sonar calibration sweep",
       "camsonar simulate --scene=indoor|outdoor|indoor-hard|outdoor-hard|FILE --duration_s=N "
       "--seed=N --out=DIR\n"
-      "                  [--robot=static|follow] [--measurements_only [--truth_motion=...]]\n"
+      "                  [--robot=static|follow [--steer=estimate|truth]]\n"
+      "                  [--measurements_only [--truth_motion=...]]\n"
       "                  [--sweep [--sweep_step=M --sweep_repeats=N]]\n"
       "Writes run.yaml, frames.avi, frames.csv, sonar.csv and truth.csv (docs/run-format.md);\n"
       "with --measurements_only run.yaml, measurements.csv and truth.csv; with --sweep run.yaml\n"
       "and sweep.csv. Scenes are described in docs/scenes.md. For calibration studies,\n"
       "--perturb_extrinsics_deg/_m, --time_offset_s and --noise_scale_camera/_sonar write\n"
       "run.yaml (and the camera stamps) with those errors while drawing the data with the true\n"
-      "values, which go to calibration_truth.yaml.",
-      {"scene", "duration_s", "seed", "out", "robot", "measurements_only", "truth_motion", "sweep",
-       "sweep_step", "sweep_repeats", "perturb_extrinsics_deg", "perturb_extrinsics_m",
-       "time_offset_s", "noise_scale_camera", "noise_scale_sonar"},
+      "values, which go to calibration_truth.yaml. A following robot steers on its own\n"
+      "estimate (the front ends and the EKF run live on what is simulated; --config,\n"
+      "--tracker_options and --sonar_model set them), or with --steer=truth on the true position.",
+      {"scene",
+       "duration_s",
+       "seed",
+       "out",
+       "robot",
+       "steer",
+       "measurements_only",
+       "truth_motion",
+       "sweep",
+       "sweep_step",
+       "sweep_repeats",
+       "perturb_extrinsics_deg",
+       "perturb_extrinsics_m",
+       "time_offset_s",
+       "noise_scale_camera",
+       "noise_scale_sonar",
+       "config",
+       "tracker_options",
+       "sonar_model",
+       "motion",
+       "q",
+       "gate"},
       CmdSimulate}},
     {"info",
      {"validate a run and print a summary",

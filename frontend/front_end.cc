@@ -12,22 +12,6 @@
 #include "sonar/sonar_gpr_model.h"
 
 namespace camsonar {
-namespace {
-
-std::vector<Measurement> LocaliseAll(const Run& run, const std::string& sonar_model,
-                                     const SonarLocaliserOptions& options,
-                                     SonarLocaliserStats* stats) {
-  const SonarGprModel model = SonarGprModel::Load(sonar_model);
-  model.CheckGeometry(run.config.sonar, run.dir + "/run.yaml");
-  const SonarLocaliser loc(model, run.config.sonar.speed_of_sound_mps, options);
-  std::vector<Measurement> fixes;
-  for (const SonarReading& r : run.sonar)
-    if (const auto fix = loc.Localise(r, stats)) fixes.push_back(ToMeasurement(*fix));
-  return fixes;
-}
-
-}  // namespace
-
 void WriteTrackerFrames(const std::vector<FrontEndStats::Frame>& frames, const std::string& path) {
   CsvWriter w(path, {"t", "u", "v", "w", "h", "pce", "s2d", "sigma2d", "sk", "lost", "redetected"});
   for (const FrontEndStats::Frame& fr : frames) {
@@ -40,69 +24,94 @@ void WriteTrackerFrames(const std::vector<FrontEndStats::Frame>& frames, const s
   w.Close();
 }
 
-std::vector<Measurement> RunFrontEnds(const Run& run, const std::string& sonar_model,
-                                      const FrontEndOptions& o, SteeringFilter* steering,
-                                      FrontEndStats* stats) {
-  const RunConfig& c = run.config;
-  std::vector<Measurement> sonar;
-  if (o.sonar) sonar = LocaliseAll(run, sonar_model, o.localiser, &stats->sonar);
-  if (!o.camera) return sonar;
-  if (!steering) throw std::logic_error("RunFrontEnds: the tracker needs a steering filter");
-
+FrontEnds::FrontEnds(const RunConfig& c, const std::string& config_file,
+                     const std::string& sonar_model, const FrontEndOptions& o,
+                     SteeringFilter* steering, FrontEndStats* stats)
+    : config_(c), o_(o), steering_(steering), stats_(stats) {
+  if (o.sonar) {
+    model_ = std::make_unique<SonarGprModel>(SonarGprModel::Load(sonar_model));
+    model_->CheckGeometry(c.sonar, config_file);
+    localiser_ = std::make_unique<SonarLocaliser>(*model_, c.sonar.speed_of_sound_mps, o.localiser);
+  }
+  if (!o.camera) return;
+  if (!steering) throw std::logic_error("FrontEnds: the tracker needs a steering filter");
   const auto init_box =
       BoxFromPodPosition(c.camera, c.initial_position, c.person_height_m);  // eq. (initial)
   if (!init_box)
-    throw InputError(run.dir + "/run.yaml", 0,
-                     "person.initial_position does not project into the camera");
-  KcfTracker tracker(o.tracker, c.camera);
-  FrameReader frames(run);
-  std::vector<Measurement> log;
-  size_t next_sonar = 0;
-  for (size_t i = 0; i < run.frames.size(); ++i) {
-    const double t = run.frames[i].t;
-    while (next_sonar < sonar.size() && sonar[next_sonar].t <= t) {
-      steering->Add(sonar[next_sonar]);
-      log.push_back(sonar[next_sonar++]);
-    }
-    const cv::Mat frame = frames.Read(i);
-    ++stats->frames;
-    const auto t0 = std::chrono::steady_clock::now();
-    if (i == 0) {
-      tracker.Init(frame, *init_box);
-      TrackerOutput first;
-      first.box = *init_box;
-      first.pce = 1;
-      first.lost = false;
-      first.z = Eigen::Vector2d(init_box->u, init_box->v);
-      stats->per_frame.push_back({t, first});
-      continue;
-    }
-    TrackerPrior prior;
-    Eigen::Vector3d x;
-    Eigen::Matrix3d P;
-    if (steering->Predict(t, &x, &P))
-      prior = PixelPriorFromPosition(c.camera, x, P, c.person_height_m, init_box->h, o.sigma_3d);
-    TrackerOutput out = tracker.Update(frame, prior.valid ? &prior : nullptr);
-    if (!out.lost && !PlausibleBox(out.box, c.camera, prior, init_box->h)) {
-      out.lost = true;
-      ++stats->implausible;
-    }
-    stats->tracker_seconds +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    stats->per_frame.push_back({t, out});
-    stats->redetections += out.redetected;
-    if (out.lost) {
-      ++stats->lost_frames;
-      continue;
-    }
-    const Measurement m = CameraMeasurement(t, out);
-    steering->Add(m);
-    log.push_back(m);
-    ++stats->camera_measurements;
+    throw InputError(config_file, 0, "person.initial_position does not project into the camera");
+  init_box_ = *init_box;
+  tracker_ = std::make_unique<KcfTracker>(o.tracker, c.camera);
+}
+
+FrontEnds::~FrontEnds() = default;
+
+void FrontEnds::OnSonar(const SonarReading& r) {
+  if (!localiser_) return;
+  const auto fix = localiser_->Localise(r, &stats_->sonar);
+  if (!fix) return;
+  const Measurement m = ToMeasurement(*fix);
+  if (steering_ && tracker_) steering_->Add(m);
+  log_.push_back(m);
+}
+
+void FrontEnds::OnFrame(double t, const cv::Mat& frame) {
+  if (!tracker_) return;
+  const RunConfig& c = config_;
+  ++stats_->frames;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!started_) {
+    started_ = true;
+    tracker_->Init(frame, init_box_);
+    TrackerOutput first;
+    first.box = init_box_;
+    first.pce = 1;
+    first.lost = false;
+    first.z = Eigen::Vector2d(init_box_.u, init_box_.v);
+    stats_->per_frame.push_back({t, first});
+    return;
   }
-  while (next_sonar < sonar.size()) log.push_back(sonar[next_sonar++]);
-  stats->prior_resets = steering->resets();
-  return log;
+  TrackerPrior prior;
+  Eigen::Vector3d x;
+  Eigen::Matrix3d P;
+  if (steering_->Predict(t, &x, &P))
+    prior = PixelPriorFromPosition(c.camera, x, P, c.person_height_m, init_box_.h, o_.sigma_3d);
+  TrackerOutput out = tracker_->Update(frame, prior.valid ? &prior : nullptr);
+  if (!out.lost && !PlausibleBox(out.box, c.camera, prior, init_box_.h)) {
+    out.lost = true;
+    ++stats_->implausible;
+  }
+  stats_->tracker_seconds +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stats_->per_frame.push_back({t, out});
+  stats_->redetections += out.redetected;
+  if (out.lost) {
+    ++stats_->lost_frames;
+    return;
+  }
+  const Measurement m = CameraMeasurement(t, out);
+  steering_->Add(m);
+  log_.push_back(m);
+  ++stats_->camera_measurements;
+  stats_->prior_resets = steering_->resets();
+}
+
+std::vector<Measurement> RunFrontEnds(const Run& run, const std::string& sonar_model,
+                                      const FrontEndOptions& o, SteeringFilter* steering,
+                                      FrontEndStats* stats) {
+  FrontEnds fe(run.config, run.dir + "/run.yaml", sonar_model, o, steering, stats);
+  size_t next_sonar = 0;
+  if (o.camera) {
+    FrameReader frames(run);
+    for (size_t i = 0; i < run.frames.size(); ++i) {
+      const double t = run.frames[i].t;
+      while (next_sonar < run.sonar.size() && run.sonar[next_sonar].t <= t)
+        fe.OnSonar(run.sonar[next_sonar++]);
+      fe.OnFrame(t, frames.Read(i));
+    }
+  }
+  while (next_sonar < run.sonar.size()) fe.OnSonar(run.sonar[next_sonar++]);
+  if (steering) stats->prior_resets = steering->resets();
+  return fe.TakeLog();
 }
 
 }  // namespace camsonar

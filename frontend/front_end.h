@@ -4,6 +4,7 @@
 // measurement log every estimator then reads.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,8 @@
 #include "vision/kcf_tracker.h"
 
 namespace camsonar {
+
+class SonarGprModel;
 
 struct FrontEndOptions {
   bool camera = true, sonar = true;  // which front ends run
@@ -39,9 +42,40 @@ struct FrontEndStats {
 // tracker.csv (docs/run-format.md): per frame t, box, PCE, s_2D, sigma_2D, s_k, lost, redetected.
 void WriteTrackerFrames(const std::vector<FrontEndStats::Frame>& frames, const std::string& path);
 
-// Runs the enabled front ends over `run`. The sonar model file is checked against the run's
-// array. `steering` (required with the camera) steers the tracker; it is fed every measurement
-// emitted, in time order.
+// The front ends one sample at a time, in time order: what RunFrontEnds does over a recorded
+// run, and what a robot (or the simulator's closed loop, where the robot steers on the
+// estimate) does live. Each measurement emitted is fed to `steering` (required with the
+// camera) and kept in log().
+class FrontEnds {
+ public:
+  // The sonar model file is checked against the configuration's array; `config_file` names the
+  // file it came from in errors.
+  FrontEnds(const RunConfig& config, const std::string& config_file, const std::string& sonar_model,
+            const FrontEndOptions& options, SteeringFilter* steering, FrontEndStats* stats);
+  ~FrontEnds();
+  FrontEnds(const FrontEnds&) = delete;
+  FrontEnds& operator=(const FrontEnds&) = delete;
+
+  void OnSonar(const SonarReading& reading);
+  // The first frame starts the tracker from the box the initial position projects to.
+  void OnFrame(double t, const cv::Mat& frame);
+  const std::vector<Measurement>& log() const { return log_; }
+  std::vector<Measurement> TakeLog() { return std::move(log_); }
+
+ private:
+  const RunConfig& config_;
+  FrontEndOptions o_;
+  SteeringFilter* steering_;
+  FrontEndStats* stats_;
+  std::unique_ptr<SonarLocaliser> localiser_;
+  std::unique_ptr<SonarGprModel> model_;
+  std::unique_ptr<KcfTracker> tracker_;
+  PixelBox init_box_;
+  bool started_ = false;
+  std::vector<Measurement> log_;
+};
+
+// Runs the enabled front ends over `run` (FrontEnds over its readings and frames in time order).
 std::vector<Measurement> RunFrontEnds(const Run& run, const std::string& sonar_model,
                                       const FrontEndOptions& options, SteeringFilter* steering,
                                       FrontEndStats* stats);

@@ -69,6 +69,11 @@ void ReflectIntoView(const Scene& scene, Eigen::Vector3d* p, Eigen::Vector3d* v,
 std::string Describe(const Scene& scene, const SimulateOptions& o) {
   std::string d = "simulated by camsonar from scene '" + scene.name + "', seed " +
                   std::to_string(o.seed) + ", " + std::to_string(o.duration_s) + " s";
+  if (o.follow_robot) {
+    d += o.steering && o.mode == SimulationMode::kRendered
+             ? "; the robot followed its own estimate"
+             : "; the robot followed the true position";
+  }
   if (!o.command_line.empty()) d += "; command: " + o.command_line;
   return d;
 }
@@ -142,22 +147,37 @@ SimulationSummary SimulateRendered(const Scene& scene, const SimulateOptions& o,
   size_t next_frame = 0, next_sonar = 0;
   cv::Mat image;
   double last_report = 0;
+  ClosedLoopSteering* const loop = o.follow_robot ? o.steering : nullptr;
+  RobotCommand command;  // held from one sample to the next
+  if (loop) {
+    world.StartClosedLoop();
+    loop->Start(config);
+  }
   for (double t : truth_t) {
+    if (loop) world.AdvanceTo(t, command);
     TruthSample s;
     s.t = t;
     s.position = world.PodInRobot(t);
     renderer.Render(t, &image, &s.box, &s.visible);
-    if (next_frame < frame_t.size() && frame_t[next_frame] == t) {
-      frames.push_back({static_cast<long>(next_frame), t});
-      if (o.write_video) video.write(image);
-      ++next_frame;
-    }
-    if (next_sonar < sonar_t.size() && sonar_t[next_sonar] == t) {
+    const bool is_frame = next_frame < frame_t.size() && frame_t[next_frame] == t;
+    const bool is_sonar = next_sonar < sonar_t.size() && sonar_t[next_sonar] == t;
+    if (is_sonar) {
       const AcousticWorld acoustics = world.AcousticsAt(t);
       readings.push_back(SimulateSonarReading(scene, config.sonar, t, s.position,
                                               world.HeadingInRobot(t), sonar_rng,
                                               {&acoustics, &surroundings_rng}));
       ++next_sonar;
+      if (loop) loop->OnSonar(readings.back());
+    }
+    if (is_frame) {
+      frames.push_back({static_cast<long>(next_frame), t});
+      if (o.write_video) video.write(image);
+      ++next_frame;
+      if (loop) loop->OnFrame(t, image);
+    }
+    if (loop) {
+      const std::optional<Eigen::Vector3d> target = loop->Target(t);
+      command = target ? FollowCommand(scene, *target) : RobotCommand{};
     }
     truth.push_back(s);
     if (o.progress && t - last_report >= 5.0) {

@@ -3,13 +3,36 @@
 // sweep (--sweep). Same scene, seed and options: byte-identical CSV files.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
+#include "io/run.h"
 #include "sim/scene.h"
 
+namespace cv {
+class Mat;
+}
+
 namespace camsonar {
+
+// The robot's own estimate in the simulator's loop: it is shown every frame as rendered and
+// every sonar reading as drawn, in time order, and asked after each where the person is; the
+// robot then follows that position with the scene's controller until the next sample (no
+// answer: the robot stops), as the paper's robot follows its EKF. apps/ implements it with the
+// front ends and the EKF; sim/ knows only this interface.
+class ClosedLoopSteering {
+ public:
+  virtual ~ClosedLoopSteering() = default;
+  // Before the first sample: the run's true configuration (the robot's software is calibrated).
+  virtual void Start(const RunConfig& config) = 0;
+  virtual void OnFrame(double t, const cv::Mat& frame) = 0;
+  virtual void OnSonar(const SonarReading& reading) = 0;
+  // The robot-frame position to steer toward at t.
+  virtual std::optional<Eigen::Vector3d> Target(double t) = 0;
+};
 
 enum class SimulationMode { kRendered, kMeasurementsOnly, kSweep };
 enum class TruthMotion { kScene, kRandomWalk, kConstantVelocity };
@@ -34,6 +57,9 @@ struct SimulateOptions {
   // states.
   double perturb_extrinsics_deg = 0, perturb_extrinsics_m = 0, time_offset_s = 0;
   double noise_scale_camera = 1, noise_scale_sonar = 1;
+  // With follow_robot, rendered runs: steer on this estimate (the closed loop) instead of the
+  // true position (null). Not owned.
+  ClosedLoopSteering* steering = nullptr;
   std::string command_line;  // recorded in run.yaml's description
   std::function<void(double done_s, double total_s)> progress;
 };

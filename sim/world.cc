@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <stdexcept>
 
 namespace camsonar {
 namespace {
@@ -31,8 +33,10 @@ Eigen::Vector3d WorldToRobot(const Pose2& r, const Eigen::Vector3d& p) {
   return Eigen::Vector3d(c * dx + s * dy, -s * dx + c * dy, p.z());
 }
 
+World::~World() = default;
+
 World::World(const Scene& scene, double duration_s, uint64_t seed, bool follow_robot)
-    : scene_(scene), duration_(duration_s), follow_(follow_robot) {
+    : scene_(scene), duration_(duration_s), follow_(follow_robot), seed_(seed) {
   Rng motion(seed, kMotion), height(seed, kHeight), occl(seed, kOcclusion),
       distr(seed, kDistractor), clutter(seed, kClutter);
   PlaceWalls();
@@ -58,90 +62,134 @@ void World::ScheduleHeight(Rng& rng) {
   schedule(scene_.raise_per_min, 0.12, 0.25, 1.5, 3.0);
 }
 
-void World::SimulateMotion(Rng& rng) {
+// The walk and the robot, one kDt step at a time: the state between steps.
+struct World::Motion {
+  explicit Motion(const Rng& r) : rng(r) {}
+  Rng rng;
+  Pose2 robot;
+  Eigen::Vector2d pos = Eigen::Vector2d::Zero(), waypoint = Eigen::Vector2d::Zero();
+  double heading = 0, speed = 0, target_speed = 0, segment_time = 0, phase = 0;
+  size_t k = 0;  // the next sample to store
+};
+
+Eigen::Vector2d World::NewWaypoint(Motion& m) const {
   const Scene& s = scene_;
   const double hfov = std::atan2(s.camera.width / 2.0, s.camera.fx);
+  Rng& rng = m.rng;
+  double bearing = rng.Uniform(-1, 1) * s.max_bearing_deg * M_PI / 180.0;
+  if (rng.Bernoulli(s.leave_view_prob)) {
+    bearing = (rng.Bernoulli(0.5) ? 1 : -1) * (hfov + rng.Uniform(0.1, 0.45));
+  }
+  const double range = rng.Uniform(s.range_min_m + 0.5, s.range_max_m - 0.5);
+  m.target_speed = rng.Uniform(s.speed_min_mps, s.speed_max_mps);
+  m.segment_time = 0;
+  return Eigen::Vector2d(m.robot.x, m.robot.y) + range * Dir(m.robot.yaw + bearing);
+}
+
+// With walls, a waypoint behind one (or within 0.5 m of one) is drawn again (scenes without
+// walls draw exactly as before).
+Eigen::Vector2d World::ReachableWaypoint(Motion& m) const {
+  Eigen::Vector2d w = NewWaypoint(m);
+  for (int tries = 0; tries < 50 && CrossesWall(m.pos, w, 0.5); ++tries) w = NewWaypoint(m);
+  return w;
+}
+
+World::Motion World::StartMotion(Rng& rng) {
+  const Scene& s = scene_;
   const size_t n = static_cast<size_t>(std::ceil((duration_ + 1.0) / kDt)) + 1;
   person_.resize(n);
   robot_.resize(n);
-  Pose2 robot;
-  const double r0 = rng.Uniform(std::max(s.range_min_m + 0.8, 2.5), std::min(4.0, s.range_max_m));
-  const double b0 = rng.Uniform(-0.15, 0.15);
-  Eigen::Vector2d pos = r0 * Dir(b0);
-  double heading = rng.Uniform(-M_PI, M_PI);
-  double speed = rng.Uniform(s.speed_min_mps, s.speed_max_mps);
-  double target_speed = speed, segment_time = 0, phase = 0;
-  auto new_waypoint = [&]() -> Eigen::Vector2d {
-    double bearing = rng.Uniform(-1, 1) * s.max_bearing_deg * M_PI / 180.0;
-    if (rng.Bernoulli(s.leave_view_prob)) {
-      bearing = (rng.Bernoulli(0.5) ? 1 : -1) * (hfov + rng.Uniform(0.1, 0.45));
-    }
-    const double range = rng.Uniform(s.range_min_m + 0.5, s.range_max_m - 0.5);
-    target_speed = rng.Uniform(s.speed_min_mps, s.speed_max_mps);
-    segment_time = 0;
-    return Eigen::Vector2d(robot.x, robot.y) + range * Dir(robot.yaw + bearing);
-  };
-  // With walls, a waypoint behind one (or within 0.5 m of one) is drawn again (scenes without
-  // walls draw exactly as before).
-  auto reachable_waypoint = [&]() -> Eigen::Vector2d {
-    Eigen::Vector2d w = new_waypoint();
-    for (int tries = 0; tries < 50 && CrossesWall(pos, w, 0.5); ++tries) w = new_waypoint();
-    return w;
-  };
-  Eigen::Vector2d waypoint = reachable_waypoint();
-  for (size_t k = 0; k < n; ++k) {
-    const double t = k * kDt;
-    // Store, then step: sample k is the state at t.
-    PersonState& p = person_[k];
-    p.heading = heading;
-    p.speed = speed;
-    p.gait_phase = phase;
-    double z = 0.5 * s.person_height_m - s.sonar_height_m +
-               0.04 * std::sin(2 * M_PI * t / 7.0 + height_phase_);
-    double crouch = 0;
-    for (const HeightEvent& e : height_events_) {
-      if (t >= e.t0 && t <= e.t0 + e.duration) {
-        const double bump = 0.5 * (1 - std::cos(2 * M_PI * (t - e.t0) / e.duration));
-        z += e.amplitude * bump;
-        if (e.amplitude < 0) crouch += e.amplitude * bump;
-      }
-    }
-    p.pod_world = Eigen::Vector3d(pos.x(), pos.y(), z);
-    p.body_scale = Clamp(1.0 + crouch / (0.5 * s.person_height_m), 0.5, 1.0);
-    robot_[k] = robot;
+  Motion m(rng);
+  const double r0 = m.rng.Uniform(std::max(s.range_min_m + 0.8, 2.5), std::min(4.0, s.range_max_m));
+  const double b0 = m.rng.Uniform(-0.15, 0.15);
+  m.pos = r0 * Dir(b0);
+  m.heading = m.rng.Uniform(-M_PI, M_PI);
+  m.speed = m.rng.Uniform(s.speed_min_mps, s.speed_max_mps);
+  m.target_speed = m.speed;
+  m.waypoint = ReachableWaypoint(m);
+  return m;
+}
 
-    // The person steers toward the waypoint with bounded turn rate and acceleration.
-    segment_time += kDt;
-    if ((waypoint - pos).norm() < 0.4 || segment_time > 12.0) waypoint = reachable_waypoint();
-    const Eigen::Vector2d to_wp = waypoint - pos;
-    heading += Clamp(Wrap(std::atan2(to_wp.y(), to_wp.x()) - heading), -1.2 * kDt, 1.2 * kDt);
-    speed += Clamp(target_speed - speed, -0.6 * kDt, 0.6 * kDt);
-    const Eigen::Vector2d before = pos;
-    pos += speed * kDt * Dir(heading);
-    phase += 2 * M_PI * speed * kDt / 1.3;  // a 1.3 m stride
-    // Keep 1.5 - 8 m (by default) from the robot.
-    const Eigen::Vector2d rel = pos - Eigen::Vector2d(robot.x, robot.y);
-    const double r = rel.norm();
-    if (r < s.range_min_m) pos = Eigen::Vector2d(robot.x, robot.y) + rel / r * s.range_min_m;
-    if (r > s.range_max_m) pos = Eigen::Vector2d(robot.x, robot.y) + rel / r * s.range_max_m;
-    if (!s.walls.empty() && CrossesWall(before, pos, 0.25)) {  // a wall: stop, and turn away
-      pos = before;
-      waypoint = reachable_waypoint();
-    }
-
-    if (follow_) {  // the paper's proportional controller on translation and orientation
-      const Eigen::Vector3d local = WorldToRobot(robot, Eigen::Vector3d(pos.x(), pos.y(), 0));
-      const double range = std::hypot(local.x(), local.y());
-      const double bearing = std::atan2(local.y(), local.x());
-      const double v =
-          Clamp(s.follow_k_linear * (range - s.follow_distance_m), 0, s.follow_max_linear_mps);
-      const double w =
-          Clamp(s.follow_k_angular * bearing, -s.follow_max_angular_rps, s.follow_max_angular_rps);
-      robot.x += v * kDt * std::cos(robot.yaw);
-      robot.y += v * kDt * std::sin(robot.yaw);
-      robot.yaw = Wrap(robot.yaw + w * kDt);
+void World::StepMotion(Motion& m, const RobotCommand* command) {
+  const Scene& s = scene_;
+  const size_t k = m.k++;
+  const double t = k * kDt;
+  // Store, then step: sample k is the state at t.
+  PersonState& p = person_[k];
+  p.heading = m.heading;
+  p.speed = m.speed;
+  p.gait_phase = m.phase;
+  double z = 0.5 * s.person_height_m - s.sonar_height_m +
+             0.04 * std::sin(2 * M_PI * t / 7.0 + height_phase_);
+  double crouch = 0;
+  for (const HeightEvent& e : height_events_) {
+    if (t >= e.t0 && t <= e.t0 + e.duration) {
+      const double bump = 0.5 * (1 - std::cos(2 * M_PI * (t - e.t0) / e.duration));
+      z += e.amplitude * bump;
+      if (e.amplitude < 0) crouch += e.amplitude * bump;
     }
   }
+  p.pod_world = Eigen::Vector3d(m.pos.x(), m.pos.y(), z);
+  p.body_scale = Clamp(1.0 + crouch / (0.5 * s.person_height_m), 0.5, 1.0);
+  robot_[k] = m.robot;
+
+  // The person steers toward the waypoint with bounded turn rate and acceleration.
+  m.segment_time += kDt;
+  if ((m.waypoint - m.pos).norm() < 0.4 || m.segment_time > 12.0) m.waypoint = ReachableWaypoint(m);
+  const Eigen::Vector2d to_wp = m.waypoint - m.pos;
+  m.heading += Clamp(Wrap(std::atan2(to_wp.y(), to_wp.x()) - m.heading), -1.2 * kDt, 1.2 * kDt);
+  m.speed += Clamp(m.target_speed - m.speed, -0.6 * kDt, 0.6 * kDt);
+  const Eigen::Vector2d before = m.pos;
+  m.pos += m.speed * kDt * Dir(m.heading);
+  m.phase += 2 * M_PI * m.speed * kDt / 1.3;  // a 1.3 m stride
+  // Keep 1.5 - 8 m (by default) from the robot.
+  const Pose2& robot = m.robot;
+  const Eigen::Vector2d rel = m.pos - Eigen::Vector2d(robot.x, robot.y);
+  const double r = rel.norm();
+  if (r < s.range_min_m) m.pos = Eigen::Vector2d(robot.x, robot.y) + rel / r * s.range_min_m;
+  if (r > s.range_max_m) m.pos = Eigen::Vector2d(robot.x, robot.y) + rel / r * s.range_max_m;
+  if (!s.walls.empty() && CrossesWall(before, m.pos, 0.25)) {  // a wall: stop, and turn away
+    m.pos = before;
+    m.waypoint = ReachableWaypoint(m);
+  }
+
+  double v = 0, w = 0;
+  if (command) {
+    v = command->v;
+    w = command->w;
+  } else if (follow_) {  // the paper's proportional controller, on the true position
+    const RobotCommand c =
+        FollowCommand(scene_, WorldToRobot(m.robot, Eigen::Vector3d(m.pos.x(), m.pos.y(), 0)));
+    v = c.v;
+    w = c.w;
+  }
+  m.robot.x += v * kDt * std::cos(m.robot.yaw);
+  m.robot.y += v * kDt * std::sin(m.robot.yaw);
+  m.robot.yaw = Wrap(m.robot.yaw + w * kDt);
+}
+
+void World::SimulateMotion(Rng& rng) {
+  Motion m = StartMotion(rng);
+  while (m.k < person_.size()) StepMotion(m, nullptr);
+}
+
+void World::StartClosedLoop() {
+  Rng rng(seed_, kMotion);
+  closed_loop_ = std::make_unique<Motion>(StartMotion(rng));
+}
+
+void World::AdvanceTo(double t, const RobotCommand& command) {
+  if (!closed_loop_) throw std::logic_error("World::AdvanceTo before StartClosedLoop");
+  // Person(t) interpolates samples i and i + 1, i = floor(t / kDt).
+  const size_t need = std::min(person_.size(), static_cast<size_t>(std::floor(t / kDt)) + 2);
+  while (closed_loop_->k < need) StepMotion(*closed_loop_, &command);
+}
+
+RobotCommand FollowCommand(const Scene& s, const Eigen::Vector3d& target_robot) {
+  const double range = std::hypot(target_robot.x(), target_robot.y());
+  const double bearing = std::atan2(target_robot.y(), target_robot.x());
+  return {Clamp(s.follow_k_linear * (range - s.follow_distance_m), 0, s.follow_max_linear_mps),
+          Clamp(s.follow_k_angular * bearing, -s.follow_max_angular_rps, s.follow_max_angular_rps)};
 }
 
 size_t World::Index(double t, double* frac) const {

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "sim/acoustics.h"
@@ -58,9 +59,30 @@ struct OcclusionEvent {
   bool partial = false;
 };
 
+// What the robot is told to do: forward speed (m/s) and turn rate (rad/s).
+struct RobotCommand {
+  double v = 0, w = 0;
+};
+
+// The paper's proportional following controller toward a robot-frame position, with the
+// scene's gains, distance and limits.
+RobotCommand FollowCommand(const Scene& scene, const Eigen::Vector3d& target_robot);
+
 class World {
  public:
+  // The whole run is planned at construction, the robot (when following) steered on the true
+  // position; the occluders and passers-by are placed on that plan.
   World(const Scene& scene, double duration_s, uint64_t seed, bool follow_robot);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // The closed loop: the walk and the robot's motion simulated again from the start, the robot
+  // now driven by AdvanceTo's commands (what the robot's own estimate makes it do). Person(t)
+  // and Robot(t) then hold up to the time last advanced to; the scripted occluders keep to the
+  // line between the robot and the person wherever the robot goes.
+  void StartClosedLoop();
+  void AdvanceTo(double t, const RobotCommand& command);
 
   PersonState Person(double t) const;
   Pose2 Robot(double t) const;
@@ -83,6 +105,11 @@ class World {
   double duration() const { return duration_; }
 
  private:
+  struct Motion;
+  Motion StartMotion(Rng& rng);
+  void StepMotion(Motion& m, const RobotCommand* command);
+  Eigen::Vector2d NewWaypoint(Motion& m) const;
+  Eigen::Vector2d ReachableWaypoint(Motion& m) const;
   void SimulateMotion(Rng& rng);
   void ScheduleHeight(Rng& rng);
   void PlaceOcclusions(Rng& rng);
@@ -95,6 +122,8 @@ class World {
   const Scene& scene_;
   double duration_;
   bool follow_;
+  uint64_t seed_;
+  std::unique_ptr<Motion> closed_loop_;
   static constexpr double kDt = 0.01;
   std::vector<PersonState> person_;  // every kDt
   std::vector<Pose2> robot_;

@@ -72,7 +72,17 @@ TEST(Cli, FailedSimulationLeavesNothingBehind) {
   EXPECT_NE(r.output.find("no-such-scene.yaml"), std::string::npos);
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
   EXPECT_EQ(RunCli("simulate --robot=fly --out=" + dir.File("out")).status, 2);
+  EXPECT_EQ(RunCli("simulate --robot=follow --steer=hope --out=" + dir.File("out")).status, 2);
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+  // A scene with a typo'd field: file, line and field, exit 2.
+  testing::WriteText(dir.File("typo.yaml"), "%YAML:1.0\n---\nname: x\nsonar:\n  floor_echos: 1\n");
+  const Result typo =
+      RunCli("simulate --scene=" + dir.File("typo.yaml") + " --out=" + dir.File("o"));
+  EXPECT_EQ(typo.status, 2) << typo.output;
+  EXPECT_NE(typo.output.find("typo.yaml:5: field 'sonar.floor_echos': unknown field"),
+            std::string::npos)
+      << typo.output;
+  std::filesystem::remove(dir.File("typo.yaml"));
   // A section that is not a mapping is named, not an OpenCV assertion.
   testing::WriteText(dir.File("scene.yaml"), "%YAML:1.0\nname: \"x\"\nperson: 7\n");
   const Result bad =
@@ -80,6 +90,28 @@ TEST(Cli, FailedSimulationLeavesNothingBehind) {
   EXPECT_EQ(bad.status, 2) << bad.output;
   EXPECT_NE(bad.output.find("field 'person': must be a mapping"), std::string::npos) << bad.output;
   EXPECT_FALSE(std::filesystem::exists(dir.File("o")));
+}
+
+// A following robot steers on its own estimate by default: the front ends and the EKF run in the
+// simulator's loop, and the run it writes is an ordinary run.
+TEST(Cli, FollowingRobotSteersOnItsEstimate) {
+  TempDir dir;
+  const Result r =
+      RunCli("simulate --scene=indoor-hard --robot=follow --duration_s=3 --seed=3 --out=" +
+             dir.File("run"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("closed loop: the robot steered on its estimate"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(RunCli("info --run=" + dir.File("run")).status, 0);
+  const Result truth = RunCli(
+      "simulate --scene=indoor-hard --robot=follow --steer=truth "
+      "--duration_s=3 --seed=3 --out=" +
+      dir.File("truth"));
+  ASSERT_EQ(truth.status, 0) << truth.output;
+  EXPECT_EQ(truth.output.find("closed loop"), std::string::npos) << truth.output;
+  // The same frames are drawn until the two robots' paths part: the same scene, another path.
+  EXPECT_NE(testing::ReadText(dir.File("run/truth.csv")),
+            testing::ReadText(dir.File("truth/truth.csv")));
 }
 
 TEST(Cli, TrainAndEvaluateSonar) {

@@ -4,6 +4,8 @@
 #include <functional>
 #include <map>
 #include <opencv2/videoio.hpp>
+#include <optional>
+#include <sstream>
 
 #include "io/input_error.h"
 #include "io/run.h"
@@ -47,6 +49,91 @@ TEST(Simulator, SameSeedGivesByteIdenticalCsv) {
   Simulate(scene, o, dir.File("m2"));
   EXPECT_EQ(ReadText(dir.File("m1/measurements.csv")), ReadText(dir.File("m2/measurements.csv")));
   EXPECT_EQ(ReadText(dir.File("m1/truth.csv")), ReadText(dir.File("m2/truth.csv")));
+}
+
+// A stand-in for the robot's estimate: records what the loop shows it and answers with a fixed
+// target (or none).
+class ScriptedSteering : public ClosedLoopSteering {
+ public:
+  explicit ScriptedSteering(std::optional<Eigen::Vector3d> target) : target_(target) {}
+  void Start(const RunConfig& c) override { started_ = c.camera.width > 0; }
+  void OnFrame(double t, const cv::Mat& frame) override {
+    EXPECT_GE(t, last_t_);
+    EXPECT_FALSE(frame.empty());
+    last_t_ = t;
+    ++frames_;
+  }
+  void OnSonar(const SonarReading& r) override {
+    EXPECT_GE(r.t, last_t_);
+    last_t_ = r.t;
+    ++readings_;
+  }
+  std::optional<Eigen::Vector3d> Target(double) override { return target_; }
+  std::optional<Eigen::Vector3d> target_;
+  bool started_ = false;
+  int frames_ = 0, readings_ = 0;
+  double last_t_ = -1;
+};
+
+std::vector<std::vector<double>> TruthColumns(const std::string& path) {
+  std::vector<std::vector<double>> rows;
+  std::istringstream in(ReadText(path));
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream ss(line);
+    std::string cell;
+    for (int k = 0; k < 4 && std::getline(ss, cell, ','); ++k) row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(Simulator, TheFollowingRobotSteersOnWhatItsEstimateSays) {
+  Scene scene = SceneNamed("indoor");
+  scene.clutter_props = 2;
+  TempDir dir;
+  SimulateOptions o;
+  o.duration_s = 2.5;
+  o.seed = 4;
+  o.write_video = false;
+  Simulate(scene, o, dir.File("static"));
+  // An estimate that never comes: the following robot stays where it is, and the person's walk
+  // (relative to the robot) is the static robot's.
+  o.follow_robot = true;
+  ScriptedSteering none(std::nullopt);
+  o.steering = &none;
+  const SimulationSummary s = Simulate(scene, o, dir.File("stopped"));
+  EXPECT_TRUE(none.started_);
+  EXPECT_EQ(none.frames_, s.frames);
+  EXPECT_EQ(none.readings_, s.sonar_readings);
+  EXPECT_EQ(TruthColumns(dir.File("static/truth.csv")),
+            TruthColumns(dir.File("stopped/truth.csv")));
+  // One that says the person is 6 m straight ahead: the robot drives forward at the
+  // controller's speed, and the person, walking as before in the world (until a new waypoint,
+  // drawn around the moved robot), comes nearer.
+  ScriptedSteering ahead(Eigen::Vector3d(6, 0, 0));
+  o.steering = &ahead;
+  Simulate(scene, o, dir.File("ahead"));
+  const auto a = TruthColumns(dir.File("stopped/truth.csv")),
+             b = TruthColumns(dir.File("ahead/truth.csv"));
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 10u);
+  const double v = std::min(scene.follow_k_linear * 3.0, scene.follow_max_linear_mps);
+  for (size_t i = 0; i < a.size(); i += a.size() / 10) {
+    const double t = a[i][0];
+    if (t < 0.5) continue;
+    // While nothing pushes the person (the robot stays 1.5 m off), the range falls by v t.
+    if (b[i][1] > scene.range_min_m + 0.2) {
+      EXPECT_NEAR(a[i][1] - b[i][1], v * t, 0.05 + 0.02 * t) << t;
+    }
+    EXPECT_NEAR(a[i][2], b[i][2], 0.05 + 0.02 * t) << t;  // no turning
+  }
+  // The true position, steered on by the plan (no steering given), is another run again.
+  o.steering = nullptr;
+  Simulate(scene, o, dir.File("truth"));
+  EXPECT_NE(ReadText(dir.File("truth/truth.csv")), ReadText(dir.File("stopped/truth.csv")));
 }
 
 TEST(Simulator, BothScenesWriteRunsTheReaderRoundTrips) {
