@@ -152,6 +152,15 @@ Renderer::Renderer(const Scene& scene, const World& world, const CameraModel& ca
     noise_pos_.push_back(pos);
     noise_neg_.push_back(neg);
   }
+  if (scene_.sensor_model) {
+    cv::RNG unit_rng(static_cast<uint64_t>(seed) * 104729u + 29u);
+    for (int i = 0; i < 8; ++i) {
+      cv::Mat n(camera_.height, camera_.width, CV_32FC3);
+      unit_rng.fill(n, cv::RNG::NORMAL, 0.0, 1.0);
+      unit_noise_.push_back(n);
+    }
+    exposure_ = std::clamp(1.0 / scene_.base_light, 1.0, scene_.max_gain);  // settled at start
+  }
   if (scene_.light_events_per_min > 0) {
     for (double t = 2.0 + build.Exponential(scene_.light_events_per_min / 60.0);
          t < world.duration(); t += build.Exponential(scene_.light_events_per_min / 60.0)) {
@@ -505,12 +514,43 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
   const int len = static_cast<int>(std::abs(yaw_rate) * camera_.fx * scene_.blur_exposure_s);
   if (len >= 2) cv::blur(*bgr, *bgr, cv::Size(len, 1));
 
+  if (scene_.sensor_model) {
+    ApplySensor(t, bgr);
+    return;
+  }
   bgr->convertTo(*bgr, -1, LightGain(t), 0);
   if (scene_.noise_sigma > 0) {
     const int i = rng_.Integer(0, static_cast<int>(noise_pos_.size()) - 1);
     cv::add(*bgr, noise_pos_[i], *bgr);
     cv::subtract(*bgr, noise_neg_[i], *bgr);
   }
+}
+
+void Renderer::ApplySensor(double t, cv::Mat* bgr) {
+  const double light = scene_.base_light * LightGain(t);
+  // Auto-exposure: the gain that would restore full brightness, approached with a lag.
+  const double wanted = std::clamp(1.0 / light, 1.0, scene_.max_gain);
+  if (exposure_t_ >= 0 && t > exposure_t_) {
+    const double a = scene_.auto_exposure_lag_s > 0
+                         ? 1 - std::exp(-(t - exposure_t_) / scene_.auto_exposure_lag_s)
+                         : 1.0;
+    exposure_ += a * (wanted - exposure_);
+  }
+  exposure_t_ = t;
+  cv::Mat signal;
+  bgr->convertTo(signal, CV_32FC3, light);  // what reaches the sensor, in full-light grey levels
+  // Noise before the gain: read noise and shot noise, sigma^2 = read^2 + shot^2 signal / 255.
+  // (One channel over all three colours: a scalar added to a 3-channel matrix would reach only
+  // the first.)
+  cv::Mat sigma;
+  cv::max(signal.reshape(1), 0.0, sigma);
+  sigma.convertTo(sigma, CV_32F, scene_.shot_noise * scene_.shot_noise / 255.0,
+                  scene_.read_noise * scene_.read_noise);
+  cv::sqrt(sigma, sigma);
+  sigma = sigma.reshape(3);
+  const int i = rng_.Integer(0, static_cast<int>(unit_noise_.size()) - 1);
+  cv::Mat noisy = signal + sigma.mul(unit_noise_[i]);
+  noisy.convertTo(*bgr, CV_8UC3, exposure_);
 }
 
 }  // namespace camsonar

@@ -16,7 +16,8 @@ class Renderer {
 
   // Draws the frame at time t into `bgr` (CV_8UC3, camera size). `box` is the target's full
   // extent (NaN fields when it cannot be projected); `visible` the fraction of its silhouette
-  // that lies inside the image and in front of every other object.
+  // that lies inside the image and in front of every other object. Called in time order (the
+  // auto-exposure keeps state).
   void Render(double t, cv::Mat* bgr, PixelBox* box, double* visible);
 
  private:
@@ -36,6 +37,9 @@ class Renderer {
   // bearing and height.
   cv::Mat floor_x_, floor_y_, floor_dist_, far_bearing_, far_row_;
   std::vector<cv::Mat> noise_pos_, noise_neg_;
+  std::vector<cv::Mat> unit_noise_;  // the sensor model's N(0, 1) patterns
+  double exposure_ = 1.0, exposure_t_ = -1.0;
+  void ApplySensor(double t, cv::Mat* bgr);
   struct LightEvent {
     double t0, duration, gain;
   };

@@ -198,6 +198,13 @@ Scene LoadScene(const std::string& path) {
   r.Number("hardness", "light_events_per_min", 0, 30, &s.light_events_per_min);
   r.Number("hardness", "noise_sigma", 0, 50, &s.noise_sigma);
   r.Number("hardness", "blur_exposure_s", 0, 0.1, &s.blur_exposure_s);
+  r.Flag("camera_sensor", "enabled", &s.sensor_model);
+  r.Number("camera_sensor", "base_light", 0.05, 4, &s.base_light);
+  r.Number("camera_sensor", "auto_exposure_lag_s", 0, 10, &s.auto_exposure_lag_s);
+  r.Number("camera_sensor", "max_gain", 1, 64, &s.max_gain);
+  r.Number("camera_sensor", "read_noise", 0, 50, &s.read_noise);
+  r.Number("camera_sensor", "shot_noise", 0, 50, &s.shot_noise);
+  r.Integer("camera_sensor", "jpeg_quality", 10, 100, &s.jpeg_quality);
 
   r.Number("measurements", "camera_sigma_px", 0.01, 100, &s.measurement_camera_sigma_px);
   r.Number("measurements", "sonar_sigma_m", 1e-4, 5, &s.measurement_sonar_sigma_m);

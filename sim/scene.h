@@ -89,6 +89,19 @@ struct Scene {
   double noise_sigma = 4.0;           // grey levels
   double blur_exposure_s = 0.015;     // motion blur length = image speed x exposure
 
+  // The camera as a sensor (the camera_sensor section; off unless given): light reaching it is
+  // base_light x the variation above; auto-exposure gain follows 1 / light with a first-order
+  // lag (auto_exposure_lag_s), within [1, max_gain], so a dimmer scene comes out as bright but
+  // noisier; noise, before the gain, is read noise plus shot noise growing with the signal
+  // (shot_noise grey levels at full scale). Replaces noise_sigma and the plain light gain.
+  bool sensor_model = false;
+  double base_light = 1.0;
+  double auto_exposure_lag_s = 0.5;
+  double max_gain = 8.0;
+  double read_noise = 2.0;
+  double shot_noise = 4.0;
+  int jpeg_quality = 90;  // frames.avi's MJPG quality: the codec's artifacts
+
   // --measurements_only.
   double measurement_camera_sigma_px = 3.0;
   double measurement_sonar_sigma_m = 0.05;

@@ -136,7 +136,7 @@ SimulationSummary SimulateRendered(const Scene& scene, const SimulateOptions& o,
     const std::string path = out.File(config.video_file);
     video.open(path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
                scene.camera_rate_hz, cv::Size(config.camera.width, config.camera.height),
-               {cv::VIDEOWRITER_PROP_QUALITY, 90});
+               {cv::VIDEOWRITER_PROP_QUALITY, scene.jpeg_quality});
     if (!video.isOpened()) throw InputError(path, 0, "cannot create the MJPG video");
   }
 

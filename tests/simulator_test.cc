@@ -9,6 +9,7 @@
 
 #include "io/input_error.h"
 #include "io/run.h"
+#include "sim/render.h"
 #include "sim/simulate.h"
 #include "sim/sonar_sim.h"
 #include "sim/world.h"
@@ -530,6 +531,50 @@ TEST(SceneFile, BadScenesAreRejectedWithTheFieldNamed) {
   EXPECT_EQ(LoadScene(dir.File("d.yaml")).name, "minimal");  // everything else has defaults
 }
 
+// The camera as a sensor: in a dimmer scene auto-exposure restores the brightness and the noise
+// grows (read noise amplified by the gain, shot noise by its square root).
+TEST(CameraSensor, DimLightComesOutAsBrightButNoisier) {
+  Scene scene = SceneNamed("indoor");
+  scene.clutter_props = 0;
+  scene.distractors_per_min = scene.occlusions_per_min = 0;
+  scene.light_variation = scene.light_events_per_min = 0;
+  scene.blur_exposure_s = 0;
+  scene.sensor_model = true;
+  scene.read_noise = 2;
+  scene.shot_noise = 4;
+  auto measure = [&](double base_light, double* mean, double* noise) {
+    scene.base_light = base_light;
+    const World world(scene, 5, 2, false);
+    const RunConfig c = RunConfigForScene(scene, world.PodInRobot(0));
+    Renderer renderer(scene, world, c.camera, 2);
+    std::vector<cv::Mat> frames(4);
+    PixelBox box;
+    double visible;
+    for (cv::Mat& f : frames) renderer.Render(1.0, &f, &box, &visible);  // the same instant
+    *mean = cv::mean(frames[0])[0];
+    *noise = 0;  // the noise's sd from the most different pair (their patterns differ)
+    for (size_t a = 0; a < frames.size(); ++a)
+      for (size_t b = a + 1; b < frames.size(); ++b) {
+        cv::Mat d;
+        cv::subtract(frames[a], frames[b], d, cv::noArray(), CV_32F);
+        cv::Scalar m, sd;
+        cv::meanStdDev(d.reshape(1), m, sd);
+        *noise = std::max(*noise, sd[0] / std::sqrt(2.0));
+      }
+  };
+  double bright_mean, bright_noise, dim_mean, dim_noise;
+  measure(1.0, &bright_mean, &bright_noise);
+  measure(0.25, &dim_mean, &dim_noise);
+  EXPECT_NEAR(dim_mean, bright_mean, 0.03 * bright_mean);
+  // At gain 1 the noise is sqrt(2^2 + 4^2 x/255) for a pixel of x grey levels, 2-4.5; at gain 4
+  // the sensor sees x/4: 4 sqrt(2^2 + 4^2 x/(4 255)), 8-11.3 (less where pixels saturate).
+  EXPECT_GT(bright_noise, 1.5);
+  EXPECT_LT(bright_noise, 4.5);
+  EXPECT_GT(dim_noise, 1.8 * bright_noise);
+  EXPECT_GT(dim_noise, 7.0);
+  EXPECT_LT(dim_noise, 11.3);
+}
+
 TEST(SceneFile, NewFieldsAreValidatedWithFileAndLine) {
   TempDir dir;
   auto expect_bad = [&](const std::string& body, const std::string& field, int line) {
@@ -555,6 +600,8 @@ TEST(SceneFile, NewFieldsAreValidatedWithFileAndLine) {
   expect_bad("sonar:\n  floor_echoes: 1\n", "sonar.floor_echoes': unknown field", 5);  // a typo
   expect_bad("wals: [0, 1, 2, 1]\n", "wals': unknown field", 4);
   expect_bad("person:\n  height_m: 1.8\nsonar: 3\n", "sonar", 6);
+  expect_bad("camera_sensor:\n  enabled: 1\n  max_gain: 0.5\n", "camera_sensor.max_gain", 6);
+  expect_bad("camera_sensor:\n  jpeg_quality: 95.5\n", "whole number", 5);
   // Every shipped scene reads.
   for (const char* name : {"indoor", "outdoor", "indoor-hard", "outdoor-hard"})
     EXPECT_NO_THROW(SceneNamed(name)) << name;

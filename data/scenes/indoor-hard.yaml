@@ -62,6 +62,15 @@ hardness:
   light_events_per_min: 3.0
   noise_sigma: 7.0
   blur_exposure_s: 0.03
+# The camera as a sensor (docs/scenes.md): noise_sigma above is not used.
+camera_sensor:
+  enabled: 1
+  base_light: 0.4
+  auto_exposure_lag_s: 0.6
+  max_gain: 8.0
+  read_noise: 3.0
+  shot_noise: 6.0
+  jpeg_quality: 60
 measurements:
   camera_sigma_px: 3.0
   sonar_sigma_m: 0.05

@@ -62,6 +62,15 @@ hardness:
   light_events_per_min: 4.0
   noise_sigma: 8.0
   blur_exposure_s: 0.03
+# The camera as a sensor (docs/scenes.md): noise_sigma above is not used.
+camera_sensor:
+  enabled: 1
+  base_light: 0.8
+  auto_exposure_lag_s: 0.4
+  max_gain: 8.0
+  read_noise: 2.0
+  shot_noise: 5.0
+  jpeg_quality: 60
 measurements:
   camera_sigma_px: 3.0
   sonar_sigma_m: 0.05
