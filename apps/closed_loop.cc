@@ -35,15 +35,16 @@ void EstimateSteering::OnSonar(const SonarReading& reading) {
     filter_->Add(front_ends_->log().back());
 }
 
-std::optional<Eigen::Vector3d> EstimateSteering::Target(double t) {
+std::optional<ClosedLoopSteering::Target> EstimateSteering::TargetAt(double t) {
   Eigen::Vector3d x;
   Eigen::Matrix3d P;
-  if (!filter_->Predict(t, &x, &P) || !x.allFinite() ||
-      std::sqrt(P(0, 0) + P(1, 1)) > max_sigma_m_) {
+  if (!filter_->Predict(t, &x, &P) || !x.allFinite()) {
     ++stopped_;
     return std::nullopt;
   }
-  return x;
+  const bool confident = std::sqrt(P(0, 0) + P(1, 1)) <= max_sigma_m_;
+  stopped_ += !confident;
+  return Target{x, confident};
 }
 
 }  // namespace camsonar

@@ -16,14 +16,14 @@ namespace camsonar {
 
 class EstimateSteering : public ClosedLoopSteering {
  public:
-  // `max_sigma_m`: the robot stops while the estimate's horizontal standard deviation exceeds
-  // it (a lost track), rather than drive on toward a stale position.
+  // `max_sigma_m`: while the estimate's horizontal standard deviation exceeds it (a lost track)
+  // the robot stops driving toward a stale position and only turns to face it.
   EstimateSteering(PipelineOptions options, std::string sonar_model, double max_sigma_m = 1.0);
   ~EstimateSteering() override;
   void Start(const RunConfig& config) override;
   void OnFrame(double t, const cv::Mat& frame) override;
   void OnSonar(const SonarReading& reading) override;
-  std::optional<Eigen::Vector3d> Target(double t) override;
+  std::optional<Target> TargetAt(double t) override;
   long stopped_samples() const { return stopped_; }
   const FrontEndStats& stats() const { return stats_; }
 

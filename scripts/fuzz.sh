@@ -32,7 +32,7 @@ seed() {  # reader -> seed files
     truth_csv) echo "$SEEDS/run/truth.csv" ;;
     sweep_csv) echo "$SEEDS/sweep/sweep.csv" ;;
     measurement_log) echo "$SEEDS/m/measurements.csv" ;;
-    scene) echo "data/scenes/indoor.yaml data/scenes/outdoor.yaml" ;;
+    scene) echo "data/scenes/indoor.yaml data/scenes/outdoor.yaml data/scenes/indoor-hard.yaml data/scenes/outdoor-hard.yaml" ;;
     sonar_model) echo "data/sonar/default_model.yaml" ;;
     tracker_options)
       printf '%%YAML:1.0\ncell: 4\npadding: 1.0\ncolor_names_reduction: "pca_init"\npeople_detector: 1\n' \

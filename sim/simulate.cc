@@ -176,8 +176,9 @@ SimulationSummary SimulateRendered(const Scene& scene, const SimulateOptions& o,
       if (loop) loop->OnFrame(t, image);
     }
     if (loop) {
-      const std::optional<Eigen::Vector3d> target = loop->Target(t);
-      command = target ? FollowCommand(scene, *target) : RobotCommand{};
+      const std::optional<ClosedLoopSteering::Target> target = loop->TargetAt(t);
+      command = target ? FollowCommand(scene, target->position) : RobotCommand{};
+      if (target && !target->confident) command.v = 0;  // turn to face it, do not drive
     }
     truth.push_back(s);
     if (o.progress && t - last_report >= 5.0) {

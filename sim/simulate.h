@@ -20,8 +20,8 @@ namespace camsonar {
 
 // The robot's own estimate in the simulator's loop: it is shown every frame as rendered and
 // every sonar reading as drawn, in time order, and asked after each where the person is; the
-// robot then follows that position with the scene's controller until the next sample (no
-// answer: the robot stops), as the paper's robot follows its EKF. apps/ implements it with the
+// robot then follows that position with the scene's controller until the next sample, as the
+// paper's robot follows its EKF. apps/ implements it with the
 // front ends and the EKF; sim/ knows only this interface.
 class ClosedLoopSteering {
  public:
@@ -30,8 +30,13 @@ class ClosedLoopSteering {
   virtual void Start(const RunConfig& config) = 0;
   virtual void OnFrame(double t, const cv::Mat& frame) = 0;
   virtual void OnSonar(const SonarReading& reading) = 0;
-  // The robot-frame position to steer toward at t.
-  virtual std::optional<Eigen::Vector3d> Target(double t) = 0;
+  // The robot-frame position to steer toward at t. When it is not `confident` (a lost track)
+  // the robot does not drive toward it but still turns to face it; with no answer it stops.
+  struct Target {
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();
+    bool confident = true;
+  };
+  virtual std::optional<Target> TargetAt(double t) = 0;
 };
 
 enum class SimulationMode { kRendered, kMeasurementsOnly, kSweep };

@@ -56,7 +56,7 @@ TEST(Simulator, SameSeedGivesByteIdenticalCsv) {
 // target (or none).
 class ScriptedSteering : public ClosedLoopSteering {
  public:
-  explicit ScriptedSteering(std::optional<Eigen::Vector3d> target) : target_(target) {}
+  explicit ScriptedSteering(std::optional<Target> target) : target_(target) {}
   void Start(const RunConfig& c) override { started_ = c.camera.width > 0; }
   void OnFrame(double t, const cv::Mat& frame) override {
     EXPECT_GE(t, last_t_);
@@ -69,8 +69,8 @@ class ScriptedSteering : public ClosedLoopSteering {
     last_t_ = r.t;
     ++readings_;
   }
-  std::optional<Eigen::Vector3d> Target(double) override { return target_; }
-  std::optional<Eigen::Vector3d> target_;
+  std::optional<Target> TargetAt(double) override { return target_; }
+  std::optional<Target> target_;
   bool started_ = false;
   int frames_ = 0, readings_ = 0;
   double last_t_ = -1;
@@ -114,7 +114,7 @@ TEST(Simulator, TheFollowingRobotSteersOnWhatItsEstimateSays) {
   // One that says the person is 6 m straight ahead: the robot drives forward at the
   // controller's speed, and the person, walking as before in the world (until a new waypoint,
   // drawn around the moved robot), comes nearer.
-  ScriptedSteering ahead(Eigen::Vector3d(6, 0, 0));
+  ScriptedSteering ahead(ClosedLoopSteering::Target{Eigen::Vector3d(6, 0, 0), true});
   o.steering = &ahead;
   Simulate(scene, o, dir.File("ahead"));
   const auto a = TruthColumns(dir.File("stopped/truth.csv")),
@@ -131,6 +131,16 @@ TEST(Simulator, TheFollowingRobotSteersOnWhatItsEstimateSays) {
     }
     EXPECT_NEAR(a[i][2], b[i][2], 0.05 + 0.02 * t) << t;  // no turning
   }
+  // Not confident of a target off to the left: the robot turns toward it without driving, so
+  // the person (ahead, at first) swings right in its frame while the range holds.
+  ScriptedSteering unsure(ClosedLoopSteering::Target{Eigen::Vector3d(2, 2, 0), false});
+  o.steering = &unsure;
+  Simulate(scene, o, dir.File("unsure"));
+  const auto c = TruthColumns(dir.File("unsure/truth.csv"));
+  ASSERT_EQ(c.size(), a.size());
+  const size_t late = c.size() * 3 / 4;
+  EXPECT_NEAR(std::hypot(c[late][1], c[late][2]), std::hypot(a[late][1], a[late][2]), 0.05);
+  EXPECT_LT(c[late][2], a[late][2] - 0.5);
   // The true position, steered on by the plan (no steering given), is another run again.
   o.steering = nullptr;
   Simulate(scene, o, dir.File("truth"));
