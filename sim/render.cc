@@ -152,6 +152,16 @@ Renderer::Renderer(const Scene& scene, const World& world, const CameraModel& ca
     noise_pos_.push_back(pos);
     noise_neg_.push_back(neg);
   }
+  if (scene_.shake_pitch_deg > 0 || scene_.shake_roll_deg > 0) {
+    Rng shake(seed, 22);
+    constexpr int kWaves = 4;  // variance kWaves a^2 / 2 = sd^2
+    for (auto [sd_deg, waves] : {std::pair{scene_.shake_pitch_deg, &shake_pitch_},
+                                 std::pair{scene_.shake_roll_deg, &shake_roll_}}) {
+      const double a = sd_deg * M_PI / 180.0 * std::sqrt(2.0 / kWaves);
+      for (int k = 0; k < kWaves; ++k)
+        waves->push_back({a, shake.Uniform(0.3, scene_.shake_hz), shake.Uniform(0, 2 * M_PI)});
+    }
+  }
   if (scene_.sensor_model) {
     cv::RNG unit_rng(static_cast<uint64_t>(seed) * 104729u + 29u);
     for (int i = 0; i < 8; ++i) {
@@ -491,10 +501,10 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
       if (total > 0) *visible = std::min(1.0, cv::countNonZero(label) / static_cast<double>(total));
     }
     // Motion blur of the walking target.
-    const PersonState later = world_.Person(t + 0.02);
+    const PersonState later = world_.Person(t + World::kLookAheadS);
     const Eigen::Vector3d pa = to_cam(me.pod_world), pb = to_cam(later.pod_world);
     if (pa.z() > 0.3 && pb.z() > 0.3) {
-      const double speed_px = std::abs(pix(pb).x - pix(pa).x) / 0.02;
+      const double speed_px = std::abs(pix(pb).x - pix(pa).x) / World::kLookAheadS;
       const int len = static_cast<int>(speed_px * scene_.blur_exposure_s);
       const cv::Rect roi =
           cv::Rect(static_cast<int>(box->u - half), static_cast<int>(f.feet.y - box->h),
@@ -507,10 +517,12 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
     }
   }
 
+  Shake(t, bgr, box);
+
   // Camera rotation blurs the whole frame.
-  const Pose2 next = world_.Robot(t + 0.02);
+  const Pose2 next = world_.Robot(t + World::kLookAheadS);
   const double yaw_rate =
-      std::atan2(std::sin(next.yaw - robot.yaw), std::cos(next.yaw - robot.yaw)) / 0.02;
+      std::atan2(std::sin(next.yaw - robot.yaw), std::cos(next.yaw - robot.yaw)) / World::kLookAheadS;
   const int len = static_cast<int>(std::abs(yaw_rate) * camera_.fx * scene_.blur_exposure_s);
   if (len >= 2) cv::blur(*bgr, *bgr, cv::Size(len, 1));
 
@@ -551,6 +563,28 @@ void Renderer::ApplySensor(double t, cv::Mat* bgr) {
   const int i = rng_.Integer(0, static_cast<int>(unit_noise_.size()) - 1);
   cv::Mat noisy = signal + sigma.mul(unit_noise_[i]);
   noisy.convertTo(*bgr, CV_8UC3, exposure_);
+}
+
+void Renderer::Shake(double t, cv::Mat* bgr, PixelBox* box) const {
+  if (shake_pitch_.empty()) return;
+  auto angle = [t](const std::vector<Wave>& waves) {
+    double a = 0;
+    for (const Wave& w : waves) a += w.amplitude * std::sin(2 * M_PI * w.hz * t + w.phase);
+    return a;
+  };
+  // Small angles: pitching the camera down by p moves the image up by fy tan(p); rolling it by
+  // r turns the image by -r about the principal point.
+  const double pitch = angle(shake_pitch_), roll = angle(shake_roll_);
+  cv::Mat m = cv::getRotationMatrix2D(
+      cv::Point2f(static_cast<float>(camera_.cx), static_cast<float>(camera_.cy)),
+      -roll * 180.0 / M_PI, 1.0);
+  m.at<double>(1, 2) -= camera_.fy * std::tan(pitch);
+  cv::warpAffine(*bgr, *bgr, m, bgr->size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  if (std::isfinite(box->u)) {
+    const double u = box->u, v = box->v;
+    box->u = m.at<double>(0, 0) * u + m.at<double>(0, 1) * v + m.at<double>(0, 2);
+    box->v = m.at<double>(1, 0) * u + m.at<double>(1, 1) * v + m.at<double>(1, 2);
+  }
 }
 
 }  // namespace camsonar

@@ -38,6 +38,12 @@ class Renderer {
   cv::Mat floor_x_, floor_y_, floor_dist_, far_bearing_, far_row_;
   std::vector<cv::Mat> noise_pos_, noise_neg_;
   std::vector<cv::Mat> unit_noise_;  // the sensor model's N(0, 1) patterns
+  // Camera shake: pitch and roll (radians) at time t, each a sum of sinusoids.
+  struct Wave {
+    double amplitude, hz, phase;
+  };
+  std::vector<Wave> shake_pitch_, shake_roll_;
+  void Shake(double t, cv::Mat* bgr, PixelBox* box) const;
   double exposure_ = 1.0, exposure_t_ = -1.0;
   void ApplySensor(double t, cv::Mat* bgr);
   struct LightEvent {

@@ -132,7 +132,7 @@ Scene LoadScene(const std::string& path) {
   r.Number("robot", "sonar_height_m", 0.2, 2.0, &s.sonar_height_m);
   r.Numbers("robot", "camera_position", -1, 1, &s.camera_position);
   r.Number("robot", "camera_pitch_deg", -30, 30, &s.camera_pitch_deg);
-  r.Number("robot", "follow_distance_m", 1.0, 6.0, &s.follow_distance_m);
+  r.Number("robot", "follow_distance_m", 1.0, 7.0, &s.follow_distance_m);
   r.Number("robot", "follow_k_linear", 0, 10, &s.follow_k_linear);
   r.Number("robot", "follow_k_angular", 0, 10, &s.follow_k_angular);
   r.Number("robot", "follow_max_linear_mps", 0, 3, &s.follow_max_linear_mps);
@@ -185,10 +185,31 @@ Scene LoadScene(const std::string& path) {
   r.Number("person", "leave_view_prob", 0, 1, &s.leave_view_prob);
   r.Number("person", "crouch_per_min", 0, 30, &s.crouch_per_min);
   r.Number("person", "raise_per_min", 0, 30, &s.raise_per_min);
+  r.Number("person", "stops_per_min", 0, 30, &s.stops_per_min);
+  r.Numbers("person", "stop_duration_s", 0.1, 60, &s.stop_duration_s);
+  r.Number("person", "sit_per_min", 0, 10, &s.sit_per_min);
+  r.Numbers("person", "sit_duration_s", 0.5, 120, &s.sit_duration_s);
+  r.Number("person", "runs_per_min", 0, 30, &s.runs_per_min);
+  r.Number("person", "run_speed_mps", 0.5, 6, &s.run_speed_mps);
+  r.Numbers("person", "run_duration_s", 0.1, 60, &s.run_duration_s);
+  r.Number("person", "turn_rate_rps", 0.2, 10, &s.turn_rate_rps);
+  for (const auto* d : {&s.stop_duration_s, &s.sit_duration_s, &s.run_duration_s}) {
+    if ((*d)[1] < (*d)[0]) {
+      const char* key = d == &s.stop_duration_s  ? "stop_duration_s"
+                        : d == &s.sit_duration_s ? "sit_duration_s"
+                                                 : "run_duration_s";
+      r.Fail("person", key, "the second number must not be below the first");
+    }
+  }
 
   r.Number("hardness", "distractors_per_min", 0, 60, &s.distractors_per_min);
   r.Number("hardness", "distractor_same_clothes", 0, 1, &s.distractor_same_clothes);
   r.Number("hardness", "distractor_in_front", 0, 1, &s.distractor_in_front);
+  r.Number("hardness", "distractor_along", 0, 1, &s.distractor_along);
+  r.Number("hardness", "distractor_group_prob", 0, 1, &s.distractor_group_prob);
+  r.Number("hardness", "shake_pitch_deg", 0, 10, &s.shake_pitch_deg);
+  r.Number("hardness", "shake_roll_deg", 0, 10, &s.shake_roll_deg);
+  r.Number("hardness", "shake_hz", 0.1, 30, &s.shake_hz);
   r.Number("hardness", "occlusions_per_min", 0, 30, &s.occlusions_per_min);
   r.Numbers("hardness", "occlusion_duration_s", 0.1, 10, &s.occlusion_duration_s);
   r.Number("hardness", "partial_occlusion_fraction", 0, 1, &s.partial_occlusion_fraction);

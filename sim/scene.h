@@ -74,11 +74,26 @@ struct Scene {
   double leave_view_prob = 0.12;  // chance a waypoint lies outside the camera's view
   double crouch_per_min = 1.5;
   double raise_per_min = 1.0;
+  // How the walk varies (0: never; the plain scenes): stops (standing still for
+  // stop_duration_s), sitting (the pod 0.45-0.55 m lower for sit_duration_s, not walking),
+  // running (run_speed_mps for run_duration_s), and the sharpest turn the walker makes.
+  double stops_per_min = 0;
+  std::array<double, 2> stop_duration_s{2.0, 6.0};
+  double sit_per_min = 0;
+  std::array<double, 2> sit_duration_s{8.0, 20.0};
+  double runs_per_min = 0;
+  double run_speed_mps = 3.0;
+  std::array<double, 2> run_duration_s{2.0, 5.0};
+  double turn_rate_rps = 1.2;
 
   // What makes it hard.
   double distractors_per_min = 8.0;
   double distractor_same_clothes = 0.3;
   double distractor_in_front = 0.5;
+  // Passers-by along the line of sight (toward or away from the robot, beside the target)
+  // rather than across it, and in groups of 2-3 walking abreast.
+  double distractor_along = 0;
+  double distractor_group_prob = 0;
   double occlusions_per_min = 3.0;
   std::array<double, 2> occlusion_duration_s{0.5, 3.0};
   double partial_occlusion_fraction = 0.4;
@@ -88,6 +103,9 @@ struct Scene {
   double light_events_per_min = 1.0;  // sudden changes (lights switched, clouds)
   double noise_sigma = 4.0;           // grey levels
   double blur_exposure_s = 0.015;     // motion blur length = image speed x exposure
+  // Uneven floor: the camera shakes in pitch and roll (standard deviations, degrees) with
+  // motion up to shake_hz; what the extrinsics in run.yaml do not know.
+  double shake_pitch_deg = 0, shake_roll_deg = 0, shake_hz = 3.0;
 
   // The camera as a sensor (the camera_sensor section; off unless given): light reaching it is
   // base_light x the variation above; auto-exposure gain follows 1 / light with a first-order

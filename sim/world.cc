@@ -14,7 +14,7 @@ Eigen::Vector2d Dir(double a) { return Eigen::Vector2d(std::cos(a), std::sin(a))
 Eigen::Vector2d Perp(const Eigen::Vector2d& v) { return Eigen::Vector2d(-v.y(), v.x()); }
 
 // Person stream ids for Rng, fixed so that one part's draws never shift another's.
-enum Stream : uint64_t { kMotion = 1, kHeight, kOcclusion, kDistractor, kClutter };
+enum Stream : uint64_t { kMotion = 1, kHeight, kOcclusion, kDistractor, kClutter, kGait, kCrowd };
 
 Bgr RandomClothes(Rng& rng) {
   static const Bgr kPalette[] = {{30, 30, 30},   {200, 200, 200}, {40, 120, 40}, {150, 80, 30},
@@ -38,12 +38,13 @@ World::~World() = default;
 World::World(const Scene& scene, double duration_s, uint64_t seed, bool follow_robot)
     : scene_(scene), duration_(duration_s), follow_(follow_robot), seed_(seed) {
   Rng motion(seed, kMotion), height(seed, kHeight), occl(seed, kOcclusion),
-      distr(seed, kDistractor), clutter(seed, kClutter);
+      distr(seed, kDistractor), clutter(seed, kClutter), gait(seed, kGait), crowd(seed, kCrowd);
   PlaceWalls();
   ScheduleHeight(height);
+  ScheduleGait(gait);
   SimulateMotion(motion);
   PlaceOcclusions(occl);
-  PlaceDistractors(distr);
+  PlaceDistractors(distr, crowd);
   PlaceClutter(clutter);
 }
 
@@ -60,6 +61,30 @@ void World::ScheduleHeight(Rng& rng) {
   };
   schedule(scene_.crouch_per_min, -0.40, -0.25, 2.0, 4.0);
   schedule(scene_.raise_per_min, 0.12, 0.25, 1.5, 3.0);
+}
+
+void World::ScheduleGait(Rng& rng) {
+  const Scene& s = scene_;
+  // Each kind in turn, so that a scene without one draws nothing for it.
+  auto schedule = [&](double per_min, const std::array<double, 2>& dur, auto&& add) {
+    if (per_min <= 0) return;
+    for (double t = 2.0 + rng.Exponential(per_min / 60.0); t < duration_;
+         t += rng.Exponential(per_min / 60.0)) {
+      const double d = rng.Uniform(dur[0], dur[1]);
+      add(t, d);
+      t += d;
+    }
+  };
+  schedule(s.stops_per_min, s.stop_duration_s, [&](double t, double d) {
+    gait_events_.push_back({t, d, 0.0});
+  });
+  schedule(s.sit_per_min, s.sit_duration_s, [&](double t, double d) {
+    gait_events_.push_back({t - 0.5, d + 1.0, 0.0});  // stopped before going down
+    height_events_.push_back({t, d, rng.Uniform(-0.55, -0.45), true});
+  });
+  schedule(s.runs_per_min, s.run_duration_s, [&](double t, double d) {
+    gait_events_.push_back({t, d, s.run_speed_mps});
+  });
 }
 
 // The walk and the robot, one kDt step at a time: the state between steps.
@@ -124,7 +149,8 @@ void World::StepMotion(Motion& m, const RobotCommand* command) {
   double crouch = 0;
   for (const HeightEvent& e : height_events_) {
     if (t >= e.t0 && t <= e.t0 + e.duration) {
-      const double bump = 0.5 * (1 - std::cos(2 * M_PI * (t - e.t0) / e.duration));
+      const double bump = e.hold ? std::min({1.0, (t - e.t0) / 1.0, (e.t0 + e.duration - t) / 1.0})
+                                 : 0.5 * (1 - std::cos(2 * M_PI * (t - e.t0) / e.duration));
       z += e.amplitude * bump;
       if (e.amplitude < 0) crouch += e.amplitude * bump;
     }
@@ -137,8 +163,17 @@ void World::StepMotion(Motion& m, const RobotCommand* command) {
   m.segment_time += kDt;
   if ((m.waypoint - m.pos).norm() < 0.4 || m.segment_time > 12.0) m.waypoint = ReachableWaypoint(m);
   const Eigen::Vector2d to_wp = m.waypoint - m.pos;
-  m.heading += Clamp(Wrap(std::atan2(to_wp.y(), to_wp.x()) - m.heading), -1.2 * kDt, 1.2 * kDt);
-  m.speed += Clamp(m.target_speed - m.speed, -0.6 * kDt, 0.6 * kDt);
+  const double turn = s.turn_rate_rps * kDt;
+  m.heading += Clamp(Wrap(std::atan2(to_wp.y(), to_wp.x()) - m.heading), -turn, turn);
+  double want = m.target_speed, accel = 0.6;
+  for (const GaitEvent& e : gait_events_) {
+    if (t >= e.t0 && t <= e.t0 + e.duration) {
+      // A stop (or a seat) wins over a run that overlaps it.
+      want = accel == 2.0 ? std::min(want, e.speed) : e.speed;
+      accel = 2.0;  // breaking into a run, or stopping, is quicker than drifting in pace
+    }
+  }
+  m.speed += Clamp(want - m.speed, -accel * kDt, accel * kDt);
   const Eigen::Vector2d before = m.pos;
   m.pos += m.speed * kDt * Dir(m.heading);
   m.phase += 2 * M_PI * m.speed * kDt / 1.3;  // a 1.3 m stride
@@ -180,8 +215,10 @@ void World::StartClosedLoop() {
 
 void World::AdvanceTo(double t, const RobotCommand& command) {
   if (!closed_loop_) throw std::logic_error("World::AdvanceTo before StartClosedLoop");
-  // Person(t) interpolates samples i and i + 1, i = floor(t / kDt).
-  const size_t need = std::min(person_.size(), static_cast<size_t>(std::floor(t / kDt)) + 2);
+  // Person(t) interpolates samples i and i + 1, i = floor(t / kDt); the renderer also looks
+  // kLookAheadS ahead (motion blur), so the command acts that much later (an actuation delay).
+  const size_t need =
+      std::min(person_.size(), static_cast<size_t>(std::floor((t + kLookAheadS) / kDt)) + 2);
   while (closed_loop_->k < need) StepMotion(*closed_loop_, &command);
 }
 
@@ -360,7 +397,7 @@ void World::PlaceOcclusions(Rng& rng) {
   }
 }
 
-void World::PlaceDistractors(Rng& rng) {
+void World::PlaceDistractors(Rng& rng, Rng& crowd) {
   const Scene& s = scene_;
   if (s.distractors_per_min <= 0) return;
   for (double t = 1.0 + rng.Exponential(s.distractors_per_min / 60.0); t < duration_;
@@ -390,7 +427,29 @@ void World::PlaceDistractors(Rng& rng) {
     }
     f.skin = s.skin;
     for (double& c : f.skin) c = Clamp(c + rng.Normal(0, 25), 0, 255);
+    // Along the line of sight instead: toward or away from the robot, passing beside the
+    // target's line at the same moment (drawn from their own stream, so that scenes without
+    // them keep every other draw).
+    if (s.distractor_along > 0 && crowd.Bernoulli(s.distractor_along)) {
+      const Eigen::Vector2d line = (p - o).normalized();
+      const double side = crowd.Uniform(0.4, 1.2) * (crowd.Bernoulli(0.5) ? 1 : -1);
+      f.velocity = speed * (crowd.Bernoulli(0.5) ? 1.0 : -1.0) * line;
+      f.start = cross + side * Perp(line) - f.velocity * half;
+    }
     figures_.push_back(f);
+    if (s.distractor_group_prob > 0 && crowd.Bernoulli(s.distractor_group_prob)) {
+      const int companions = crowd.Bernoulli(0.5) ? 1 : 2;
+      const Eigen::Vector2d abreast = Perp(f.velocity.normalized());
+      for (int k = 1; k <= companions; ++k) {
+        Figure g = f;
+        g.start = f.start + (k % 2 ? 0.6 : -0.6) * ((k + 1) / 2) * abreast;
+        g.height = crowd.Uniform(1.55, 1.9);
+        g.dressed_like_target = false;
+        g.shirt = RandomClothes(crowd);
+        g.trousers = RandomClothes(crowd);
+        figures_.push_back(g);
+      }
+    }
   }
 }
 

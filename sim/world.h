@@ -83,6 +83,8 @@ class World {
   // line between the robot and the person wherever the robot goes.
   void StartClosedLoop();
   void AdvanceTo(double t, const RobotCommand& command);
+  // How far past t the world is known after AdvanceTo(t): what the renderer reads for blur.
+  static constexpr double kLookAheadS = 0.02;
 
   PersonState Person(double t) const;
   Pose2 Robot(double t) const;
@@ -113,7 +115,7 @@ class World {
   void SimulateMotion(Rng& rng);
   void ScheduleHeight(Rng& rng);
   void PlaceOcclusions(Rng& rng);
-  void PlaceDistractors(Rng& rng);
+  void PlaceDistractors(Rng& rng, Rng& crowd);
   void PlaceClutter(Rng& rng);
   void PlaceWalls();
   bool CrossesWall(const Eigen::Vector2d& from, const Eigen::Vector2d& to, double margin) const;
@@ -129,8 +131,15 @@ class World {
   std::vector<Pose2> robot_;
   struct HeightEvent {
     double t0, duration, amplitude;
+    bool hold = false;  // down in 1 s, held, up in 1 s (sitting); else a smooth bump
   };
   std::vector<HeightEvent> height_events_;
+  // Stops, sits and runs: while one lasts the walker wants `speed` (0 for a stop or a sit).
+  struct GaitEvent {
+    double t0, duration, speed;
+  };
+  std::vector<GaitEvent> gait_events_;
+  void ScheduleGait(Rng& rng);
   double height_phase_ = 0;
   std::vector<Figure> figures_;
   std::vector<Panel> panels_;

@@ -585,6 +585,59 @@ TEST(CameraSensor, DimLightComesOutAsBrightButNoisier) {
   EXPECT_LT(dim_noise, 11.3);
 }
 
+// What the hard scenes' walkers and passers-by do: stop, sit for a while, run; walk along the
+// line of sight and in groups; and the camera shakes.
+TEST(Simulator, WalkersStopSitRunAndPassersByWalkEveryWay) {
+  Scene scene = SceneNamed("indoor");
+  scene.crouch_per_min = scene.raise_per_min = 0;
+  scene.stops_per_min = 2;
+  scene.sit_per_min = 1;
+  scene.runs_per_min = 2;
+  scene.run_speed_mps = 2.8;
+  scene.distractor_along = 1;
+  scene.distractor_group_prob = 1;
+  scene.distractors_per_min = 10;
+  const World world(scene, 120, 5, false);
+  double still = 0, fast = 0, sat = 0;
+  const double standing_z = 0.5 * scene.person_height_m - scene.sonar_height_m;
+  for (double t = 0; t < 120; t += 0.1) {
+    const PersonState p = world.Person(t);
+    still += p.speed < 0.05 ? 0.1 : 0;
+    fast += p.speed > 2.5 ? 0.1 : 0;
+    sat += p.pod_world.z() < standing_z - 0.4 ? 0.1 : 0;
+    if (p.pod_world.z() < standing_z - 0.4) {
+      EXPECT_LT(p.speed, 0.3) << t;  // seated: not walking
+    }
+  }
+  EXPECT_GT(still, 10);  // seconds standing or sitting
+  EXPECT_GT(fast, 3);    // seconds running
+  EXPECT_GT(sat, 5);     // seconds seated
+  // Every passer-by here walks along the line of sight; each comes with 1 or 2 companions.
+  ASSERT_GE(world.figures().size(), 6u);
+  int along = 0;
+  for (const Figure& f : world.figures()) {
+    const double tc = 0.5 * (f.t_begin + f.t_end);
+    const Eigen::Vector2d to_target =
+        (world.Person(tc).pod_world.head<2>() - Eigen::Vector2d(0, 0)).normalized();
+    along += std::abs(f.velocity.normalized().dot(to_target)) > 0.95;
+  }
+  EXPECT_EQ(along, static_cast<int>(world.figures().size()));
+  // Shake: the same instant rendered with and without it differs, and the truth box moves.
+  scene.distractors_per_min = scene.occlusions_per_min = 0;
+  scene.clutter_props = 0;
+  const World still_world(scene, 5, 5, false);
+  const RunConfig c = RunConfigForScene(scene, still_world.PodInRobot(0));
+  PixelBox steady, shaken;
+  double visible;
+  cv::Mat a, b;
+  Renderer(scene, still_world, c.camera, 5).Render(2.0, &a, &steady, &visible);
+  scene.shake_pitch_deg = scene.shake_roll_deg = 1.0;
+  Renderer(scene, still_world, c.camera, 5).Render(2.0, &b, &shaken, &visible);
+  EXPECT_GT(cv::norm(a, b, cv::NORM_L1) / a.total(), 1.0);
+  EXPECT_GT(std::hypot(shaken.u - steady.u, shaken.v - steady.v), 0.5);
+  EXPECT_LT(std::hypot(shaken.u - steady.u, shaken.v - steady.v), 60);
+}
+
 TEST(SceneFile, NewFieldsAreValidatedWithFileAndLine) {
   TempDir dir;
   auto expect_bad = [&](const std::string& body, const std::string& field, int line) {
@@ -612,6 +665,9 @@ TEST(SceneFile, NewFieldsAreValidatedWithFileAndLine) {
   expect_bad("person:\n  height_m: 1.8\nsonar: 3\n", "sonar", 6);
   expect_bad("camera_sensor:\n  enabled: 1\n  max_gain: 0.5\n", "camera_sensor.max_gain", 6);
   expect_bad("camera_sensor:\n  jpeg_quality: 95.5\n", "whole number", 5);
+  expect_bad("person:\n  stop_duration_s: [ 5, 2 ]\n", "person.stop_duration_s", 5);
+  expect_bad("hardness:\n  shake_roll_deg: 45\n", "hardness.shake_roll_deg", 5);
+  expect_bad("robot:\n  follow_distance_m: 7.5\n", "robot.follow_distance_m", 5);
   // Every shipped scene reads.
   for (const char* name : {"indoor", "outdoor", "indoor-hard", "outdoor-hard"})
     EXPECT_NO_THROW(SceneNamed(name)) << name;

@@ -3,6 +3,8 @@
 # The office made hard (docs/scenes.md): a room 7 m wide whose walls echo the sonar, busier
 # (colleagues every 4 s, half of them dressed like the target, a trolley every 12 s), another
 # ultrasonic pod in the building, draughts, dimmer light and more sensor noise.
+# The walker stops, sits for a while and runs; passers-by also walk toward and away from the
+# robot and in groups; the floor shakes the camera a little; the robot follows at 2 m.
 name: indoor-hard
 outdoor: 0
 far_distance_m: 11.0
@@ -10,6 +12,7 @@ robot:
   sonar_height_m: 0.85
   camera_position: [ 0.0, 0.0, 0.12 ]
   camera_pitch_deg: 4.0
+  follow_distance_m: 2.0
 camera:
   image_width: 640
   image_height: 480
@@ -49,10 +52,20 @@ person:
   leave_view_prob: 0.12
   crouch_per_min: 1.5
   raise_per_min: 1.0
+  stops_per_min: 1.0
+  stop_duration_s: [ 2.0, 6.0 ]
+  sit_per_min: 0.5
+  sit_duration_s: [ 8.0, 15.0 ]
+  runs_per_min: 0.5
+  run_speed_mps: 2.5
+  run_duration_s: [ 2.0, 5.0 ]
+  turn_rate_rps: 2.0
 hardness:
   distractors_per_min: 15.0
   distractor_same_clothes: 0.5
   distractor_in_front: 0.5
+  distractor_along: 0.4
+  distractor_group_prob: 0.3
   occlusions_per_min: 5.0
   occlusion_duration_s: [ 0.5, 4.0 ]
   partial_occlusion_fraction: 0.4
@@ -62,6 +75,9 @@ hardness:
   light_events_per_min: 3.0
   noise_sigma: 7.0
   blur_exposure_s: 0.03
+  shake_pitch_deg: 0.3
+  shake_roll_deg: 0.3
+  shake_hz: 3.0
 # The camera as a sensor (docs/scenes.md): noise_sigma above is not used.
 camera_sensor:
   enabled: 1

@@ -3,6 +3,8 @@
 # The street made hard (docs/scenes.md): between two building fronts 12 m apart that echo the
 # sonar, passers-by every 3 s (half dressed like the target), a van every 10 s, another
 # ultrasonic source (a parking sensor), wind, fast-changing light and more sensor noise.
+# The walker stops, sits and runs; passers-by walk every way and in groups; the paving shakes
+# the camera; the robot follows at 4 m.
 name: outdoor-hard
 outdoor: 1
 far_distance_m: 35.0
@@ -10,6 +12,7 @@ robot:
   sonar_height_m: 0.85
   camera_position: [ 0.0, 0.0, 0.12 ]
   camera_pitch_deg: 4.0
+  follow_distance_m: 4.0
 camera:
   image_width: 640
   image_height: 480
@@ -49,10 +52,20 @@ person:
   leave_view_prob: 0.12
   crouch_per_min: 1.5
   raise_per_min: 1.0
+  stops_per_min: 1.0
+  stop_duration_s: [ 2.0, 6.0 ]
+  sit_per_min: 0.3
+  sit_duration_s: [ 8.0, 20.0 ]
+  runs_per_min: 1.0
+  run_speed_mps: 3.0
+  run_duration_s: [ 2.0, 5.0 ]
+  turn_rate_rps: 2.0
 hardness:
   distractors_per_min: 20.0
   distractor_same_clothes: 0.5
   distractor_in_front: 0.5
+  distractor_along: 0.5
+  distractor_group_prob: 0.4
   occlusions_per_min: 6.0
   occlusion_duration_s: [ 0.5, 4.0 ]
   partial_occlusion_fraction: 0.4
@@ -62,6 +75,9 @@ hardness:
   light_events_per_min: 4.0
   noise_sigma: 8.0
   blur_exposure_s: 0.03
+  shake_pitch_deg: 0.8
+  shake_roll_deg: 0.6
+  shake_hz: 4.0
 # The camera as a sensor (docs/scenes.md): noise_sigma above is not used.
 camera_sensor:
   enabled: 1
