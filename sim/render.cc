@@ -522,7 +522,8 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
   // Camera rotation blurs the whole frame.
   const Pose2 next = world_.Robot(t + World::kLookAheadS);
   const double yaw_rate =
-      std::atan2(std::sin(next.yaw - robot.yaw), std::cos(next.yaw - robot.yaw)) / World::kLookAheadS;
+      std::atan2(std::sin(next.yaw - robot.yaw), std::cos(next.yaw - robot.yaw)) /
+      World::kLookAheadS;
   const int len = static_cast<int>(std::abs(yaw_rate) * camera_.fx * scene_.blur_exposure_s);
   if (len >= 2) cv::blur(*bgr, *bgr, cv::Size(len, 1));
 
