@@ -207,6 +207,7 @@ Scene LoadScene(const std::string& path) {
   r.Number("hardness", "distractor_in_front", 0, 1, &s.distractor_in_front);
   r.Number("hardness", "distractor_along", 0, 1, &s.distractor_along);
   r.Number("hardness", "distractor_group_prob", 0, 1, &s.distractor_group_prob);
+  r.Integer("hardness", "parked_occluders", 0, 100, &s.parked_occluders);
   r.Number("hardness", "shake_pitch_deg", 0, 10, &s.shake_pitch_deg);
   r.Number("hardness", "shake_roll_deg", 0, 10, &s.shake_roll_deg);
   r.Number("hardness", "shake_hz", 0.1, 30, &s.shake_hz);

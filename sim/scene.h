@@ -94,6 +94,9 @@ struct Scene {
   // rather than across it, and in groups of 2-3 walking abreast.
   double distractor_along = 0;
   double distractor_group_prob = 0;
+  // Parked cars (outdoor) or counters (indoor) standing across the view from the robot's start;
+  // the walk keeps out of them, so the walker passes behind them. 0 in the plain scenes.
+  int parked_occluders = 0;
   double occlusions_per_min = 3.0;
   std::array<double, 2> occlusion_duration_s{0.5, 3.0};
   double partial_occlusion_fraction = 0.4;

@@ -14,7 +14,16 @@ Eigen::Vector2d Dir(double a) { return Eigen::Vector2d(std::cos(a), std::sin(a))
 Eigen::Vector2d Perp(const Eigen::Vector2d& v) { return Eigen::Vector2d(-v.y(), v.x()); }
 
 // Person stream ids for Rng, fixed so that one part's draws never shift another's.
-enum Stream : uint64_t { kMotion = 1, kHeight, kOcclusion, kDistractor, kClutter, kGait, kCrowd };
+enum Stream : uint64_t {
+  kMotion = 1,
+  kHeight,
+  kOcclusion,
+  kDistractor,
+  kClutter,
+  kGait,
+  kCrowd,
+  kParked
+};
 
 Bgr RandomClothes(Rng& rng) {
   static const Bgr kPalette[] = {{30, 30, 30},   {200, 200, 200}, {40, 120, 40}, {150, 80, 30},
@@ -40,6 +49,8 @@ World::World(const Scene& scene, double duration_s, uint64_t seed, bool follow_r
   Rng motion(seed, kMotion), height(seed, kHeight), occl(seed, kOcclusion),
       distr(seed, kDistractor), clutter(seed, kClutter), gait(seed, kGait), crowd(seed, kCrowd);
   PlaceWalls();
+  Rng parked(seed, kParked);
+  PlaceParked(parked);
   ScheduleHeight(height);
   ScheduleGait(gait);
   SimulateMotion(motion);
@@ -183,7 +194,7 @@ void World::StepMotion(Motion& m, const RobotCommand* command) {
   const double r = rel.norm();
   if (r < s.range_min_m) m.pos = Eigen::Vector2d(robot.x, robot.y) + rel / r * s.range_min_m;
   if (r > s.range_max_m) m.pos = Eigen::Vector2d(robot.x, robot.y) + rel / r * s.range_max_m;
-  if (!s.walls.empty() && CrossesWall(before, m.pos, 0.25)) {  // a wall: stop, and turn away
+  if (!barriers_.empty() && CrossesWall(before, m.pos, 0.25)) {  // a wall: stop, turn away
     m.pos = before;
     m.waypoint = ReachableWaypoint(m);
   }
@@ -198,8 +209,13 @@ void World::StepMotion(Motion& m, const RobotCommand* command) {
     v = c.v;
     w = c.w;
   }
-  m.robot.x += v * kDt * std::cos(m.robot.yaw);
-  m.robot.y += v * kDt * std::sin(m.robot.yaw);
+  const Eigen::Vector2d from(m.robot.x, m.robot.y),
+      to = from + v * kDt * Eigen::Vector2d(std::cos(m.robot.yaw), std::sin(m.robot.yaw));
+  // The robot does not drive through a wall either: it stops short of one, and may turn.
+  if (barriers_.empty() || !CrossesWall(from, to, 0.3)) {
+    m.robot.x = to.x();
+    m.robot.y = to.y();
+  }
   m.robot.yaw = Wrap(m.robot.yaw + w * kDt);
 }
 
@@ -280,6 +296,7 @@ bool World::PanelAt(const Panel& p, double t, Eigen::Vector2d* a, Eigen::Vector2
 }
 
 void World::PlaceWalls() {
+  barriers_ = scene_.walls;
   for (const auto& w : scene_.walls) {
     Panel p;
     p.a = Eigen::Vector2d(w[0], w[1]);
@@ -294,7 +311,7 @@ void World::PlaceWalls() {
 // Whether the segment from -> to passes within `margin` of a wall, or ends that close to one.
 bool World::CrossesWall(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
                         double margin) const {
-  for (const auto& w : scene_.walls) {
+  for (const auto& w : barriers_) {
     const Eigen::Vector2d a(w[0], w[1]), b(w[2], w[3]);
     auto dist = [&](const Eigen::Vector2d& p) {  // point to the wall's segment
       const Eigen::Vector2d ab = b - a;
@@ -450,6 +467,46 @@ void World::PlaceDistractors(Rng& rng, Rng& crowd) {
         figures_.push_back(g);
       }
     }
+  }
+}
+
+void World::PlaceParked(Rng& rng) {
+  const Scene& s = scene_;
+  if (s.parked_occluders <= 0) return;
+  // In view of the robot's start, across its line of sight, clear of where the robot and the
+  // walker start; the walk (and the robot) keep out of them as of walls, so the walker passes
+  // behind them.
+  const double hfov = std::atan2(s.camera.width / 2.0, s.camera.fx);
+  int placed = 0;
+  int attempt = 0;
+  for (; placed < s.parked_occluders && attempt < 50 * s.parked_occluders; ++attempt) {
+    const double range = rng.Uniform(2.0, std::max(2.5, std::min(8.0, s.range_max_m - 0.5)));
+    const double bearing = rng.Uniform(-hfov, hfov);
+    const Eigen::Vector2d c = range * Dir(bearing);
+    const Eigen::Vector2d across = Dir(bearing + M_PI / 2 + rng.Uniform(-0.35, 0.35));
+    const double half = 0.5 * (s.outdoor ? rng.Uniform(3.5, 4.5) : rng.Uniform(1.0, 2.0));
+    Panel panel;
+    panel.a = c - half * across;
+    panel.b = c + half * across;
+    panel.kind = s.outdoor ? PanelKind::kCar : PanelKind::kCounter;
+    panel.height = s.outdoor ? rng.Uniform(1.3, 1.6) : rng.Uniform(0.9, 1.3);
+    panel.colour = s.outdoor ? RandomClothes(rng) : Bgr{80, 110, 140};
+    auto distance = [&](const Eigen::Vector2d& q) {
+      const Eigen::Vector2d ab = panel.b - panel.a;
+      const double u = Clamp((q - panel.a).dot(ab) / ab.squaredNorm(), 0, 1);
+      return (panel.a + u * ab - q).norm();
+    };
+    // The walker starts 2.5-4 m out within 0.15 rad of straight ahead (SimulateMotion).
+    bool clear = distance(Eigen::Vector2d::Zero()) > 1.5;
+    for (double r0 = 2.4; clear && r0 <= 4.1; r0 += 0.1)
+      for (double b0 = -0.16; clear && b0 <= 0.16; b0 += 0.04) clear = distance(r0 * Dir(b0)) > 0.8;
+    for (const Panel& other : panels_)
+      if (clear && other.kind != PanelKind::kWall)
+        clear = distance(0.5 * (other.a + other.b)) > 1.0;
+    if (!clear) continue;
+    panels_.push_back(panel);
+    barriers_.push_back({panel.a.x(), panel.a.y(), panel.b.x(), panel.b.y()});
+    ++placed;
   }
 }
 

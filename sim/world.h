@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -118,6 +119,7 @@ class World {
   void PlaceDistractors(Rng& rng, Rng& crowd);
   void PlaceClutter(Rng& rng);
   void PlaceWalls();
+  void PlaceParked(Rng& rng);
   bool CrossesWall(const Eigen::Vector2d& from, const Eigen::Vector2d& to, double margin) const;
   size_t Index(double t, double* frac) const;
 
@@ -126,6 +128,8 @@ class World {
   bool follow_;
   uint64_t seed_;
   std::unique_ptr<Motion> closed_loop_;
+  // What the walker and the robot do not pass through: the walls and the parked occluders.
+  std::vector<std::array<double, 4>> barriers_;
   static constexpr double kDt = 0.01;
   std::vector<PersonState> person_;  // every kDt
   std::vector<Pose2> robot_;

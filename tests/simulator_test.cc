@@ -622,6 +622,21 @@ TEST(Simulator, WalkersStopSitRunAndPassersByWalkEveryWay) {
     along += std::abs(f.velocity.normalized().dot(to_target)) > 0.95;
   }
   EXPECT_EQ(along, static_cast<int>(world.figures().size()));
+  // Parked occluders: in view, and the walk keeps out of them.
+  scene.parked_occluders = 3;
+  const World parked(scene, 120, 5, false);
+  int counters = 0;
+  for (const Panel& p : parked.panels()) {
+    if (p.kind != PanelKind::kCounter) continue;  // indoor clutter has no counters
+    ++counters;
+    const Eigen::Vector2d ab = p.b - p.a;
+    for (double t = 0; t < 120; t += 0.1) {
+      const Eigen::Vector2d q = parked.Person(t).pod_world.head<2>();
+      const double u = std::clamp((q - p.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+      EXPECT_GT((p.a + u * ab - q).norm(), 0.2) << t;
+    }
+  }
+  EXPECT_EQ(counters, 3);
   // Shake: the same instant rendered with and without it differs, and the truth box moves.
   scene.distractors_per_min = scene.occlusions_per_min = 0;
   scene.clutter_props = 0;
@@ -684,6 +699,10 @@ TEST(SceneFile, TheWalkKeepsToItsSideOfTheWalls) {
     for (const Panel& p : world.panels()) wall_panels += p.kind == PanelKind::kWall;
     EXPECT_EQ(wall_panels, 4);
     for (double t = 0; t < 120; t += 0.05) {
+      const Pose2 r = world.Robot(t);  // the robot, following, stops short of the walls too
+      EXPECT_LT(std::abs(r.y), 2.5) << t;
+      EXPECT_LT(r.x, 9.0) << t;
+      EXPECT_GT(r.x, -3.0) << t;
       const Eigen::Vector3d p = world.Person(t).pod_world;
       EXPECT_LT(std::abs(p.y()), 2.5) << t << " follow " << follow;
       EXPECT_LT(p.x(), 9.0) << t;

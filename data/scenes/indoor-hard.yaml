@@ -66,6 +66,7 @@ hardness:
   distractor_in_front: 0.5
   distractor_along: 0.4
   distractor_group_prob: 0.3
+  parked_occluders: 3
   occlusions_per_min: 5.0
   occlusion_duration_s: [ 0.5, 4.0 ]
   partial_occlusion_fraction: 0.4

@@ -66,6 +66,7 @@ hardness:
   distractor_in_front: 0.5
   distractor_along: 0.5
   distractor_group_prob: 0.4
+  parked_occluders: 2
   occlusions_per_min: 6.0
   occlusion_duration_s: [ 0.5, 4.0 ]
   partial_occlusion_fraction: 0.4
