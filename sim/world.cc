@@ -13,6 +13,14 @@ double Clamp(double v, double lo, double hi) { return std::min(hi, std::max(lo, 
 Eigen::Vector2d Dir(double a) { return Eigen::Vector2d(std::cos(a), std::sin(a)); }
 Eigen::Vector2d Perp(const Eigen::Vector2d& v) { return Eigen::Vector2d(-v.y(), v.x()); }
 
+// Distance from q to the segment a-b.
+double DistanceToSegment(const Eigen::Vector2d& q, const Eigen::Vector2d& a,
+                         const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double u = Clamp((q - a).dot(ab) / ab.squaredNorm(), 0, 1);
+  return (a + u * ab - q).norm();
+}
+
 // Person stream ids for Rng, fixed so that one part's draws never shift another's.
 enum Stream : uint64_t {
   kMotion = 1,
@@ -313,12 +321,7 @@ bool World::CrossesWall(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
                         double margin) const {
   for (const auto& w : barriers_) {
     const Eigen::Vector2d a(w[0], w[1]), b(w[2], w[3]);
-    auto dist = [&](const Eigen::Vector2d& p) {  // point to the wall's segment
-      const Eigen::Vector2d ab = b - a;
-      const double u = Clamp((p - a).dot(ab) / ab.squaredNorm(), 0, 1);
-      return (a + u * ab - p).norm();
-    };
-    if (dist(to) < margin) return true;
+    if (DistanceToSegment(to, a, b) < margin) return true;
     const Eigen::Vector2d d = to - from, e = b - a, f = a - from;
     const double den = d.x() * e.y() - d.y() * e.x();
     if (std::abs(den) < 1e-12) continue;
@@ -492,9 +495,7 @@ void World::PlaceParked(Rng& rng) {
     panel.height = s.outdoor ? rng.Uniform(1.3, 1.6) : rng.Uniform(0.9, 1.3);
     panel.colour = s.outdoor ? RandomClothes(rng) : Bgr{80, 110, 140};
     auto distance = [&](const Eigen::Vector2d& q) {
-      const Eigen::Vector2d ab = panel.b - panel.a;
-      const double u = Clamp((q - panel.a).dot(ab) / ab.squaredNorm(), 0, 1);
-      return (panel.a + u * ab - q).norm();
+      return DistanceToSegment(q, panel.a, panel.b);
     };
     // The walker starts 2.5-4 m out within 0.15 rad of straight ahead (SimulateMotion).
     bool clear = distance(Eigen::Vector2d::Zero()) > 1.5;
