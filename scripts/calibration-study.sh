@@ -2,8 +2,10 @@
 # The calibration study of docs/calibration.md: 2-minute measurements-only runs (exact models)
 # with injected errors (3 deg rotation, 10 cm translation, offset and noise scales drawn per
 # seed), calibrated with and without the truth; prints per parameter the RMS error over seeds,
-# its ratio to the mean Cramer-Rao bound, the mean reported deviation against the observed
-# spread, and the parameter vector's mean NEES.
+# its ratio to the RMS of the per-run Cramer-Rao bounds, the RMS over runs of error / bound, the
+# mean reported deviation against the observed spread, and the parameter vector's mean NEES.
+# The bound differs from run to run (each draws its own walk; its spread over runs is the "bound
+# cv" column), so the RMS error is compared with the RMS bound, not the mean one.
 #   sh scripts/calibration-study.sh [SEEDS=20] [OUT=out/calibration-study]
 set -eu
 cd "$(dirname "$0")/.."
@@ -40,8 +42,8 @@ for truth in ["ignore", "use"]:
         except OSError:
             pass
     print("\n--truth=%s: %d runs\n" % (truth, len(rows)))
-    print("| parameter | estimated in | RMS error | mean CRLB | RMS / CRLB | mean reported sd | observed sd of error | sd ratio |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| parameter | estimated in | RMS error | RMS CRLB | RMS / RMS CRLB | RMS of error / CRLB | bound cv | mean reported sd | observed sd of error | sd ratio |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     nees = []
     for m in rows:
         e = [m["parameters"][n]["value"] - m["parameters"][n]["true"] for n in names
@@ -51,17 +53,22 @@ for truth in ["ignore", "use"]:
     for n in names:
         used = [m for m in rows if m["parameters"][n]["status"] == "estimated"]
         if not used:
-            print("| %s | 0 | | | | | | |" % n)
+            print("| %s | 0 | | | | | | | | |" % n)
             continue
         err = [m["parameters"][n]["value"] - m["parameters"][n]["true"] for m in used]
         rms = math.sqrt(sum(x * x for x in err) / len(err))
-        crlb = sum(m["parameters"][n]["crlb"] for m in used) / len(used)
+        bounds = [m["parameters"][n]["crlb"] for m in used]
+        crlb = math.sqrt(sum(b * b for b in bounds) / len(bounds))
+        mean_bound = sum(bounds) / len(bounds)
+        cv = math.sqrt(max(0.0, crlb ** 2 - mean_bound ** 2)) / mean_bound
+        normalised = math.sqrt(sum((e / b) ** 2 for e, b in zip(err, bounds)) / len(err))
         sd = sum(m["parameters"][n]["sd"] for m in used) / len(used)
         mean = sum(err) / len(err)
         spread = math.sqrt(sum((x - mean) ** 2 for x in err) / max(1, len(err) - 1))
         scale = 180 / math.pi if n.startswith("rotation") else 1
-        print("| %s | %d | %.4g | %.4g | %.2f | %.4g | %.4g | %.2f |" % (
-            n, len(used), rms * scale, crlb * scale, rms / crlb, sd * scale, spread * scale, sd / spread if spread > 0 else float("nan")))
+        print("| %s | %d | %.4g | %.4g | %.2f | %.2f | %.2f | %.4g | %.4g | %.2f |" % (
+            n, len(used), rms * scale, crlb * scale, rms / crlb, normalised, cv, sd * scale,
+            spread * scale, sd / spread if spread > 0 else float("nan")))
     tot = sum(a for a, _ in nees)
     dof = sum(b for _, b in nees)
     print("mean NEES of the parameter vector: %.2f for %.2f parameters on average" % (tot / len(nees), dof / len(nees)))

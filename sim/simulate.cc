@@ -47,11 +47,36 @@ std::vector<double> MergeTimes(const std::vector<double>& a, const std::vector<d
   return out;
 }
 
-// A drawn walk is mirrored back at the edges of the region both sensors see (2-8 m ahead,
-// within +-25 degrees, pod 0.7 m below to 0.5 m above the receiver line), so that it stays
-// observable for as long as the run lasts. Between reflections the motion model is exact.
-void ReflectIntoView(const Scene& scene, Eigen::Vector3d* p, Eigen::Vector3d* v, long* count) {
-  (void)scene;
+// The region both sensors see: 2-8 m ahead, within +-25 degrees, the pod 0.7 m below to 0.5 m
+// above the receiver line. A drawn walk is kept in it so that it stays observable for as long
+// as the run lasts.
+constexpr double kViewNearM = 2.0, kViewFarM = 8.0, kViewHalfAngleRad = 25.0 * M_PI / 180.0,
+                 kViewLowM = -0.7, kViewHighM = 0.5;
+
+// A random walk's step that would leave the region is taken the other way instead: its length
+// is kept, only its sign turns (per axis). The step's density given the position is then the
+// Gaussian's times a factor 0, 1 or 2 that does not depend on q, so the truth's increments give
+// exactly the random walk's likelihood for q; mirroring the position instead shortens every step
+// that crosses an edge and biased q low (by 3.5% on the calibration study's runs).
+void StepInsideView(Eigen::Vector3d* p, Eigen::Vector3d step, long* count) {
+  // Of +d and -d, the one that ends nearer the interval (inside when either does).
+  auto pick = [&](double x, double d, double lo, double hi) {
+    auto outside = [&](double y) { return std::max({0.0, lo - y, y - hi}); };
+    if (outside(x + d) > 0 && outside(x - d) < outside(x + d)) {
+      ++*count;
+      return -d;
+    }
+    return d;
+  };
+  p->x() += pick(p->x(), step.x(), kViewNearM, kViewFarM);
+  const double half_width = p->x() * std::tan(kViewHalfAngleRad);
+  p->y() += pick(p->y(), step.y(), -half_width, half_width);
+  p->z() += pick(p->z(), step.z(), kViewLowM, kViewHighM);
+}
+
+// A constant-velocity walk is mirrored back at the region's edges, position and velocity. Between
+// reflections the motion model is exact.
+void ReflectIntoView(Eigen::Vector3d* p, Eigen::Vector3d* v, long* count) {
   auto mirror = [&](double* x, double* vx, double lo, double hi) {
     for (int i = 0; i < 4 && (*x < lo || *x > hi); ++i) {
       *x = *x < lo ? 2 * lo - *x : 2 * hi - *x;
@@ -60,10 +85,10 @@ void ReflectIntoView(const Scene& scene, Eigen::Vector3d* p, Eigen::Vector3d* v,
     }
     *x = std::clamp(*x, lo, hi);
   };
-  mirror(&p->x(), &v->x(), 2.0, 8.0);
-  const double half_width = p->x() * std::tan(25.0 * M_PI / 180.0);
+  mirror(&p->x(), &v->x(), kViewNearM, kViewFarM);
+  const double half_width = p->x() * std::tan(kViewHalfAngleRad);
   mirror(&p->y(), &v->y(), -half_width, half_width);
-  mirror(&p->z(), &v->z(), -0.7, 0.5);
+  mirror(&p->z(), &v->z(), kViewLowM, kViewHighM);
 }
 
 std::string Describe(const Scene& scene, const SimulateOptions& o) {
@@ -224,9 +249,12 @@ SimulationSummary SimulateMeasurements(const Scene& scene, const SimulateOptions
       case TruthMotion::kScene:
         p = world.PodInRobot(times[k]);
         break;
-      case TruthMotion::kRandomWalk:  // x_k = x_{k-1} + w, w ~ N(0, q dt I)
-        for (int i = 0; i < 3; ++i) p(i) += std::sqrt(scene.random_walk_q * dt) * motion.Normal();
+      case TruthMotion::kRandomWalk: {  // x_k = x_{k-1} + w, w ~ N(0, q dt I)
+        Eigen::Vector3d w;
+        for (int i = 0; i < 3; ++i) w(i) = std::sqrt(scene.random_walk_q * dt) * motion.Normal();
+        StepInsideView(&p, w, &reflections);
         break;
+      }
       case TruthMotion::kConstantVelocity: {
         // White-noise acceleration, exact discretisation per axis:
         // Q = q [dt^3/3, dt^2/2; dt^2/2, dt], drawn through its Cholesky factor.
@@ -245,7 +273,7 @@ SimulationSummary SimulateMeasurements(const Scene& scene, const SimulateOptions
         break;
       }
     }
-    if (o.truth_motion != TruthMotion::kScene) ReflectIntoView(scene, &p, &v, &reflections);
+    if (o.truth_motion == TruthMotion::kConstantVelocity) ReflectIntoView(&p, &v, &reflections);
     if (p.cwiseAbs().maxCoeff() > kMaxPositionM) {
       throw std::invalid_argument("the drawn truth drifted beyond " +
                                   std::to_string(kMaxPositionM) +
@@ -314,7 +342,7 @@ SimulationSummary SimulateMeasurements(const Scene& scene, const SimulateOptions
   });
   if (reflections > 0)
     config.description +=
-        "; truth reflected at the view's edges " + std::to_string(reflections) + " times";
+        "; truth turned back at the view's edges " + std::to_string(reflections) + " times";
   WriteRunConfig(PerturbedConfig(config, scene, o, out), out.File("run.yaml"));
   WriteMeasurementLog(log, out.File("measurements.csv"));
   WriteTruthCsv(truth, out.File("truth.csv"));

@@ -251,13 +251,18 @@ TEST(Simulator, MeasurementsOnlyNoiseAndMotionAreAsStated) {
   Simulate(scene, o, dir.File("m"));
   const camsonar::Run run = LoadRun(dir.File("m"));
   ASSERT_TRUE(run.has_measurements);
-  // Random-walk increments: sum of squares over sum of dt estimates q.
+  // Random-walk increments: sum of squares over sum of dt estimates q, to within 4 of its
+  // standard deviations, q sqrt(2 / (3 n)). A walk mirrored at the view's edges failed this
+  // (every step across an edge shortened: -3.5%); turned back, a step keeps its length.
   double ss = 0, st = 0;
+  int n = 0;
   for (size_t k = 1; k < run.truth.size(); ++k) {
     ss += (run.truth[k].position - run.truth[k - 1].position).squaredNorm() / 3.0;
     st += run.truth[k].t - run.truth[k - 1].t;
+    ++n;
   }
-  EXPECT_NEAR(ss / st, scene.random_walk_q, 0.05 * scene.random_walk_q);
+  ASSERT_GT(n, 10000);
+  EXPECT_NEAR(ss / st, scene.random_walk_q, 4 * std::sqrt(2.0 / (3 * n)) * scene.random_walk_q);
   // Measurement residuals against the truth at the same time have the stated spread.
   std::map<double, Eigen::Vector3d> truth_at;
   for (const auto& s : run.truth) truth_at[s.t] = s.position;
