@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <opencv2/videoio.hpp>
 
 #include "io/calibration_file.h"
@@ -47,31 +48,51 @@ std::vector<double> MergeTimes(const std::vector<double>& a, const std::vector<d
   return out;
 }
 
-// The region both sensors see: 2-8 m ahead, within +-25 degrees, the pod 0.7 m below to 0.5 m
-// above the receiver line. A drawn walk is kept in it so that it stays observable for as long
-// as the run lasts.
+// The region a drawn walk is kept in, so that it stays observable for as long as the run
+// lasts. A constant-velocity walk: 2-8 m ahead, within +-25 degrees, the pod 0.7 m below to
+// 0.5 m above the receiver line. A random walk: 2-8 m ahead and inside the camera's image less
+// a margin, across and up and down.
 constexpr double kViewNearM = 2.0, kViewFarM = 8.0, kViewHalfAngleRad = 25.0 * M_PI / 180.0,
-                 kViewLowM = -0.7, kViewHighM = 0.5;
+                 kViewLowM = -0.7, kViewHighM = 0.5, kViewMarginPx = 20.0;
+
+// How far (pixels) the pod at p projects outside the image less the margin along image axis
+// `axis` (0: u, 1: v); far outside behind the camera.
+double PixelsOutside(const CameraModel& cam, const Eigen::Vector3d& p, int axis) {
+  Eigen::Vector2d uv;
+  if (!ProjectToPixel(cam, p, &uv)) return 1e9;
+  const double hi = (axis == 0 ? cam.width : cam.height) - kViewMarginPx;
+  return std::max({0.0, kViewMarginPx - uv(axis), uv(axis) - hi});
+}
 
 // A random walk's step that would leave the region is taken the other way instead: its length
 // is kept, only its sign turns (per axis). The step's density given the position is then the
 // Gaussian's times a factor 0, 1 or 2 that does not depend on q, so the truth's increments give
 // exactly the random walk's likelihood for q; mirroring the position instead shortens every step
-// that crosses an edge and biased q low (by 3.5% on the calibration study's runs).
-void StepInsideView(Eigen::Vector3d* p, Eigen::Vector3d step, long* count) {
-  // Of +d and -d, the one that ends nearer the interval (inside when either does).
-  auto pick = [&](double x, double d, double lo, double hi) {
-    auto outside = [&](double y) { return std::max({0.0, lo - y, y - hi}); };
-    if (outside(x + d) > 0 && outside(x - d) < outside(x + d)) {
+// that crosses an edge and biased q low (by 3.5% on the calibration study's runs). The region is
+// the camera's whole view rather than a band of pod heights because every turn is a departure
+// from the motion model the estimators assume: with the pod held within 1.2 m of height, the
+// turns up and down biased the camera's noise factor estimated without the truth by +0.8 of its
+// bound (docs/calibration.md).
+void StepInsideView(const CameraModel& cam, Eigen::Vector3d* p, const Eigen::Vector3d& step,
+                    long* count) {
+  // Of +d and -d along `axis`, the one that ends nearer the region (inside when either does).
+  auto pick = [&](int axis, const std::function<double(const Eigen::Vector3d&)>& outside) {
+    Eigen::Vector3d plus = *p, minus = *p;
+    plus(axis) += step(axis);
+    minus(axis) -= step(axis);
+    const double out_plus = outside(plus);
+    if (out_plus > 0 && outside(minus) < out_plus) {
       ++*count;
-      return -d;
+      *p = minus;
+    } else {
+      *p = plus;
     }
-    return d;
   };
-  p->x() += pick(p->x(), step.x(), kViewNearM, kViewFarM);
-  const double half_width = p->x() * std::tan(kViewHalfAngleRad);
-  p->y() += pick(p->y(), step.y(), -half_width, half_width);
-  p->z() += pick(p->z(), step.z(), kViewLowM, kViewHighM);
+  pick(0, [](const Eigen::Vector3d& q) {
+    return std::max({0.0, kViewNearM - q.x(), q.x() - kViewFarM});
+  });
+  pick(1, [&](const Eigen::Vector3d& q) { return PixelsOutside(cam, q, 0); });
+  pick(2, [&](const Eigen::Vector3d& q) { return PixelsOutside(cam, q, 1); });
 }
 
 // A constant-velocity walk is mirrored back at the region's edges, position and velocity. Between
@@ -252,7 +273,7 @@ SimulationSummary SimulateMeasurements(const Scene& scene, const SimulateOptions
       case TruthMotion::kRandomWalk: {  // x_k = x_{k-1} + w, w ~ N(0, q dt I)
         Eigen::Vector3d w;
         for (int i = 0; i < 3; ++i) w(i) = std::sqrt(scene.random_walk_q * dt) * motion.Normal();
-        StepInsideView(&p, w, &reflections);
+        StepInsideView(config.camera, &p, w, &reflections);
         break;
       }
       case TruthMotion::kConstantVelocity: {
