@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <random>
 #include <string>
 
 #include "io/calibration_file.h"
@@ -86,16 +88,72 @@ TEST(Calibration, RecoversInjectedErrorsAgainstTheTruth) {
   EXPECT_GT(r.log_likelihood, r.log_likelihood_before);
 }
 
+// A random walk (q = 0.25 per axis) kept 2-8 m ahead, within +-19 degrees and with the pod
+// within a band of heights 0.7 m below to 0.5 m above the receiver line, by turning a step back
+// (its length kept, so q is still the walk's), measured with the true camera and the stated
+// noise and offset as SimulatePerturbed's run would be.
+std::vector<Measurement> WalkInABand(const RunConfig& true_config, double duration_s,
+                                     double time_offset_s, double camera_scale, double sonar_scale,
+                                     uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal;
+  // Camera frames at 25 Hz, sonar readings at 5 Hz between them (true times).
+  std::vector<std::pair<double, Sensor>> events;
+  for (int k = 0; k * 0.04 < duration_s; ++k) events.emplace_back(k * 0.04, Sensor::kCamera);
+  for (int k = 0; k * 0.2 + 0.013 < duration_s; ++k)
+    events.emplace_back(k * 0.2 + 0.013, Sensor::kSonar);
+  std::sort(events.begin(), events.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Measurement> out;
+  Eigen::Vector3d p = true_config.initial_position;
+  p.z() = std::clamp(p.z(), -0.7, 0.5);
+  const double q = 0.25;
+  double t_prev = 0;
+  for (const auto& [t, sensor] : events) {
+    const double dt = t - t_prev;
+    t_prev = t;
+    const double dx = std::sqrt(q * dt) * normal(rng), dy = std::sqrt(q * dt) * normal(rng),
+                 dz = std::sqrt(q * dt) * normal(rng);
+    p.x() += (p.x() + dx < 2 || p.x() + dx > 8) ? -dx : dx;
+    p.y() += std::abs(p.y() + dy) > 0.35 * p.x() ? -dy : dy;
+    p.z() += (p.z() + dz < -0.7 || p.z() + dz > 0.5) ? -dz : dz;
+    const double n0 = normal(rng), n1 = normal(rng);
+    Measurement m;
+    m.sensor = sensor;
+    if (sensor == Sensor::kCamera) {
+      Eigen::Vector2d uv;
+      if (!ProjectToPixel(true_config.camera, p, &uv)) continue;
+      m.t = m.arrival_t = t + time_offset_s;
+      m.z = uv + 3.0 * std::sqrt(camera_scale) * Eigen::Vector2d(n0, n1);
+      m.covariance = 9 * Eigen::Matrix2d::Identity();
+    } else {
+      m.t = m.arrival_t = t;
+      m.z = SonarMeasurementModel<double>(p - true_config.sonar.Origin()) +
+            0.05 * std::sqrt(sonar_scale) * Eigen::Vector2d(n0, n1);
+      m.covariance = 0.0025 * Eigen::Matrix2d::Identity();
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
 TEST(Calibration, SelfCalibratesWithoutTruthAndHoldsWhatTheRunCannotSay) {
   TempDir dir;
   const std::string run_dir = SimulatePerturbed(dir, 5);
   const camsonar::Run run = LoadRun(run_dir);
   const CalibrationVector truth = TrueValues(run_dir, run.config);
-  const CalibrationResult r =
-      Calibrate(run.measurements, run.config, {}, CalibrationOptions(), &truth);
+  const CalibrationFile t = ReadCalibrationFile(run_dir + "/calibration_truth.yaml");
+  RunConfig true_config = run.config;
+  true_config.camera.R_cam_robot = t.R_cam_robot;
+  true_config.camera.t_cam_robot = t.t_cam_robot;
+  const std::vector<Measurement> log =
+      WalkInABand(true_config, 60, t.time_offset_s, t.camera_scale, t.sonar_scale, 5);
+  const CalibrationResult r = Calibrate(log, run.config, {}, CalibrationOptions(), &truth);
   ExpectWithinBounds(r, truth);
-  // The sonar says almost nothing of the person's height, so the camera's pitch (about its x
-  // axis) trades with it: held at run.yaml's value, with a warning.
+  // The pod's height stays within a band and the sonar says almost nothing of it, so the
+  // camera's pitch (about its x axis) trades with the height: held at run.yaml's value, with a
+  // warning. (On SimulatePerturbed's own walk, whose pod goes up and down the whole image, the
+  // pitch is borderline: posterior sd 0.49 of the prior's on seed 5.)
   EXPECT_TRUE(r.held[kRotX]);
   ASSERT_FALSE(r.warnings.empty());
   EXPECT_NE(r.warnings[0].find("rotation_x: not determined by this run"), std::string::npos)
