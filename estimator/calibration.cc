@@ -233,6 +233,9 @@ double ConsistentCameraScale(const Context& c, CalibrationVector v, double q) {
 struct Sensitivity {
   Eigen::MatrixXd information;
   Eigen::VectorXd gradient;
+  // Each measurement's (and, with the truth, each increment's) contribution to the gradient, in
+  // time order: what the sandwich covariance below needs.
+  std::vector<std::pair<double, Eigen::VectorXd>> scores;
 };
 Sensitivity Sensitivities(const Context& c, const CalibrationVector& v,
                           const std::vector<int>& free) {
@@ -262,15 +265,21 @@ Sensitivity Sensitivities(const Context& c, const CalibrationVector& v,
       dS[a][k] = (ip[k].S - im[k].S) / (2 * step[i]);
     }
   }
-  Sensitivity out{Eigen::MatrixXd::Zero(n, n), Eigen::VectorXd::Zero(n)};
+  Sensitivity out{Eigen::MatrixXd::Zero(n, n), Eigen::VectorXd::Zero(n), {}};
+  const double offset = v(kTimeOffset);
   for (size_t k = 0; k < N; ++k) {
     if (!base[k].used) continue;
     const Eigen::Matrix2d Si = base[k].S.inverse();
     const Eigen::Vector2d Sinu = Si * base[k].nu;
+    const bool camera = k < c.camera.size();
+    out.scores.emplace_back(camera ? c.camera[k].t - offset : c.sonar[k - c.camera.size()].t,
+                            Eigen::VectorXd::Zero(n));
     for (size_t a = 0; a < n; ++a) {
       const Eigen::Matrix2d A = Si * dS[a][k];
       const Eigen::Vector2d Sn = Si * dnu[a][k];
-      out.gradient(a) += -Sinu.dot(dnu[a][k]) + 0.5 * Sinu.dot(dS[a][k] * Sinu) - 0.5 * A.trace();
+      const double g = -Sinu.dot(dnu[a][k]) + 0.5 * Sinu.dot(dS[a][k] * Sinu) - 0.5 * A.trace();
+      out.gradient(a) += g;
+      out.scores.back().second(a) = g;
       for (size_t b = a; b < n; ++b) {
         const double f = dnu[b][k].dot(Sn) + 0.5 * (A * Si * dS[b][k]).trace();
         out.information(a, b) += f;
@@ -286,12 +295,53 @@ Sensitivity Sensitivities(const Context& c, const CalibrationVector& v,
         const double dt = c.truth[k].t - c.truth[k - 1].t;
         if (!(dt > 0)) continue;
         out.information(a, a) += 1.5;
-        out.gradient(a) +=
+        const double g =
             0.5 * ((c.truth[k].position - c.truth[k - 1].position).squaredNorm() / (q * dt) - 3);
+        out.gradient(a) += g;
+        out.scores.emplace_back(c.truth[k].t, Eigen::VectorXd::Zero(n));
+        out.scores.back().second(a) = g;
       }
     }
   }
+  std::stable_sort(out.scores.begin(), out.scores.end(),
+                   [](const auto& x, const auto& y) { return x.first < y.first; });
   return out;
+}
+
+// The long-run covariance of the scores (Newey and West 1987: Bartlett weights over lags up to
+// L), L from Andrews' (1991) plug-in rule for the Bartlett kernel with an AR(1) fitted to each
+// score component: L = 1.1447 (alpha N)^(1/3). For white scores (a correct model, as on
+// measurements-only runs) L is near 0 and this is the scores' outer product, which estimates
+// the Fisher information; for a front end whose errors persist over seconds it grows the
+// covariance by what the persistence costs. Also returns L.
+Eigen::MatrixXd LongRunScoreCovariance(const std::vector<std::pair<double, Eigen::VectorXd>>& s,
+                                       int n, int* lags) {
+  const long N = static_cast<long>(s.size());
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, n);
+  *lags = 0;
+  if (N < 2) return B;
+  double num = 0, den = 0;
+  for (int a = 0; a < n; ++a) {
+    double c0 = 0, c1 = 0;
+    for (long k = 0; k < N; ++k) c0 += s[k].second(a) * s[k].second(a);
+    for (long k = 1; k < N; ++k) c1 += s[k].second(a) * s[k - 1].second(a);
+    if (!(c0 > 0)) continue;
+    const double rho = std::clamp(c1 / c0, -0.97, 0.97);
+    const double var = c0 / N * (1 - rho * rho);  // the AR(1)'s innovation variance
+    num += 4 * rho * rho * var * var / (std::pow(1 - rho, 6) * std::pow(1 + rho, 2));
+    den += var * var / std::pow(1 - rho, 4);
+  }
+  const double alpha = den > 0 ? num / den : 0;
+  const long L = std::min<long>(N / 4, std::lround(1.1447 * std::cbrt(alpha * N)));
+  *lags = static_cast<int>(L);
+  for (long k = 0; k < N; ++k) B += s[k].second * s[k].second.transpose();
+  for (long l = 1; l <= L; ++l) {
+    const double w = 1.0 - static_cast<double>(l) / (L + 1);
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, n);
+    for (long k = l; k < N; ++k) G += s[k].second * s[k - l].second.transpose();
+    B += w * (G + G.transpose());
+  }
+  return B;
 }
 
 // The posterior mode of the parameters in `free` (the likelihood above times the weak prior) by
@@ -548,11 +598,34 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
   // Observability: the posterior of every estimated parameter against its prior. One not
   // determined (posterior sd above kHeldRatio of the prior's) is held at the prior and the
   // rest solved again without it.
+  // The posterior covariance, robust to errors correlated in time (a sandwich): H^-1 (B + Lp)
+  // H^-1 with H the Fisher information plus the prior's Lp and B the scores' long-run
+  // covariance. With nothing from the run it is the prior; with a correct model, B equals the
+  // information and it is the inverse of H; with a front end's persistent errors it is larger.
+  // Only the variances are used (the deviations and the observability test).
   auto posterior = [&](const std::vector<int>& f, Eigen::MatrixXd* info) {
-    *info = Sensitivities(c, v, f).information;
-    Eigen::MatrixXd A = *info;
-    for (size_t a = 0; a < f.size(); ++a) A(a, a) += 1 / (prior_sd(f[a]) * prior_sd(f[a]));
-    return Eigen::MatrixXd(A.inverse());
+    const Sensitivity s = Sensitivities(c, v, f);
+    *info = s.information;
+    Eigen::MatrixXd H = *info;
+    Eigen::MatrixXd B = LongRunScoreCovariance(s.scores, static_cast<int>(f.size()), &r.hac_lags);
+    for (size_t a = 0; a < f.size(); ++a) {
+      const double w = 1 / (prior_sd(f[a]) * prior_sd(f[a]));
+      H(a, a) += w;
+      B(a, a) += w;
+    }
+    const Eigen::MatrixXd Hi = H.inverse();
+    Eigen::MatrixXd C = Hi * B * Hi;
+    C = 0.5 * (C + C.transpose());
+    // Each variance is the larger of the two: along a direction the run barely determines, the
+    // scores' outer product can fall below the information by chance and the sandwich alone
+    // would call a parameter determined that the information says is not (the camera's pitch
+    // without the truth: estimated in 37 of 40 runs instead of held in 36).
+    r.white_std_dev = CalibrationVector::Constant(std::nan(""));
+    for (size_t a = 0; a < f.size(); ++a) {
+      r.white_std_dev(f[a]) = std::sqrt(Hi(a, a));
+      C(a, a) = std::max(C(a, a), Hi(a, a));
+    }
+    return C;
   };
   for (int pass = 0; pass < 2; ++pass) {
     const std::vector<int> f = free_all();

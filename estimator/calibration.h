@@ -63,7 +63,11 @@ inline constexpr double kHeldRatio = 0.5;
 
 struct CalibrationResult {
   CalibrationVector value = CalibrationVector::Zero();  // the estimate (held ones at the prior)
+  // Standard deviations: robust to errors correlated in time (the sandwich, what is reported
+  // and tested for observability), and as the information alone says (white errors).
   CalibrationVector std_dev = CalibrationVector::Constant(std::nan(""));
+  CalibrationVector white_std_dev = CalibrationVector::Constant(std::nan(""));
+  int hac_lags = 0;  // lags of the long-run covariance (measurements)
   CalibrationVector bound = CalibrationVector::Constant(std::nan(""));  // CRLB at the true values
   std::array<bool, kNumCalibrationParameters> estimated{}, held{};
   std::vector<std::string> warnings;

@@ -117,7 +117,7 @@ void WriteCalibrationMetrics(const CalibrationResult& r, const CalibrationVector
   j.Begin("parameters");
   for (int i = 0; i < kNumCalibrationParameters; ++i) {
     j.Begin(CalibrationParameterName(i));
-    j.Number("value", r.value(i)).Number("sd", r.std_dev(i));
+    j.Number("value", r.value(i)).Number("sd", r.std_dev(i)).Number("sd_white", r.white_std_dev(i));
     j.String("unit", i <= kRotZ ? "rad" : i <= kTransZ ? "m" : i == kTimeOffset ? "s" : "log");
     j.String("status", !r.estimated[i] ? "not estimated"
                        : r.held[i]     ? "held at prior"
@@ -142,7 +142,7 @@ void WriteCalibrationMetrics(const CalibrationResult& r, const CalibrationVector
         .Number("sonar_scale_ratio", e.sonar_scale_ratio)
         .End();
   }
-  j.Begin("observability").Number("rank", r.rank);
+  j.Begin("observability").Number("rank", r.rank).Number("long_run_lags", r.hac_lags);
   for (size_t k = 0; k < r.scaled_information_eigenvalues.size(); ++k)
     j.Number("eigenvalue_" + std::to_string(k), r.scaled_information_eigenvalues[k]);
   j.End();
