@@ -91,10 +91,12 @@ TEST(Calibration, RecoversInjectedErrorsAgainstTheTruth) {
 // A random walk (q = 0.25 per axis) kept 2-8 m ahead, within +-19 degrees and with the pod
 // within a band of heights 0.7 m below to 0.5 m above the receiver line, by turning a step back
 // (its length kept, so q is still the walk's), measured with the true camera and the stated
-// noise and offset as SimulatePerturbed's run would be.
+// noise and offset as SimulatePerturbed's run would be. `persistence`: the camera's noise an
+// AR(1) with that coefficient from frame to frame (its variance unchanged), like a tracker's.
 std::vector<Measurement> WalkInABand(const RunConfig& true_config, double duration_s,
                                      double time_offset_s, double camera_scale, double sonar_scale,
-                                     uint32_t seed) {
+                                     uint32_t seed, double persistence = 0,
+                                     std::vector<TruthSample>* truth = nullptr) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal;
   // Camera frames at 25 Hz, sonar readings at 5 Hz between them (true times).
@@ -109,6 +111,7 @@ std::vector<Measurement> WalkInABand(const RunConfig& true_config, double durati
   p.z() = std::clamp(p.z(), -0.7, 0.5);
   const double q = 0.25;
   double t_prev = 0;
+  Eigen::Vector2d camera_noise(normal(rng), normal(rng));
   for (const auto& [t, sensor] : events) {
     const double dt = t - t_prev;
     t_prev = t;
@@ -117,6 +120,12 @@ std::vector<Measurement> WalkInABand(const RunConfig& true_config, double durati
     p.x() += (p.x() + dx < 2 || p.x() + dx > 8) ? -dx : dx;
     p.y() += std::abs(p.y() + dy) > 0.35 * p.x() ? -dy : dy;
     p.z() += (p.z() + dz < -0.7 || p.z() + dz > 0.5) ? -dz : dz;
+    if (truth) {
+      TruthSample sample;
+      sample.t = t;
+      sample.position = p;
+      truth->push_back(sample);
+    }
     const double n0 = normal(rng), n1 = normal(rng);
     Measurement m;
     m.sensor = sensor;
@@ -124,7 +133,9 @@ std::vector<Measurement> WalkInABand(const RunConfig& true_config, double durati
       Eigen::Vector2d uv;
       if (!ProjectToPixel(true_config.camera, p, &uv)) continue;
       m.t = m.arrival_t = t + time_offset_s;
-      m.z = uv + 3.0 * std::sqrt(camera_scale) * Eigen::Vector2d(n0, n1);
+      camera_noise = persistence * camera_noise +
+                     std::sqrt(1 - persistence * persistence) * Eigen::Vector2d(n0, n1);
+      m.z = uv + 3.0 * std::sqrt(camera_scale) * camera_noise;
       m.covariance = 9 * Eigen::Matrix2d::Identity();
     } else {
       m.t = m.arrival_t = t;
@@ -159,6 +170,48 @@ TEST(Calibration, SelfCalibratesWithoutTruthAndHoldsWhatTheRunCannotSay) {
   EXPECT_NE(r.warnings[0].find("rotation_x: not determined by this run"), std::string::npos)
       << r.warnings[0];
   EXPECT_EQ(r.value(kRotX), 0);
+}
+
+// The reported deviations stay honest where the model is wrong (the sandwich), where the
+// information alone would be over-confident; with the model right the two agree.
+TEST(Calibration, DeviationsGrowWhereTheModelIsWrong) {
+  TempDir dir;
+  const std::string run_dir = SimulatePerturbed(dir, 7);
+  const camsonar::Run run = LoadRun(run_dir);
+  const CalibrationFile t = ReadCalibrationFile(run_dir + "/calibration_truth.yaml");
+  RunConfig true_config = run.config;
+  true_config.camera.R_cam_robot = t.R_cam_robot;
+  true_config.camera.t_cam_robot = t.t_cam_robot;
+  const CalibrationVector truth = TrueValues(run_dir, run.config);
+  CalibrationOptions o;  // the extrinsics only: no offset, the logged covariances as they say
+  o.time_offset = o.q = o.camera_scale = o.sonar_scale = false;
+  auto ratios = [&](const CalibrationResult& r, double lo, double hi) {
+    for (int i = kRotX; i <= kTransZ; ++i) {
+      if (!r.estimated[i] || r.held[i]) continue;
+      const double ratio = r.std_dev(i) / r.white_std_dev(i);
+      EXPECT_GE(ratio, lo) << CalibrationParameterName(i);
+      EXPECT_LE(ratio, hi) << CalibrationParameterName(i);
+      EXPECT_LE(std::abs(r.value(i) - truth(i)), 4 * r.std_dev(i)) << CalibrationParameterName(i);
+    }
+  };
+  {  // The model right: independent errors with the logged covariance.
+    const auto log = WalkInABand(true_config, 60, 0.0, 1.0, 1.0, 7);
+    ratios(Calibrate(log, run.config, {}, o, &truth), 1.0, 1.25);
+  }
+  {  // The camera's clock 60 ms ahead, not estimated: the information is over-confident.
+    const auto log = WalkInABand(true_config, 60, 0.06, 1.0, 1.0, 7);
+    ratios(Calibrate(log, run.config, {}, o, &truth), 1.3, 10);
+  }
+  {  // Against the truth, camera errors that persist from frame to frame as a tracker's do
+     // (AR(1), coefficient 0.95, the logged variance): far fewer independent ones than frames.
+    std::vector<TruthSample> walk;
+    const auto log = WalkInABand(true_config, 60, 0.0, 1.0, 1.0, 7, 0.95, &walk);
+    CalibrationOptions with_truth = o;
+    with_truth.use_truth = true;
+    const CalibrationResult r = Calibrate(log, run.config, walk, with_truth, &truth);
+    EXPECT_GT(r.hac_lags, 10);
+    ratios(r, 2.0, 20);
+  }
 }
 
 TEST(Calibration, WarnsOnARunWithoutLateralMotionAndOnACameraOnlyRunForTheOffset) {
