@@ -317,6 +317,12 @@ void Renderer::DrawBackground(const Pose2& robot, cv::Mat* bgr) const {
           const double lane = std::fmod(std::abs(Y + 100.0), 3.5);
           if (lane < 0.12 && std::fmod(X + 1000.0, 4.0) < 2.0) b = g = r = 210;
         }
+        for (const auto& p : scene_.shade_patches) {
+          if (X >= p[0] && X <= p[2] && Y >= p[1] && Y <= p[3]) {
+            b *= scene_.shade_gain, g *= scene_.shade_gain, r *= scene_.shade_gain;
+            break;
+          }
+        }
         const double fog = std::min(1.0, fd[u] / (far * 1.2));
         out[u] = cv::Vec3b(static_cast<uchar>(b * (1 - 0.4 * fog) + 60 * fog),
                            static_cast<uchar>(g * (1 - 0.4 * fog) + 60 * fog),
@@ -331,6 +337,55 @@ void Renderer::DrawBackground(const Pose2& robot, cv::Mat* bgr) const {
           out[u] = panorama_.at<cv::Vec3b>(std::min(row, prows - 1), col);
         }
       }
+    }
+  }
+}
+
+// Each person's shadow on the floor, under everything standing on it: an ellipse from the
+// feet towards the sun (0.25 m across, its length plus 0.25 m along), soft-edged, darkening
+// the floor by shadow_darkness. Drawn together, so overlapping shadows do not darken twice.
+void Renderer::DrawShadows(const Pose2& robot, const std::vector<Eigen::Vector2d>& feet,
+                           cv::Mat* bgr) const {
+  const double ground = GroundZ(scene_), L = scene_.shadow_length_m;
+  const double sun = scene_.sun_bearing_deg * M_PI / 180;
+  const Eigen::Vector2d along(std::cos(sun), std::sin(sun)), across(-along.y(), along.x());
+  cv::Mat mask = cv::Mat::zeros(bgr->size(), CV_8U);
+  cv::Rect drawn;
+  for (const Eigen::Vector2d& f : feet) {
+    const Eigen::Vector2d centre = f + 0.5 * L * along;
+    std::vector<cv::Point> pts;
+    bool behind = false;
+    for (int i = 0; i < 24 && !behind; ++i) {
+      const double a = 2 * M_PI * i / 24;
+      const Eigen::Vector2d w =
+          centre + (0.5 * L + 0.25) * std::cos(a) * along + 0.25 * std::sin(a) * across;
+      const Eigen::Vector3d pc =
+          RobotToCamera(camera_, WorldToRobot(robot, Eigen::Vector3d(w.x(), w.y(), ground)));
+      if (pc.z() < kNearClipM) behind = true;
+      pts.emplace_back(static_cast<int>(std::lround(camera_.fx * pc.x() / pc.z() + camera_.cx)),
+                       static_cast<int>(std::lround(camera_.fy * pc.y() / pc.z() + camera_.cy)));
+    }
+    if (behind) continue;
+    const cv::Rect r = cv::boundingRect(pts) & cv::Rect(0, 0, bgr->cols, bgr->rows);
+    if (r.area() <= 0) continue;
+    cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{pts}, cv::Scalar(255), cv::LINE_8);
+    drawn = drawn.area() > 0 ? (drawn | r) : r;
+  }
+  if (drawn.area() <= 0) return;
+  const int pad = 6;
+  const cv::Rect roi =
+      cv::Rect(drawn.x - pad, drawn.y - pad, drawn.width + 2 * pad, drawn.height + 2 * pad) &
+      cv::Rect(0, 0, bgr->cols, bgr->rows);
+  cv::Mat soft;
+  cv::blur(mask(roi), soft, cv::Size(5, 5));
+  cv::Mat part = (*bgr)(roi);
+  for (int v = 0; v < roi.height; ++v) {
+    cv::Vec3b* px = part.ptr<cv::Vec3b>(v);
+    const uchar* m = soft.ptr<uchar>(v);
+    for (int u = 0; u < roi.width; ++u) {
+      if (!m[u]) continue;
+      const double k = 1 - scene_.shadow_darkness * m[u] / 255.0;
+      for (int ch = 0; ch < 3; ++ch) px[u][ch] = static_cast<uchar>(px[u][ch] * k);
     }
   }
 }
@@ -428,11 +483,13 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
   }
 
   // People: camera-facing figures, sized by perspective.
+  std::vector<Eigen::Vector2d> shadow_feet;  // where each drawn person stands (world)
   auto add_person = [&](const Eigen::Vector2d& feet_w, double height, double heading, double phase,
                         const Bgr& skin, const Bgr& shirt, const Bgr& trousers, bool stripes,
                         bool target, double pod_height) -> std::optional<FigureView> {
     const Eigen::Vector3d feet = to_cam({feet_w.x(), feet_w.y(), ground});
     const Eigen::Vector3d head = to_cam({feet_w.x(), feet_w.y(), ground + height});
+    if (scene_.shadow_darkness > 0) shadow_feet.push_back(feet_w);
     if (feet.z() < 0.3 || head.z() < 0.3) return std::nullopt;
     FigureView f;
     f.feet = pix(feet);
@@ -450,7 +507,27 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
     Drawable d;
     d.depth = feet.norm();
     d.target = target;
-    d.draw = [f](const Canvas& c) { DrawFigure(c, f); };
+    double gain = 1;
+    for (const auto& p : scene_.shade_patches) {
+      if (feet_w.x() >= p[0] && feet_w.x() <= p[2] && feet_w.y() >= p[1] && feet_w.y() <= p[3])
+        gain = scene_.shade_gain;
+    }
+    d.draw = [f, gain](const Canvas& c) {
+      DrawFigure(c, f);
+      if (c.mask || gain >= 1) return;
+      // In the shade: the silhouette just drawn, at the shade's light.
+      const cv::Rect roi =
+          cv::Rect(static_cast<int>(f.feet.x - 0.5 * f.k) - 1,
+                   static_cast<int>(f.feet.y - f.height * f.k) - 1, static_cast<int>(f.k) + 3,
+                   static_cast<int>(f.height * f.k) + 3) &
+          cv::Rect(0, 0, c.image->cols, c.image->rows);
+      if (roi.area() <= 0) return;
+      cv::Mat silhouette = cv::Mat::zeros(roi.size(), CV_8U);
+      DrawFigure(Canvas{&silhouette, true, 255, cv::Point2d(-roi.x, -roi.y)}, f);
+      cv::Mat part = (*c.image)(roi), dark;
+      part.convertTo(dark, -1, gain);
+      dark.copyTo(part, silhouette);
+    };
     items.push_back(std::move(d));
     return f;
   };
@@ -467,6 +544,8 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
   const std::optional<FigureView> target_view =
       add_person(me.pod_world.head<2>(), body_h, me.heading, me.gait_phase, scene_.skin,
                  scene_.shirt, scene_.trousers, striped, true, me.pod_world.z() - ground);
+
+  if (!shadow_feet.empty()) DrawShadows(robot, shadow_feet, bgr);
 
   std::stable_sort(items.begin(), items.end(),
                    [](const Drawable& a, const Drawable& b) { return a.depth > b.depth; });

@@ -3,7 +3,9 @@
 // sensor noise. Also measures the target's true box and the fraction of it left visible.
 #pragma once
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "sim/world.h"
 
@@ -25,6 +27,8 @@ class Renderer {
   void BuildPanorama(Rng& rng);
   void BuildRayTables();
   void DrawBackground(const Pose2& robot, cv::Mat* bgr) const;
+  void DrawShadows(const Pose2& robot, const std::vector<Eigen::Vector2d>& feet,
+                   cv::Mat* bgr) const;
   double LightGain(double t) const;
 
   const Scene& scene_;

@@ -220,6 +220,15 @@ Scene LoadScene(const std::string& path) {
   r.Number("hardness", "light_events_per_min", 0, 30, &s.light_events_per_min);
   r.Number("hardness", "noise_sigma", 0, 50, &s.noise_sigma);
   r.Number("hardness", "blur_exposure_s", 0, 0.1, &s.blur_exposure_s);
+  r.Number("shadows", "darkness", 0, 0.9, &s.shadow_darkness);
+  r.Number("shadows", "length_m", 0, 5, &s.shadow_length_m);
+  r.Number("shadows", "sun_bearing_deg", -180, 180, &s.sun_bearing_deg);
+  r.Groups("shadows", "shade_patches", -1000, 1000, 64, &s.shade_patches);
+  for (const auto& p : s.shade_patches) {
+    if (!(p[2] > p[0] && p[3] > p[1]))
+      r.Fail("shadows", "shade_patches", "each patch is [x0, y0, x1, y1] with x1 > x0 and y1 > y0");
+  }
+  r.Number("shadows", "shade_gain", 0.1, 1, &s.shade_gain);
   r.Flag("camera_sensor", "enabled", &s.sensor_model);
   r.Number("camera_sensor", "base_light", 0.05, 4, &s.base_light);
   r.Number("camera_sensor", "auto_exposure_lag_s", 0, 10, &s.auto_exposure_lag_s);

@@ -110,6 +110,16 @@ struct Scene {
   // motion up to shake_hz; what the extrinsics in run.yaml do not know.
   double shake_pitch_deg = 0, shake_roll_deg = 0, shake_hz = 3.0;
 
+  // Shadows (the shadows section; off unless given). Each person casts a soft shadow on the
+  // floor, shadow_darkness its depth (0: none), shadow_length_m how far it falls towards
+  // sun_bearing_deg (world frame; 0 m: a contact shadow under the feet). Shade patches, world
+  // rectangles [x0, y0, x1, y1, ...] (a building's or a tree's shade outdoors, the dark between
+  // ceiling lights indoors): the floor inside and a person standing inside are drawn at
+  // shade_gain of their light.
+  double shadow_darkness = 0, shadow_length_m = 0.4, sun_bearing_deg = 30;
+  std::vector<std::array<double, 4>> shade_patches;
+  double shade_gain = 0.55;
+
   // The camera as a sensor (the camera_sensor section; off unless given): light reaching it is
   // base_light x the variation above; auto-exposure gain follows 1 / light with a first-order
   // lag (auto_exposure_lag_s), within [1, max_gain], so a dimmer scene comes out as bright but

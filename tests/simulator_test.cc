@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <optional>
 #include <sstream>
@@ -688,9 +689,74 @@ TEST(SceneFile, NewFieldsAreValidatedWithFileAndLine) {
   expect_bad("person:\n  stop_duration_s: [ 5, 2 ]\n", "person.stop_duration_s", 5);
   expect_bad("hardness:\n  shake_roll_deg: 45\n", "hardness.shake_roll_deg", 5);
   expect_bad("robot:\n  follow_distance_m: 7.5\n", "robot.follow_distance_m", 5);
+  expect_bad("shadows:\n  darkness: 1.5\n", "shadows.darkness", 5);
+  expect_bad("shadows:\n  shade_patches: [ 0, 0, 1 ]\n", "shadows.shade_patches", 5);
+  expect_bad("shadows:\n  shade_patches: [ 2, 0, 1, 1 ]\n", "x1 > x0", 5);  // inverted
+  expect_bad("shadows:\n  shade_gain: 0\n", "shadows.shade_gain", 5);
+  expect_bad("shadows:\n  sun_bearing: 10\n", "shadows.sun_bearing': unknown field", 5);
   // Every shipped scene reads.
   for (const char* name : {"indoor", "outdoor", "indoor-hard", "outdoor-hard"})
     EXPECT_NO_THROW(SceneNamed(name)) << name;
+}
+
+// A person's cast shadow darkens the floor on the sun's side of the feet and nowhere else; a
+// person standing in a shade patch is drawn darker, and so is the floor inside it.
+TEST(Renderer, ShadowsAndShade) {
+  Scene scene = SceneNamed("indoor");
+  scene.distractors_per_min = scene.occlusions_per_min = 0;
+  scene.clutter_props = 0;
+  scene.noise_sigma = 0;
+  scene.light_variation = scene.light_events_per_min = 0;
+  scene.blur_exposure_s = 0;
+  const World world(scene, 5, 5, false);
+  const RunConfig c = RunConfigForScene(scene, world.PodInRobot(0));
+  const double t = 2.0;
+  auto render = [&](const Scene& s, PixelBox* box) {
+    cv::Mat bgr;
+    double visible;
+    Renderer(s, world, c.camera, 5).Render(t, &bgr, box, &visible);
+    cv::Mat grey;
+    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+    return grey;
+  };
+  PixelBox box;
+  const cv::Mat plain = render(scene, &box);
+  ASSERT_TRUE(std::isfinite(box.u));
+  // The sun on the robot's left: the shadow falls to the right in the image, at the feet's
+  // depth, so the floor just right of the feet darkens.
+  Scene sunny = scene;
+  sunny.shadow_darkness = 0.5;
+  sunny.shadow_length_m = 1.0;
+  const Eigen::Vector3d feet = world.Person(t).pod_world;
+  const Pose2 robot = world.Robot(t);
+  sunny.sun_bearing_deg = (robot.yaw - M_PI / 2) * 180 / M_PI;  // towards the robot's right
+  PixelBox sunny_box;
+  const cv::Mat shadowed = render(sunny, &sunny_box);
+  EXPECT_EQ(sunny_box.u, box.u);  // the truth does not move
+  const int feet_v = static_cast<int>(box.v + box.h / 2), feet_u = static_cast<int>(box.u);
+  const cv::Rect beside(feet_u + static_cast<int>(0.75 * box.w), feet_v - 3,
+                        static_cast<int>(box.w), 6);
+  ASSERT_EQ(beside & cv::Rect(0, 0, plain.cols, plain.rows), beside);
+  EXPECT_LT(cv::mean(shadowed(beside))[0], 0.8 * cv::mean(plain(beside))[0]);
+  const cv::Rect far_side(feet_u - 3 * static_cast<int>(box.w), feet_v - 3, static_cast<int>(box.w),
+                          6);
+  EXPECT_EQ(cv::norm(shadowed(far_side), plain(far_side), cv::NORM_L1), 0);
+  EXPECT_EQ(cv::norm(shadowed.rowRange(0, static_cast<int>(box.v - box.h / 2) - 2),
+                     plain.rowRange(0, static_cast<int>(box.v - box.h / 2) - 2), cv::NORM_L1),
+            0);  // above the head: the shadow is on the floor only
+  // Shade around where the person stands: the shirt darker by the gain, the floor by about it
+  // (the haze added with distance is not shaded).
+  Scene shaded = scene;
+  shaded.shade_patches = {{feet.x() - 0.5, feet.y() - 0.5, feet.x() + 0.5, feet.y() + 0.5}};
+  shaded.shade_gain = 0.5;
+  const cv::Mat dark = render(shaded, &box);
+  const cv::Rect shirt(static_cast<int>(box.u - box.w / 8), static_cast<int>(box.v - box.h / 4),
+                       static_cast<int>(box.w / 4), static_cast<int>(box.h / 8));
+  EXPECT_NEAR(cv::mean(dark(shirt))[0] / cv::mean(plain(shirt))[0], 0.5, 0.05);
+  const cv::Rect floor(feet_u - 2, feet_v + 2, 4, 3);
+  const double floor_ratio = cv::mean(dark(floor))[0] / cv::mean(plain(floor))[0];
+  EXPECT_GT(floor_ratio, 0.45);
+  EXPECT_LT(floor_ratio, 0.65);
 }
 
 TEST(SceneFile, TheWalkKeepsToItsSideOfTheWalls) {

@@ -79,6 +79,16 @@ hardness:
   shake_pitch_deg: 0.3
   shake_roll_deg: 0.3
   shake_hz: 3.0
+# Shadows (docs/scenes.md): contact shadows under the lights; darker bands between the
+# ceiling lights across the room.
+shadows:
+  darkness: 0.35
+  length_m: 0.15
+  sun_bearing_deg: 0.0
+  shade_patches: [ 1.5, -3.5, 3.0, 3.5,
+                   5.0, -3.5, 6.5, 3.5,
+                   8.5, -3.5, 10.0, 3.5 ]
+  shade_gain: 0.6
 # The camera as a sensor (docs/scenes.md): noise_sigma above is not used.
 camera_sensor:
   enabled: 1

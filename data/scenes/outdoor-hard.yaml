@@ -79,6 +79,17 @@ hardness:
   shake_pitch_deg: 0.8
   shake_roll_deg: 0.6
   shake_hz: 4.0
+# Shadows (docs/scenes.md): the sun low in the south-west casts 1 m shadows; the shade of
+# trees and cross-streets lies across the street in bands.
+shadows:
+  darkness: 0.45
+  length_m: 1.0
+  sun_bearing_deg: 60.0
+  shade_patches: [ 5.0, -6.0, 9.0, 6.0,
+                   16.0, -6.0, 19.0, 6.0,
+                   27.0, -6.0, 33.0, 6.0,
+                   42.0, -6.0, 45.0, 6.0 ]
+  shade_gain: 0.5
 # The camera as a sensor (docs/scenes.md): noise_sigma above is not used.
 camera_sensor:
   enabled: 1
