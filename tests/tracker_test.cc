@@ -210,6 +210,35 @@ TEST(KcfTracker, PriorGateRefusesAFarDistractor) {
   EXPECT_TRUE(o.lost || std::abs(o.z.x() - 100) < 15);
 }
 
+// A target moving steadily: the window on the last position pulls each frame's peak towards
+// it (the cosine window), so the box trails the target; centred on the last position plus the
+// smoothed velocity (prior_velocity_smoothing), it trails less.
+TEST(KcfTracker, VelocityPredictionWithAPriorTrailsLess) {
+  CameraModel cam;
+  auto trail = [&](double smoothing) {
+    TrackerOptions o;
+    o.prior_velocity_smoothing = smoothing;
+    KcfTracker t(o, cam);
+    t.Init(Scene(60, 120), {60, 120, 40, 80});
+    double sum = 0;
+    int n = 0;
+    for (int k = 1; k <= 40; ++k) {
+      const double x = 60 + 5.0 * k;
+      TrackerPrior prior;  // wide: it says where to look, not where the peak is
+      prior.valid = true;
+      prior.uv = Eigen::Vector2d(x, 120);
+      prior.covariance = 900 * Eigen::Matrix2d::Identity();
+      const TrackerOutput out = t.Update(Scene(x, 120), &prior);
+      EXPECT_FALSE(out.lost) << k;
+      if (k > 10) sum += x - out.z.x(), ++n;
+    }
+    return sum / n;
+  };
+  const double without = trail(0), with = trail(0.5);
+  EXPECT_GT(without, 0.8);  // px behind the target (1.2 measured at 5 px a frame)
+  EXPECT_LT(std::abs(with), 0.3 * without);
+}
+
 // The patch's memory layout must not matter: a view into a larger image gives the same
 // features as its copy (the extractor reads contiguous memory).
 TEST(Fhog, AViewGivesTheSameFeaturesAsItsCopy) {

@@ -520,7 +520,8 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
     return e.dot(gate_info * e) <= o_.prior_gate;
   };
   TrackerOutput out;
-  const cv::Point2d predicted = use_prior ? centre_ : centre_ + velocity_;
+  const double smoothing = use_prior ? o_.prior_velocity_smoothing : o_.velocity_smoothing;
+  const cv::Point2d predicted = smoothing > 0 ? centre_ + velocity_ : centre_;
   Detection det = Detect(frame, predicted, &response_);
   // With a prior to confirm it, a detection inside the gate counts from the lower re-acquisition
   // threshold (a person emerging from behind an occluder); models learn only above pce_threshold.
@@ -614,9 +615,7 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
   out.pce = det.pce;
   out.peak = det.peak;
   if (ok) {
-    if (o_.velocity_smoothing > 0)
-      velocity_ =
-          (1 - o_.velocity_smoothing) * velocity_ + o_.velocity_smoothing * (det.centre - centre_);
+    if (smoothing > 0) velocity_ = (1 - smoothing) * velocity_ + smoothing * (det.centre - centre_);
     centre_ = det.centre;
     double spread = 0;
     cv::Mat scale_sample_f;

@@ -89,6 +89,9 @@ struct TrackerOptions {
   // Measured on the development set: precision 0.506 either way, mean AUC 0.291 with 0.5 against
   // 0.311 without, so off by default.
   double velocity_smoothing = 0.0;
+  // The same with a prior: the window centred on the last position plus the smoothed velocity
+  // (0: on the last position, as the paper's tracker searches).
+  double prior_velocity_smoothing = 0.0;
   // DSST scale filter.
   // 17 scales 4% apart span the same range as DSST's 33 at 2% (x0.73-1.37) at half the cost;
   // on the real development set the coarser steps also drift less (mean AUC 0.311 -> 0.334);
@@ -175,6 +178,7 @@ void TrackerOptions::VisitFields(TrackerOptions* o, Visitor* f) {
   f->Integer("pce_reference_frames", 1, 1000, &o->pce_reference_frames);
   f->Number("pce_floor", 0, 1, &o->pce_floor);
   f->Number("velocity_smoothing", 0, 1, &o->velocity_smoothing);
+  f->Number("prior_velocity_smoothing", 0, 1, &o->prior_velocity_smoothing);
   f->Number("reacquire_pce", 0, 1, &o->reacquire_pce);
   f->Number("reacquire_radius", 0, 100, &o->reacquire_radius);
   f->Integer("num_scales", 1, 65, &o->num_scales);
