@@ -30,11 +30,19 @@ struct AcousticPanel {
   bool reflects = false;       // a flat hard surface; a plant or a tree scatters instead
 };
 
+// A pulse from another pod: where it starts (robot frame) and when, relative to the reading's
+// own trigger (seconds; negative: before it).
+struct ForeignPulse {
+  Eigen::Vector3d source = Eigen::Vector3d::Zero();
+  double emitted_s = 0;
+};
+
 struct AcousticWorld {
   std::vector<AcousticBody> bodies;
   std::vector<AcousticPanel> panels;
   bool floor_echo = false;
   double floor_z = -0.85;
+  std::vector<ForeignPulse> foreign;  // other pods' pulses that may reach the receivers
 };
 
 // Whether the straight segment from p to q passes through no body and no panel (the panel

@@ -171,6 +171,7 @@ Scene LoadScene(const std::string& path) {
   r.Number("sonar", "body_radius_m", 0.05, 1.0, &s.body_radius_m);
   r.Number("sonar", "interference_prob", 0, 1, &s.interference_prob);
   r.Number("sonar", "interference_window_s", 1e-3, kMaxTofS, &s.interference_window_s);
+  r.Number("sonar", "interferer_pods", 0, 1, &s.interferer_pods);
   r.Number("sonar", "air_jitter_per_m", 0, 0.1, &s.air_jitter_per_m);
 
   r.Number("person", "height_m", 1.0, 2.3, &s.person_height_m);

@@ -46,6 +46,11 @@ struct Scene {
   // first (uniform over interference_window_s after the trigger).
   double interference_prob = 0.0;
   double interference_window_s = 0.03;
+  // Other pods: this fraction of the passers-by wear a pod like the target's, pinging on their
+  // own clock at the sonar's rate give or take 3% (so their pulses drift through ours and
+  // interfere in episodes, as two unsynchronised pods do); a receiver reports a foreign pulse
+  // that reaches it, inside its beam, before the target's own. The direct path only.
+  double interferer_pods = 0.0;
   // Air currents: extra path noise, its standard deviation per metre travelled.
   double air_jitter_per_m = 0.0;
 

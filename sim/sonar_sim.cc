@@ -33,18 +33,29 @@ SonarReading SimulateSonarReading(const Scene& scene, const SonarArray& array, d
       t_int = surroundings.rng->Uniform(0, scene.interference_window_s);
       air = surroundings.rng->Normal(0, 1);
     }
+    // Another pod's pulse heard first, if one reaches this receiver inside its beam.
+    double foreign = std::nan("");
+    if (surroundings.world) {
+      for (const ForeignPulse& f : surroundings.world->foreign) {
+        const Eigen::Vector3d fd = f.source - r;
+        if (fd.x() <= 0 || std::abs(std::atan2(fd.y(), fd.x())) > half_beam) continue;
+        const double arrival = f.emitted_s + fd.norm() / array.speed_of_sound_mps;
+        if (arrival > 0 && arrival <= kMaxTofS && !(arrival >= foreign)) foreign = arrival;
+      }
+    }
+    auto or_foreign = [&](double tof) { return foreign < tof || std::isnan(tof) ? foreign : tof; };
     double path;
     if (surroundings.world && scene.line_of_sight) {
       const std::optional<Arrival> a =
           FirstArrival(*surroundings.world, pod_robot, emitters, r, half_beam);
       if (!a || u_drop < scene.dropout_prob) {
-        out.tof_s[i] = u_int < scene.interference_prob ? t_int : std::nan("");
+        out.tof_s[i] = or_foreign(u_int < scene.interference_prob ? t_int : std::nan(""));
         continue;
       }
       path = a->path_m + AngleDependentDelayM(scene, a->angle_rad);
     } else {
       if (d.x() <= 0 || std::abs(angle) > half_beam || u_drop < scene.dropout_prob) {
-        out.tof_s[i] = u_int < scene.interference_prob ? t_int : std::nan("");
+        out.tof_s[i] = or_foreign(u_int < scene.interference_prob ? t_int : std::nan(""));
         continue;
       }
       path = first + AngleDependentDelayM(scene, angle);
@@ -57,7 +68,8 @@ SonarReading SimulateSonarReading(const Scene& scene, const SonarArray& array, d
     double tof = path / array.speed_of_sound_mps + trigger + noise;
     // A foreign pulse heard before the pod's own is what the receiver reports.
     if (u_int < scene.interference_prob && t_int < tof) tof = t_int;
-    out.tof_s[i] = (tof > 0 && tof <= kMaxTofS) ? tof : std::nan("");
+    tof = (tof > 0 && tof <= kMaxTofS) ? tof : std::nan("");
+    out.tof_s[i] = or_foreign(tof);
   }
   return out;
 }

@@ -30,7 +30,8 @@ enum Stream : uint64_t {
   kClutter,
   kGait,
   kCrowd,
-  kParked
+  kParked,
+  kInterfererPods
 };
 
 Bgr RandomClothes(Rng& rng) {
@@ -65,6 +66,14 @@ World::World(const Scene& scene, double duration_s, uint64_t seed, bool follow_r
   PlaceOcclusions(occl);
   PlaceDistractors(distr, crowd);
   PlaceClutter(clutter);
+  if (scene.interferer_pods > 0) {  // from their own stream: every other draw as before
+    Rng pods(seed, kInterfererPods);
+    for (Figure& f : figures_) {
+      f.wears_pod = pods.Bernoulli(scene.interferer_pods);
+      f.pod_rate_hz = scene.sonar_rate_hz * (1 + pods.Uniform(-0.03, 0.03));
+      f.pod_phase_s = f.t_begin + pods.Uniform(0, 1 / f.pod_rate_hz);
+    }
+  }
 }
 
 void World::ScheduleHeight(Rng& rng) {
@@ -344,6 +353,18 @@ AcousticWorld World::AcousticsAt(double t) const {
   };
   for (const Figure& f : figures_) {
     if (t < f.t_begin || t > f.t_end) continue;
+    if (f.wears_pod) {
+      // Its pings that can arrive while a receiver listens: emitted within kMaxTofS of t.
+      const Eigen::Vector2d at = local(FigurePosition(f, t));
+      const long k0 = static_cast<long>(std::ceil((t - kMaxTofS - f.pod_phase_s) * f.pod_rate_hz));
+      const long k1 = static_cast<long>(std::floor((t + kMaxTofS - f.pod_phase_s) * f.pod_rate_hz));
+      for (long k = std::max(0L, k0); k <= k1; ++k) {
+        ForeignPulse pulse;
+        pulse.source = Eigen::Vector3d(at.x(), at.y(), ground + kPodHeightFraction * f.height);
+        pulse.emitted_s = f.pod_phase_s + k / f.pod_rate_hz - t;
+        w.foreign.push_back(pulse);
+      }
+    }
     AcousticBody b;
     b.centre = local(FigurePosition(f, t));
     b.radius = s.body_radius_m;

@@ -36,6 +36,9 @@ struct Figure {
   double height = 1.7;
   Bgr skin, shirt, trousers;
   bool dressed_like_target = false;
+  // A pod of its own (Scene::interferer_pods): its ping rate and the time of its first ping.
+  bool wears_pod = false;
+  double pod_rate_hz = 0, pod_phase_s = 0;
 };
 
 enum class PanelKind { kPillar, kCabinet, kCounter, kPlant, kChair, kTree, kCar, kPost, kWall };

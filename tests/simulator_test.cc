@@ -507,6 +507,70 @@ TEST(SonarLineOfSight, RenderedRunsLoseEchoesBehindOccludersAndInterferenceArriv
   EXPECT_GT(early, 200);  // about half of 800 echoes, less those after the pod's own pulse
 }
 
+// Another pod's pulse: heard where it reaches a receiver, inside its beam, before the target's
+// own, with the delay its path implies; the four receivers hear it at their own distances.
+TEST(SonarInterference, AnotherPodsPulseArrivesWithItsGeometry) {
+  Scene scene = QuietScene();
+  scene.trigger_jitter_s = scene.tof_noise_s = 0;
+  scene.dropout_prob = scene.multipath_prob = 0;
+  scene.angle_delay_m_per_rad2 = 0;
+  const RunConfig c = RunConfigForScene(scene, Eigen::Vector3d(3, 0, 0));
+  const double sound = c.sonar.speed_of_sound_mps;
+  const Eigen::Vector3d pod(6.0, 0.0, 0.0), other(2.0, 0.3, 0.0);
+  Rng rng(1, 1);
+  const SonarReading own = SimulateSonarReading(scene, c.sonar, 0, pod, M_PI, rng);
+  AcousticWorld w;
+  w.foreign.push_back({other, -0.002});  // emitted 2 ms before the reading's trigger
+  Rng same(1, 1);
+  const SonarReading heard = SimulateSonarReading(scene, c.sonar, 0, pod, M_PI, same, {&w});
+  for (int i = 0; i < kNumReceivers; ++i) {
+    const double arrival = -0.002 + (other - c.sonar.receivers[i]).norm() / sound;
+    ASSERT_LT(arrival, own.tof_s[i]);
+    EXPECT_NEAR(heard.tof_s[i], arrival, 1e-12) << i;
+  }
+  // Later than the target's own pulse, behind the array or before the trigger: not heard.
+  for (const ForeignPulse& late :
+       {ForeignPulse{other, 0.02}, ForeignPulse{{-2.0, 0.0, 0.0}, 0}, ForeignPulse{other, -0.05}}) {
+    w.foreign = {late};
+    Rng again(1, 1);
+    const SonarReading r = SimulateSonarReading(scene, c.sonar, 0, pod, M_PI, again, {&w});
+    for (int i = 0; i < kNumReceivers; ++i) EXPECT_DOUBLE_EQ(r.tof_s[i], own.tof_s[i]);
+  }
+  // A walk among passers-by who all wear pods at about the sonar's rate: their pulses arrive in
+  // some readings (first at some receivers), never after the target's own; with none, the
+  // acoustics are those of a scene without the field.
+  scene.distractors_per_min = 20;
+  scene.interferer_pods = 1.0;
+  const World crowd(scene, 60, 4, false);
+  Scene quiet = scene;
+  quiet.interferer_pods = 0;
+  const World alone(quiet, 60, 4, false);
+  int interfered = 0, pulses = 0;
+  for (double t = 0.1; t < 60; t += 0.2) {
+    const AcousticWorld a = crowd.AcousticsAt(t), b = alone.AcousticsAt(t);
+    EXPECT_TRUE(b.foreign.empty());
+    ASSERT_EQ(a.bodies.size(), b.bodies.size());
+    pulses += static_cast<int>(a.foreign.size());
+    const Eigen::Vector3d p = crowd.PodInRobot(t);
+    ASSERT_EQ(p, alone.PodInRobot(t));
+    Rng r1(2, static_cast<uint64_t>(t * 10)), r2 = r1;
+    const SonarReading with = SimulateSonarReading(scene, c.sonar, t, p, 0, r1, {&a});
+    const SonarReading without = SimulateSonarReading(quiet, c.sonar, t, p, 0, r2, {&b});
+    bool any = false;
+    for (int i = 0; i < kNumReceivers; ++i) {
+      if (std::isnan(with.tof_s[i])) continue;
+      if (!std::isnan(without.tof_s[i])) {
+        EXPECT_LE(with.tof_s[i], without.tof_s[i]);
+      }
+      any |= std::isnan(without.tof_s[i]) || with.tof_s[i] < without.tof_s[i];
+    }
+    interfered += any;
+  }
+  EXPECT_GT(pulses, 50);
+  EXPECT_GT(interfered, 3);
+  EXPECT_LT(interfered, 150);  // 103 of 300 measured: in episodes, not every reading
+}
+
 TEST(SonarSimulation, SweepCoversTheGridAndRoundTrips) {
   const Scene scene = SceneNamed("indoor");
   TempDir dir;
@@ -689,6 +753,7 @@ TEST(SceneFile, NewFieldsAreValidatedWithFileAndLine) {
   expect_bad("person:\n  stop_duration_s: [ 5, 2 ]\n", "person.stop_duration_s", 5);
   expect_bad("hardness:\n  shake_roll_deg: 45\n", "hardness.shake_roll_deg", 5);
   expect_bad("robot:\n  follow_distance_m: 7.5\n", "robot.follow_distance_m", 5);
+  expect_bad("sonar:\n  interferer_pods: 2\n", "sonar.interferer_pods", 5);
   expect_bad("shadows:\n  darkness: 1.5\n", "shadows.darkness", 5);
   expect_bad("shadows:\n  shade_patches: [ 0, 0, 1 ]\n", "shadows.shade_patches", 5);
   expect_bad("shadows:\n  shade_patches: [ 2, 0, 1, 1 ]\n", "x1 > x0", 5);  // inverted
