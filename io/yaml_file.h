@@ -64,6 +64,10 @@ inline YamlShapeProblem YamlShape(const std::string& text) {
         rest[rest.find_first_not_of(" \r", 3)] != '#')
       return {line, "a line starting with --- must hold the document marker alone"};
     if (entry && rest[0] == ':') return {line, "an entry without a key"};
+    // Every camsonar file is a mapping at its top; a flow collection there ("[]tar-\na", found
+    // by tests/fuzz) hangs OpenCV 4.6's parser.
+    if (entry && indent == 0 && (rest[0] == '[' || rest[0] == '{'))
+      return {line, "the top level must be fields (key: value), not a [list] or {map}"};
     if (entry && !seen_entry && rest[0] == '%') {
       // The directive alone ("%YAML:1.0"): anything after it once opened a flow collection
       // that hid the rest of the file from these checks and hung the parser (tests/fuzz).

@@ -319,6 +319,10 @@ TEST_F(BadRun, HostileYaml) {
   ExpectBad(D(), "run.yaml", 2, "the document marker alone");
   WriteText(F("run.yaml"), "%YAML:1.0\n---\n: --\nF");
   ExpectBad(D(), "run.yaml", 3, "an entry without a key");
+  WriteText(F("run.yaml"), "%YAML:1.\n---\n[]tar-\na");
+  ExpectBad(D(), "run.yaml", 3, "the top level must be fields");
+  WriteText(F("run.yaml"), "%YAML:1.0\nformat_version: 1\n{ a: 1 }\n");
+  ExpectBad(D(), "run.yaml", 3, "the top level must be fields");
   WriteValidRun(D());
   std::string text = ReadText(F("run.yaml"));
   WriteText(F("run.yaml"), text + "format_version: 1\n");
