@@ -595,9 +595,6 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
            std::to_string(LogLikelihood(c, v)));
   };
   solve();
-  // Observability: the posterior of every estimated parameter against its prior. One not
-  // determined (posterior sd above kHeldRatio of the prior's) is held at the prior and the
-  // rest solved again without it.
   // The posterior covariance, robust to errors correlated in time (a sandwich): H^-1 (B + Lp)
   // H^-1 with H the Fisher information plus the prior's Lp and B the scores' long-run
   // covariance. With nothing from the run it is the prior; with a correct model, B equals the
@@ -627,6 +624,9 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
     }
     return C;
   };
+  // Observability: the posterior of every estimated parameter against its prior. One not
+  // determined (posterior sd above kHeldRatio of the prior's) is held at the prior and the
+  // rest solved again without it.
   for (int pass = 0; pass < 2; ++pass) {
     const std::vector<int> f = free_all();
     if (f.empty()) break;

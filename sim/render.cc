@@ -115,6 +115,13 @@ void DrawFigure(const Canvas& cv_, const FigureView& f) {
   }
 }
 
+// The light at world point (x, y) on the floor: shade_gain inside a shade patch, else 1.
+double ShadeGainAt(const Scene& scene, double x, double y) {
+  for (const auto& p : scene.shade_patches)
+    if (x >= p[0] && x <= p[2] && y >= p[1] && y <= p[3]) return scene.shade_gain;
+  return 1.0;
+}
+
 // Clips a polygon (camera frame) against the near plane z = kNearClipM.
 std::vector<Eigen::Vector3d> ClipNear(const std::vector<Eigen::Vector3d>& in) {
   std::vector<Eigen::Vector3d> out;
@@ -317,11 +324,9 @@ void Renderer::DrawBackground(const Pose2& robot, cv::Mat* bgr) const {
           const double lane = std::fmod(std::abs(Y + 100.0), 3.5);
           if (lane < 0.12 && std::fmod(X + 1000.0, 4.0) < 2.0) b = g = r = 210;
         }
-        for (const auto& p : scene_.shade_patches) {
-          if (X >= p[0] && X <= p[2] && Y >= p[1] && Y <= p[3]) {
-            b *= scene_.shade_gain, g *= scene_.shade_gain, r *= scene_.shade_gain;
-            break;
-          }
+        if (!scene_.shade_patches.empty()) {
+          const double shade = ShadeGainAt(scene_, X, Y);
+          b *= shade, g *= shade, r *= shade;
         }
         const double fog = std::min(1.0, fd[u] / (far * 1.2));
         out[u] = cv::Vec3b(static_cast<uchar>(b * (1 - 0.4 * fog) + 60 * fog),
@@ -507,11 +512,7 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
     Drawable d;
     d.depth = feet.norm();
     d.target = target;
-    double gain = 1;
-    for (const auto& p : scene_.shade_patches) {
-      if (feet_w.x() >= p[0] && feet_w.x() <= p[2] && feet_w.y() >= p[1] && feet_w.y() <= p[3])
-        gain = scene_.shade_gain;
-    }
+    const double gain = ShadeGainAt(scene_, feet_w.x(), feet_w.y());
     d.draw = [f, gain](const Canvas& c) {
       DrawFigure(c, f);
       if (c.mask || gain >= 1) return;

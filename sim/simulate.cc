@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <opencv2/videoio.hpp>
 
 #include "io/calibration_file.h"
@@ -76,7 +75,7 @@ double PixelsOutside(const CameraModel& cam, const Eigen::Vector3d& p, int axis)
 void StepInsideView(const CameraModel& cam, Eigen::Vector3d* p, const Eigen::Vector3d& step,
                     long* count) {
   // Of +d and -d along `axis`, the one that ends nearer the region (inside when either does).
-  auto pick = [&](int axis, const std::function<double(const Eigen::Vector3d&)>& outside) {
+  auto pick = [&](int axis, auto outside) {
     Eigen::Vector3d plus = *p, minus = *p;
     plus(axis) += step(axis);
     minus(axis) -= step(axis);

@@ -353,9 +353,9 @@ AcousticWorld World::AcousticsAt(double t) const {
   };
   for (const Figure& f : figures_) {
     if (t < f.t_begin || t > f.t_end) continue;
+    const Eigen::Vector2d at = local(FigurePosition(f, t));
     if (f.wears_pod) {
       // Its pings that can arrive while a receiver listens: emitted within kMaxTofS of t.
-      const Eigen::Vector2d at = local(FigurePosition(f, t));
       const long k0 = static_cast<long>(std::ceil((t - kMaxTofS - f.pod_phase_s) * f.pod_rate_hz));
       const long k1 = static_cast<long>(std::floor((t + kMaxTofS - f.pod_phase_s) * f.pod_rate_hz));
       for (long k = std::max(0L, k0); k <= k1; ++k) {
@@ -366,7 +366,7 @@ AcousticWorld World::AcousticsAt(double t) const {
       }
     }
     AcousticBody b;
-    b.centre = local(FigurePosition(f, t));
+    b.centre = at;
     b.radius = s.body_radius_m;
     b.bottom = ground;
     b.top = ground + f.height;
