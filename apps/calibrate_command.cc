@@ -24,6 +24,9 @@ std::string RunCalibrate(const CalibrateCommandOptions& o) {
     throw std::invalid_argument("give exactly one of --run and --measurements");
   if (o.truth != "use" && o.truth != "ignore")
     throw std::invalid_argument("--truth must be use or ignore, not " + Excerpt(o.truth));
+  if (o.anchor != "auto" && o.anchor != "initial_box" && o.anchor != "none")
+    throw std::invalid_argument("--anchor must be auto, initial_box or none, not " +
+                                Excerpt(o.anchor));
   CalibrationOptions co;
   co.extrinsics = co.time_offset = co.q = co.camera_scale = co.sonar_scale = false;
   {
@@ -68,6 +71,12 @@ std::string RunCalibrate(const CalibrateCommandOptions& o) {
   if (co.use_truth && rm.truth.empty())
     throw InputError(dir, 0, "--truth=use: the run has no truth.csv");
   co.estimator.initial_position = rm.config.initial_position;
+  co.anchor_initial_box =
+      o.anchor == "initial_box" || (o.anchor == "auto" && rm.camera_from_tracker);
+  if (co.anchor_initial_box && co.extrinsics)
+    co.progress(
+        "the initial box's anchor: the translation across the optical axis follows from "
+        "the rest (docs/calibration.md)");
   std::optional<CalibrationFile> start_file;
   if (!o.input.calibration.empty()) start_file = ReadCalibrationFile(o.input.calibration);
   // A simulated run's true values (camsonar simulate --perturb_...), for errors and bounds.

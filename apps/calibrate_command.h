@@ -12,6 +12,8 @@ struct CalibrateCommandOptions {
   TrackOptions input;  // run_dir or measurements (+ run_yaml), calibration, pipeline
   std::string params = "extrinsics,time_offset,noise";
   std::string truth = "ignore";  // use | ignore
+  // initial_box | none | auto (initial_box where the tracker ran on the run's frames)
+  std::string anchor = "auto";
   std::string out_dir;
 };
 

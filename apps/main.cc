@@ -138,6 +138,12 @@ DEFINE_string(
 DEFINE_string(params, "extrinsics,time_offset,noise",
               "calibrate: what to estimate, any of extrinsics, time_offset, noise (= q, "
               "camera_scale, sonar_scale).");
+DEFINE_string(anchor, "auto",
+              "calibrate: initial_box makes the corrected camera see person.initial_position at "
+              "the centre of the initial box run.yaml's extrinsics give (the tracker followed the "
+              "point there, so the camera's translation across its axis is not measurable and "
+              "follows from the rest); none estimates it; auto is initial_box where the tracker "
+              "ran on the run's frames (docs/calibration.md).");
 DEFINE_double(perturb_extrinsics_deg, 0,
               "simulate: write run.yaml's camera rotation turned this far about a random axis "
               "(the data keep the true one, in calibration_truth.yaml).");
@@ -554,6 +560,7 @@ int CmdCalibrate() {
   o.input.calibration = FLAGS_calibration;
   o.params = FLAGS_params;
   o.truth = Given("truth") ? FLAGS_truth : "ignore";
+  o.anchor = FLAGS_anchor;
   o.out_dir = FLAGS_out;
   std::fputs(camsonar::RunCalibrate(o).c_str(), stdout);
   std::printf("wrote %s/calibration.yaml, metrics.json, report.png\n", FLAGS_out.c_str());
@@ -682,16 +689,19 @@ const std::map<std::string, Command> kCommands = {
     {"calibrate",
      {"estimate the camera's extrinsics, the camera-sonar time offset and the noise levels",
       "camsonar calibrate --run=DIR --out=DIR [--params=extrinsics,time_offset,noise]\n"
-      "                   [--truth=use|ignore] [--calibration=FILE] [--config=FILE]\n"
+      "                   [--truth=use|ignore] [--anchor=auto|initial_box|none]\n"
+      "                   [--calibration=FILE] [--config=FILE]\n"
       "camsonar calibrate --measurements=FILE [--run_yaml=run.yaml] --out=DIR ...\n"
       "The extrinsics jointly with the trajectory in the batch problem (self-calibration; with\n"
       "--truth=use against truth.csv), the offset and noise levels by the likelihood of the\n"
       "EKF's innovations; every parameter with its standard deviation (and, on simulated runs\n"
       "with calibration_truth.yaml, its Cramer-Rao bound and error). A parameter the run cannot\n"
-      "determine is warned about and held at run.yaml's value. Writes calibration.yaml (for\n"
+      "determine is warned about and held at run.yaml's value. Where the tracker runs on the\n"
+      "run's frames, the camera's translation across its axis follows from the initial box\n"
+      "(--anchor: the tracker follows the point that box centred). Writes calibration.yaml (for\n"
       "track --calibration=FILE), metrics.json and report.png; docs/calibration.md.",
-      {"run", "measurements", "run_yaml", "out", "params", "truth", "calibration", "config",
-       "motion", "q", "tracker_options", "sonar_model"},
+      {"run", "measurements", "run_yaml", "out", "params", "truth", "anchor", "calibration",
+       "config", "motion", "q", "tracker_options", "sonar_model"},
       CmdCalibrate}},
     {"eval-tracker",
      {"our tracker beside OpenCV's KCF, CSRT and MOSSE on the same frames; metrics.json",

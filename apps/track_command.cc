@@ -217,7 +217,7 @@ RunMeasurements LoadRunMeasurements(const TrackOptions& o) {
   TrackInput in;
   std::optional<SensorSuite> suite;
   LoadInput(o, calibration ? &*calibration : nullptr, &in, &suite);
-  return {in.config, in.log, in.truth};
+  return {in.config, in.log, in.truth, in.ran_front_ends && o.pipeline.front_end.camera};
 }
 
 TrackResult Track(const TrackOptions& o) {

@@ -36,6 +36,9 @@ struct RunMeasurements {
   RunConfig config;
   std::vector<Measurement> log;
   std::vector<TruthSample> truth;
+  // The camera's measurements came from the vision tracker, started on the box the config's
+  // extrinsics project from person.initial_position.
+  bool camera_from_tracker = false;
 };
 RunMeasurements LoadRunMeasurements(const TrackOptions& options);
 

@@ -9,8 +9,10 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 
+#include "models/box_model.h"
 #include "problems/calibration_residuals.h"
 #include "problems/motion_residuals.h"
 #include "problems/sensor_models.h"
@@ -59,12 +61,20 @@ struct Context {
   const CalibrationOptions& options;
   std::vector<Measurement> camera, sonar;  // each sorted by time
   std::vector<TruthSample> truth;
+  std::optional<InitialBoxAnchor> anchor;
   mutable int evaluations = 0;
 };
 
+// v with the translation across the optical axis the anchor implies, where there is one.
+CalibrationVector Anchored(const Context& c, CalibrationVector v) {
+  if (c.anchor) AnchorTranslation(*c.anchor, v.data() + kRotX, v.data() + kTransX);
+  return v;
+}
+
 CameraModel CameraOf(const Context& c, const CalibrationVector& v) {
+  const CalibrationVector a = Anchored(c, v);
   CameraModel cam = c.config.camera;
-  CorrectedExtrinsics(c.config.camera, v.segment<3>(kRotX), v.segment<3>(kTransX), &cam.R_cam_robot,
+  CorrectedExtrinsics(c.config.camera, a.segment<3>(kRotX), a.segment<3>(kTransX), &cam.R_cam_robot,
                       &cam.t_cam_robot);
   return cam;
 }
@@ -208,7 +218,7 @@ double LogLikelihood(const Context& c, const CalibrationVector& v,
 double ConsistentCameraScale(const Context& c, CalibrationVector v, double q) {
   CalibrationOptions o = c.options;
   o.use_truth = false;
-  const Context run{c.config, o, c.camera, c.sonar, c.truth};
+  const Context run{c.config, o, c.camera, c.sonar, c.truth, c.anchor};
   v(kLogQ) = std::log(q);
   auto nees_at = [&](double log_scale) {
     v(kLogCameraScale) = log_scale;
@@ -344,6 +354,44 @@ Eigen::MatrixXd LongRunScoreCovariance(const std::vector<std::pair<double, Eigen
   return B;
 }
 
+// The weak Gaussian prior over the parameters in `free`: its log-density, information and
+// gradient in `free`'s coordinates. With the anchor, the derived translation across the axis
+// has the translation's prior too (the anchor moves the camera with the rotation, it does not
+// free it); its Jacobian by central differences.
+struct PriorTerm {
+  double log_density = 0;
+  Eigen::MatrixXd information;
+  Eigen::VectorXd gradient;
+};
+PriorTerm PriorAt(const Context& c, const CalibrationVector& v, const std::vector<int>& free,
+                  const CalibrationVector& prior, const CalibrationVector& prior_sd) {
+  const size_t n = free.size();
+  PriorTerm p{0, Eigen::MatrixXd::Zero(n, n), Eigen::VectorXd::Zero(n)};
+  for (size_t a = 0; a < n; ++a) {
+    const double w = 1 / (prior_sd(free[a]) * prior_sd(free[a]));
+    const double e = v(free[a]) - prior(free[a]);
+    p.log_density -= 0.5 * w * e * e;
+    p.information(a, a) += w;
+    p.gradient(a) -= w * e;
+  }
+  if (c.anchor) {
+    const Eigen::Vector2d sd = prior_sd.segment<2>(kTransX);
+    const Eigen::Vector2d e = Anchored(c, v).segment<2>(kTransX) - prior.segment<2>(kTransX);
+    p.log_density -= 0.5 * e.cwiseQuotient(sd).squaredNorm();
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2, n);
+    for (size_t a = 0; a < n; ++a) {
+      CalibrationVector vp = v, vm = v;
+      vp(free[a]) += 1e-6;
+      vm(free[a]) -= 1e-6;
+      J.col(a) = (Anchored(c, vp).segment<2>(kTransX) - Anchored(c, vm).segment<2>(kTransX)) / 2e-6;
+    }
+    const Eigen::Matrix2d W = sd.cwiseInverse().cwiseAbs2().asDiagonal();
+    p.information += J.transpose() * W * J;
+    p.gradient -= J.transpose() * W * e;
+  }
+  return p;
+}
+
 // The posterior mode of the parameters in `free` (the likelihood above times the weak prior) by
 // Fisher scoring, each step halved until the objective rises.
 CalibrationVector Score(const Context& c, CalibrationVector v, const std::vector<int>& free,
@@ -352,21 +400,15 @@ CalibrationVector Score(const Context& c, CalibrationVector v, const std::vector
   if (free.empty()) return v;
   const size_t n = free.size();
   auto objective = [&](const CalibrationVector& w) {
-    double L = LogLikelihood(c, w);
-    for (int i : free) L -= 0.5 * std::pow((w(i) - prior(i)) / prior_sd(i), 2);
-    return L;
+    return LogLikelihood(c, w) + PriorAt(c, w, free, prior, prior_sd).log_density;
   };
   double f = objective(v);
   for (int it = 0; it < 30; ++it) {
     ++*iterations;
     const Sensitivity s = Sensitivities(c, v, free);
-    Eigen::MatrixXd A = s.information;
-    Eigen::VectorXd g = s.gradient;
-    for (size_t a = 0; a < n; ++a) {
-      const double w = 1 / (prior_sd(free[a]) * prior_sd(free[a]));
-      A(a, a) += w;
-      g(a) -= w * (v(free[a]) - prior(free[a]));
-    }
+    const PriorTerm p = PriorAt(c, v, free, prior, prior_sd);
+    const Eigen::MatrixXd A = s.information + p.information;
+    const Eigen::VectorXd g = s.gradient + p.gradient;
     const Eigen::VectorXd step = A.ldlt().solve(g);
     double alpha = 1;
     bool moved = false;
@@ -448,9 +490,11 @@ CalibrationVector SolveExtrinsics(const Context& c, CalibrationVector v,
     for (size_t k : at[s]) {
       const Measurement& m = events[k];
       if (m.sensor == Sensor::kCamera) {
-        problem.AddResidualBlock(dim == 3 ? CameraExtrinsicsResidual<3>::Create(c.config.camera, m)
-                                          : CameraExtrinsicsResidual<6>::Create(c.config.camera, m),
-                                 nullptr, x[s].data(), omega.data(), delta.data());
+        const InitialBoxAnchor* anchor = c.anchor ? &*c.anchor : nullptr;
+        problem.AddResidualBlock(
+            dim == 3 ? CameraExtrinsicsResidual<3>::Create(c.config.camera, m, anchor)
+                     : CameraExtrinsicsResidual<6>::Create(c.config.camera, m, anchor),
+            nullptr, x[s].data(), omega.data(), delta.data());
       } else {
         problem.AddResidualBlock(sonar_model->Residual(m, dim), nullptr, x[s].data());
       }
@@ -462,6 +506,10 @@ CalibrationVector SolveExtrinsics(const Context& c, CalibrationVector v,
   const Eigen::Matrix3d Ut = Eigen::Matrix3d::Identity() / c.options.prior_translation_m;
   problem.AddResidualBlock(CreatePriorResidual(Eigen::Vector3d::Zero(), Ur), nullptr, omega.data());
   problem.AddResidualBlock(CreatePriorResidual(Eigen::Vector3d::Zero(), Ut), nullptr, delta.data());
+  if (c.anchor)
+    problem.AddResidualBlock(
+        AnchoredTranslationPrior::Create(*c.anchor, c.options.prior_translation_m), nullptr,
+        omega.data(), delta.data());
   auto hold = [&](double* block, int first) {
     std::vector<int> constant;
     for (int i = 0; i < 3; ++i)
@@ -485,7 +533,7 @@ CalibrationVector SolveExtrinsics(const Context& c, CalibrationVector v,
   *cost = summary.final_cost;
   v.segment<3>(kRotX) = omega;
   v.segment<3>(kTransX) = delta;
-  return v;
+  return Anchored(c, v);
 }
 
 }  // namespace
@@ -493,7 +541,7 @@ CalibrationVector SolveExtrinsics(const Context& c, CalibrationVector v,
 CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig& config,
                             const std::vector<TruthSample>& truth, const CalibrationOptions& o,
                             const CalibrationVector* true_values) {
-  Context c{config, o, {}, {}, truth};
+  Context c{config, o, {}, {}, truth, std::nullopt};
   for (const Measurement& m : log) (m.sensor == Sensor::kCamera ? c.camera : c.sonar).push_back(m);
   auto by_time = [](const Measurement& a, const Measurement& b) { return a.t < b.t; };
   std::stable_sort(c.camera.begin(), c.camera.end(), by_time);
@@ -536,6 +584,17 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
     if (o.extrinsics) r.warnings.push_back("extrinsics: no camera measurements; held");
   }
   if (c.sonar.empty()) r.estimated[kLogSonarScale] = false;
+  if (o.anchor_initial_box && !c.camera.empty() && o.extrinsics) {
+    const auto box =
+        BoxFromPodPosition(config.camera, config.initial_position, config.person_height_m);
+    if (!box)
+      throw std::invalid_argument(
+          "the initial box's anchor: person.initial_position does not project into the camera");
+    c.anchor = InitialBoxAnchor{RobotToCamera(config.camera, config.initial_position),
+                                PixelToNormalised(config.camera, Eigen::Vector2d(box->u, box->v))};
+    r.estimated[kTransX] = r.estimated[kTransY] = false;
+    r.anchored[kTransX] = r.anchored[kTransY] = true;
+  }
   if (o.use_truth && o.estimator.motion.model != MotionModel::kRandomWalk)
     r.estimated[kLogQ] = false;
 
@@ -603,13 +662,11 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
   auto posterior = [&](const std::vector<int>& f, Eigen::MatrixXd* info) {
     const Sensitivity s = Sensitivities(c, v, f);
     *info = s.information;
-    Eigen::MatrixXd H = *info;
-    Eigen::MatrixXd B = LongRunScoreCovariance(s.scores, static_cast<int>(f.size()), &r.hac_lags);
-    for (size_t a = 0; a < f.size(); ++a) {
-      const double w = 1 / (prior_sd(f[a]) * prior_sd(f[a]));
-      H(a, a) += w;
-      B(a, a) += w;
-    }
+    const Eigen::MatrixXd prior_information = PriorAt(c, v, f, prior, prior_sd).information;
+    const Eigen::MatrixXd H = *info + prior_information;
+    const Eigen::MatrixXd B =
+        LongRunScoreCovariance(s.scores, static_cast<int>(f.size()), &r.hac_lags) +
+        prior_information;
     const Eigen::MatrixXd Hi = H.inverse();
     Eigen::MatrixXd C = Hi * B * Hi;
     C = 0.5 * (C + C.transpose());
@@ -642,9 +699,13 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
     r.rank = static_cast<int>(std::count_if(r.scaled_information_eigenvalues.begin(),
                                             r.scaled_information_eigenvalues.end(),
                                             [](double e) { return e >= 3; }));
+    // Against what the prior alone leaves (with the anchor, the derived translation's prior
+    // also holds the rotation: that is not the run's doing).
+    const Eigen::MatrixXd prior_cov = PriorAt(c, v, f, prior, prior_sd).information.inverse();
     bool any = false;
     for (size_t a = 0; a < f.size(); ++a) {
-      const double ratio = std::sqrt(C(a, a)) / prior_sd(f[a]);
+      const double prior_dev = std::sqrt(prior_cov(a, a));
+      const double ratio = std::sqrt(C(a, a)) / prior_dev;
       if (ratio > kHeldRatio) {
         r.held[f[a]] = true;
         v(f[a]) = prior(f[a]);
@@ -653,7 +714,7 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
         std::snprintf(buf, sizeof buf,
                       "%s: not determined by this run (posterior sd %.3g of the prior's %.3g); "
                       "held at its prior",
-                      CalibrationParameterName(f[a]), std::sqrt(C(a, a)), prior_sd(f[a]));
+                      CalibrationParameterName(f[a]), std::sqrt(C(a, a)), prior_dev);
         r.warnings.push_back(buf);
       } else {
         r.std_dev(f[a]) = std::sqrt(C(a, a));
@@ -669,6 +730,28 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
       Eigen::MatrixXd info;
       const Eigen::MatrixXd C = posterior(f, &info);
       for (size_t a = 0; a < f.size(); ++a) r.std_dev(f[a]) = std::sqrt(C(a, a));
+      if (c.anchor) {
+        // The derived translation's deviation by the delta method (central differences), over
+        // the estimated parameters and the held ones at their prior's deviation: a held
+        // rotation leaves the translation it implies as uncertain as its prior.
+        std::vector<int> g = f;
+        for (int i : {kRotX, kRotY, kRotZ, kTransZ})
+          if (r.held[i]) g.push_back(i);
+        Eigen::MatrixXd Cg = Eigen::MatrixXd::Zero(g.size(), g.size());
+        Cg.topLeftCorner(f.size(), f.size()) = C;
+        for (size_t a = f.size(); a < g.size(); ++a) Cg(a, a) = prior_sd(g[a]) * prior_sd(g[a]);
+        Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2, g.size());
+        for (size_t a = 0; a < g.size(); ++a) {
+          CalibrationVector vp = v, vm = v;
+          vp(g[a]) += 1e-6;
+          vm(g[a]) -= 1e-6;
+          J.col(a) =
+              (Anchored(c, vp).segment<2>(kTransX) - Anchored(c, vm).segment<2>(kTransX)) / 2e-6;
+        }
+        const Eigen::Matrix2d Cxy = J * Cg * J.transpose();
+        r.std_dev(kTransX) = std::sqrt(Cxy(0, 0));
+        r.std_dev(kTransY) = std::sqrt(Cxy(1, 1));
+      }
       if (true_values) {
         // The Cramer-Rao bound: the inverse Fisher information at the true values (no prior).
         const Eigen::MatrixXd It = Sensitivities(c, *true_values, f).information;
@@ -677,7 +760,14 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
       }
     }
   }
+  v = Anchored(c, v);
   r.value = v;
+  if (c.anchor && true_values) {
+    Eigen::Matrix3d R;
+    const CalibrationVector a = Anchored(c, *true_values);
+    CorrectedExtrinsics(config.camera, a.segment<3>(kRotX), a.segment<3>(kTransX), &R,
+                        &r.t_cam_robot_anchored_truth);
+  }
   std::vector<Innovation> after;
   r.log_likelihood = LogLikelihood(c, v, &after);
   // Residuals per measurement (innovations are indexed by measurement: cameras, then sonar).

@@ -48,7 +48,13 @@ const char* CalibrationParameterName(int i);
 struct CalibrationOptions {
   // What to estimate (--params): the extrinsics, the offset, and each noise level.
   bool extrinsics = true, time_offset = true, q = true, camera_scale = true, sonar_scale = true;
-  bool use_truth = false;      // the trajectory from truth.csv instead of estimated with it
+  bool use_truth = false;  // the trajectory from truth.csv instead of estimated with it
+  // The camera measurements come from a tracker started on the box run.yaml's extrinsics project
+  // from person.initial_position (the front ends ran on the run's frames): the corrected camera
+  // sees the initial position at that box's centre, the point the tracker followed, and the
+  // translation across the optical axis is derived, not estimated (AnchorTranslation,
+  // docs/calibration.md). Off for exact-model measurement logs.
+  bool anchor_initial_box = false;
   EstimatorOptions estimator;  // motion model (its q the starting value), initial prior
   // The prior: a standard deviation per parameter, what a run that says nothing leaves. A
   // parameter whose posterior standard deviation is more than kHeldRatio of it is not
@@ -70,6 +76,13 @@ struct CalibrationResult {
   int hac_lags = 0;  // lags of the long-run covariance (measurements)
   CalibrationVector bound = CalibrationVector::Constant(std::nan(""));  // CRLB at the true values
   std::array<bool, kNumCalibrationParameters> estimated{}, held{};
+  // Derived from the others by the initial box's anchor (translation x, y): value and sd by the
+  // delta method, no bound.
+  std::array<bool, kNumCalibrationParameters> anchored{};
+  // With the anchor and the true values: the true translation the anchor implies (the true
+  // rotation and depth, across the axis where the tracker's start puts it), what the run can
+  // determine; NaN otherwise.
+  Eigen::Vector3d t_cam_robot_anchored_truth = Eigen::Vector3d::Constant(std::nan(""));
   std::vector<std::string> warnings;
   // The corrected calibration itself.
   Eigen::Matrix3d R_cam_robot;

@@ -69,6 +69,9 @@ CalibrationErrors ErrorsAgainst(const CalibrationResult& r, const CalibrationFil
   ceres::RotationMatrixToAngleAxis(D.data(), aa.data());
   e.rotation_deg = aa.norm() * kDeg;
   e.translation_m = (r.t_cam_robot - t.t_cam_robot).norm();
+  e.translation_axis_m = r.t_cam_robot.z() - t.t_cam_robot.z();
+  if (r.t_cam_robot_anchored_truth.allFinite())
+    e.translation_anchored_m = (r.t_cam_robot - r.t_cam_robot_anchored_truth).norm();
   e.time_offset_s = r.time_offset_s - t.time_offset_s;
   if (t.q > 0) e.q_ratio = r.q / t.q;
   e.camera_scale_ratio = r.camera_scale / t.camera_scale;
@@ -83,9 +86,10 @@ std::string FormatCalibration(const CalibrationResult& r, const CalibrationVecto
                 truth ? "bound" : "", truth ? "true" : "", "unit");
   out += buf;
   for (int i = 0; i < kNumCalibrationParameters; ++i) {
-    const char* state = !r.estimated[i] ? "  (not estimated)"
-                        : r.held[i]     ? "  (held: see warnings)"
-                                        : "";
+    const char* state = r.anchored[i]     ? "  (from the initial box's anchor)"
+                        : !r.estimated[i] ? "  (not estimated)"
+                        : r.held[i]       ? "  (held: see warnings)"
+                                          : "";
     std::snprintf(buf, sizeof buf, "%-17s %12.5g %12.3g", CalibrationParameterName(i),
                   Shown(i, r.value(i)), ShownSd(i, r.value(i), r.std_dev(i)));
     out += buf;
@@ -119,9 +123,10 @@ void WriteCalibrationMetrics(const CalibrationResult& r, const CalibrationVector
     j.Begin(CalibrationParameterName(i));
     j.Number("value", r.value(i)).Number("sd", r.std_dev(i)).Number("sd_white", r.white_std_dev(i));
     j.String("unit", i <= kRotZ ? "rad" : i <= kTransZ ? "m" : i == kTimeOffset ? "s" : "log");
-    j.String("status", !r.estimated[i] ? "not estimated"
-                       : r.held[i]     ? "held at prior"
-                                       : "estimated");
+    j.String("status", r.anchored[i]     ? "derived from the initial box's anchor"
+                       : !r.estimated[i] ? "not estimated"
+                       : r.held[i]       ? "held at prior"
+                                         : "estimated");
     if (truth) j.Number("true", (*truth)(i)).Number("crlb", r.bound(i));
     j.End();
   }
@@ -136,6 +141,8 @@ void WriteCalibrationMetrics(const CalibrationResult& r, const CalibrationVector
     j.Begin("errors")
         .Number("rotation_deg", e.rotation_deg)
         .Number("translation_m", e.translation_m)
+        .Number("translation_axis_m", e.translation_axis_m)
+        .Number("translation_anchored_m", e.translation_anchored_m)
         .Number("time_offset_s", e.time_offset_s)
         .Number("q_ratio", e.q_ratio)
         .Number("camera_scale_ratio", e.camera_scale_ratio)

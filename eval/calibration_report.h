@@ -4,6 +4,7 @@
 // likelihood profile); and the table it prints.
 #pragma once
 
+#include <cmath>
 #include <string>
 
 #include "estimator/calibration.h"
@@ -18,6 +19,9 @@ CalibrationFile CalibrationFileOf(const CalibrationResult& r);
 // metres, offset in seconds, scales as ratios).
 struct CalibrationErrors {
   double rotation_deg = 0, translation_m = 0, time_offset_s = 0;
+  // Along the optical axis; and, with the initial box's anchor, against the translation the
+  // anchor implies at the true rotation (what the run can determine; NaN without the anchor).
+  double translation_axis_m = 0, translation_anchored_m = std::nan("");
   double q_ratio = 1, camera_scale_ratio = 1, sonar_scale_ratio = 1;
 };
 CalibrationErrors ErrorsAgainst(const CalibrationResult& r, const CalibrationFile& truth);

@@ -10,6 +10,20 @@ Eigen::Matrix3d CameraModel::K() const {
   return k;
 }
 
+Eigen::Vector2d PixelToNormalised(const CameraModel& cam, const Eigen::Vector2d& uv) {
+  const Eigen::Vector2d xd((uv.x() - cam.cx) / cam.fx, (uv.y() - cam.cy) / cam.fy);
+  const auto& d = cam.distortion;
+  Eigen::Vector2d x = xd;
+  for (int i = 0; i < 50; ++i) {
+    const double r2 = x.squaredNorm();
+    const double radial = 1 + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
+    const Eigen::Vector2d tangential(2 * d[2] * x.x() * x.y() + d[3] * (r2 + 2 * x.x() * x.x()),
+                                     d[2] * (r2 + 2 * x.y() * x.y()) + 2 * d[3] * x.x() * x.y());
+    x = (xd - tangential) / radial;
+  }
+  return x;
+}
+
 void SetForwardLookingExtrinsics(const Eigen::Vector3d& position_robot, double pitch_down_rad,
                                  double yaw_rad, CameraModel* camera) {
   // Rows: camera x (right) = -robot y, camera y (down) = -robot z, camera z = robot x.

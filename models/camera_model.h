@@ -36,6 +36,10 @@ void SetForwardLookingExtrinsics(const Eigen::Vector3d& position_robot, double p
 // the camera centre and meaningless behind it.
 constexpr double kMinProjectionDepthM = 0.05;
 
+// The normalised image coordinates (x/z, y/z in the camera frame) of a pixel: the inverse of the
+// intrinsics and the distortion (fixed-point iteration, as OpenCV's undistortPoints).
+Eigen::Vector2d PixelToNormalised(const CameraModel& cam, const Eigen::Vector2d& uv);
+
 template <typename T>
 Eigen::Matrix<T, 3, 1> RobotToCamera(const CameraModel& cam, const Eigen::Matrix<T, 3, 1>& p) {
   return cam.R_cam_robot.cast<T>() * p + cam.t_cam_robot.cast<T>();

@@ -3,7 +3,7 @@
 # the robot following and 3 deg, 10 cm and an offset drawn per seed injected; calibrate the
 # extrinsics and the offset through the front ends, with and without the truth; track with and
 # without each calibration. Prints per run the calibration's errors and each estimator's error
-# summed over axes and NEES before and after.
+# summed over axes and NEES before and after. A run already simulated in OUT is reused.
 #   sh scripts/calibration-rendered-study.sh [SEEDS=5] [OUT=out/calibration-rendered] [JOBS=2]
 set -eu
 cd "$(dirname "$0")/.."
@@ -30,6 +30,7 @@ done < "$OUT/jobs.txt" | xargs -P "$JOBS" -n 2 sh -c '
   run="$OUT/$0$1"
   offset=$($PY -c "import random; print(\"%.4f\" % random.Random($1).uniform(0, 0.1))")
   {
+    [ -e "$run/run.yaml" ] ||
     "$CAMSONAR" simulate --scene="$0" --seed="$1" --robot=follow --duration_s=120 \
       --perturb_extrinsics_deg=3 --perturb_extrinsics_m=0.1 --time_offset_s="$offset" --out="$run"
     "$CAMSONAR" track --run="$run" --out="$run-track"
@@ -48,7 +49,7 @@ def errors(d):
         for r in csv.DictReader(f):
             rows[r["estimator"]] = (float(r["mae_x"]) + float(r["mae_y"]) + float(r["mae_z"]), float(r["nees"]))
     return rows
-print("| run | calibration | rotation error deg | translation error m | offset error ms (sd) | camera scale for NEES 3 | EKF sum MAE m (NEES) | fixed-lag | batch |")
+print("| run | calibration | rotation error deg | translation error m (along the axis; against the anchor's) | offset error ms (sd) | camera scale for NEES 3 | EKF sum MAE m (NEES) | fixed-lag | batch |")
 print("|---|---|---|---|---|---|---|---|---|")
 totals = {}
 for line in open(os.path.join(out, "jobs.txt")):
@@ -74,8 +75,12 @@ for line in open(os.path.join(out, "jobs.txt")):
         sd = float("nan") if sd is None else sd
         scale = m.get("consistent_camera_scale")
         scale = float("nan") if scale is None else scale
-        print("| %s %s | %s | %.3f | %.4f | %.1f (%.1f) | %.3g | %s |" % (
+        nan = float("nan")
+        axis = er.get("translation_axis_m")
+        anchored = er.get("translation_anchored_m")
+        print("| %s %s | %s | %.3f | %.4f (%+.4f; %.4f) | %.1f (%.1f) | %.3g | %s |" % (
             scene, seed, "self" if truth == "ignore" else "truth", er["rotation_deg"], er["translation_m"],
+            nan if axis is None else axis, nan if anchored is None else anchored,
             1000 * er["time_offset_s"], 1000 * sd, scale, cells(e)))
         for k in ("ekf", "fixed_lag", "batch"):
             totals.setdefault((truth, k), []).append(e[k])

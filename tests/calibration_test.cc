@@ -16,6 +16,7 @@
 #include "io/csv.h"
 #include "io/input_error.h"
 #include "io/run.h"
+#include "models/box_model.h"
 #include "sim/scene.h"
 #include "sim/simulate.h"
 #include "tests/test_util.h"
@@ -93,10 +94,12 @@ TEST(Calibration, RecoversInjectedErrorsAgainstTheTruth) {
 // (its length kept, so q is still the walk's), measured with the true camera and the stated
 // noise and offset as SimulatePerturbed's run would be. `persistence`: the camera's noise an
 // AR(1) with that coefficient from frame to frame (its variance unchanged), like a tracker's.
-std::vector<Measurement> WalkInABand(const RunConfig& true_config, double duration_s,
-                                     double time_offset_s, double camera_scale, double sonar_scale,
-                                     uint32_t seed, double persistence = 0,
-                                     std::vector<TruthSample>* truth = nullptr) {
+// `camera_point`: the camera sees that point instead of the pod (robot frame, from the pod).
+std::vector<Measurement> WalkInABand(
+    const RunConfig& true_config, double duration_s, double time_offset_s, double camera_scale,
+    double sonar_scale, uint32_t seed, double persistence = 0,
+    std::vector<TruthSample>* truth = nullptr,
+    const Eigen::Vector3d& camera_point = Eigen::Vector3d::Zero()) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal;
   // Camera frames at 25 Hz, sonar readings at 5 Hz between them (true times).
@@ -131,7 +134,7 @@ std::vector<Measurement> WalkInABand(const RunConfig& true_config, double durati
     m.sensor = sensor;
     if (sensor == Sensor::kCamera) {
       Eigen::Vector2d uv;
-      if (!ProjectToPixel(true_config.camera, p, &uv)) continue;
+      if (!ProjectToPixel(true_config.camera, Eigen::Vector3d(p + camera_point), &uv)) continue;
       m.t = m.arrival_t = t + time_offset_s;
       camera_noise = persistence * camera_noise +
                      std::sqrt(1 - persistence * persistence) * Eigen::Vector2d(n0, n1);
@@ -211,6 +214,64 @@ TEST(Calibration, DeviationsGrowWhereTheModelIsWrong) {
     const CalibrationResult r = Calibrate(log, run.config, walk, with_truth, &truth);
     EXPECT_GT(r.hac_lags, 10);
     ratios(r, 2.0, 20);
+  }
+}
+
+// A tracker started on the box run.yaml's (wrong) extrinsics project follows the body point at
+// that box's centre, not the pod: its measurements are the true camera's of a point a fixed
+// offset across the true camera's axis from the pod. With the initial box's anchor the
+// rotation, the depth and the offset are recovered within their bounds, and the translation
+// across the axis is the one that point implies, so that the calibration describes what the
+// tracker saw and, started again with it, the tracker starts on the same point.
+TEST(Calibration, TheInitialBoxAnchorsATrackersLockPoint) {
+  TempDir dir;
+  const std::string run_dir = SimulatePerturbed(dir, 8);
+  const camsonar::Run run = LoadRun(run_dir);
+  const CalibrationFile t = ReadCalibrationFile(run_dir + "/calibration_truth.yaml");
+  RunConfig true_config = run.config;
+  true_config.camera.R_cam_robot = t.R_cam_robot;
+  true_config.camera.t_cam_robot = t.t_cam_robot;
+  const Eigen::Vector3d p0 = run.config.initial_position;
+  // The point at the initial position's depth in the true camera that appears at the centre of
+  // the initial box run.yaml's extrinsics give (no distortion in this camera).
+  const auto box = BoxFromPodPosition(run.config.camera, p0, run.config.person_height_m);
+  ASSERT_TRUE(box);
+  const CameraModel& cam = run.config.camera;
+  const Eigen::Vector3d c_true = RobotToCamera(true_config.camera, p0);
+  const Eigen::Vector3d lock_cam(c_true.z() * (box->u - cam.cx) / cam.fx,
+                                 c_true.z() * (box->v - cam.cy) / cam.fy, c_true.z());
+  const Eigen::Vector3d lock = t.R_cam_robot.transpose() * (lock_cam - c_true);
+  ASSERT_GT(lock.norm(), 0.1) << "the injected error should move the lock point";
+  // The extrinsics and the offset (the noise levels as logged: their recovery is tested above).
+  const std::vector<Measurement> log =
+      WalkInABand(true_config, 60, t.time_offset_s, 1.0, 1.0, 8, 0, nullptr, lock);
+  const CalibrationVector truth = TrueValues(run_dir, run.config);
+  CalibrationOptions o;
+  o.q = o.camera_scale = o.sonar_scale = false;
+  o.anchor_initial_box = true;
+  const CalibrationResult r = Calibrate(log, run.config, {}, o, &truth);
+  EXPECT_TRUE(r.anchored[kTransX] && r.anchored[kTransY]);
+  EXPECT_FALSE(r.estimated[kTransX] || r.estimated[kTransY]);
+  ExpectWithinBounds(r, truth);
+  // The corrected camera sees the initial position at the initial box's centre.
+  CameraModel corrected = cam;
+  corrected.R_cam_robot = r.R_cam_robot;
+  corrected.t_cam_robot = r.t_cam_robot;
+  Eigen::Vector2d uv;
+  ASSERT_TRUE(ProjectToPixel(corrected, p0, &uv));
+  EXPECT_LT((uv - Eigen::Vector2d(box->u, box->v)).norm(), 1e-6);
+  // The translation the anchor implies at the true rotation and depth is the true one moved by
+  // the lock point's offset, and the estimate lies within its derived deviations of it (those
+  // include a held rotation's prior: on this walk the pitch is held and the translation down
+  // is as uncertain as it leaves it; across, the deviation is centimetres).
+  ASSERT_TRUE(r.t_cam_robot_anchored_truth.allFinite());
+  EXPECT_LT(r.std_dev(kTransX), 0.05);
+  EXPECT_LT((r.t_cam_robot_anchored_truth - t.t_cam_robot - (lock_cam - c_true)).norm(), 1e-9);
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_TRUE(std::isfinite(r.std_dev(kTransX + i)));
+    EXPECT_LE(std::abs(r.t_cam_robot(i) - r.t_cam_robot_anchored_truth(i)),
+              4 * r.std_dev(kTransX + i))
+        << i;
   }
 }
 
@@ -364,6 +425,8 @@ TEST(CalibrateCli, CalibrationLowersTracksErrorAndBadInputExitsTwo) {
       {"calibrate --run=" + run + " --params=extrinsics,focal --out=" + dir.File("x"),
        "'focal' is not a parameter"},
       {"calibrate --run=" + run + " --truth=maybe --out=" + dir.File("x"), "use or ignore"},
+      {"calibrate --run=" + run + " --anchor=feet --out=" + dir.File("x"),
+       "auto, initial_box or none"},
       {"calibrate --run=" + run + " --calibration=" + dir.File("bad.yaml") +
            " --out=" + dir.File("x"),
        "is not a rotation"},

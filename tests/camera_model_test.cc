@@ -77,6 +77,18 @@ TEST(CameraModel, MatchesOpenCvProjectPoints) {
   }
 }
 
+TEST(CameraModel, PixelToNormalisedInvertsTheProjection) {
+  const CameraModel cam = TestCamera();
+  for (double x : {-0.4, 0.0, 0.35})
+    for (double y : {-0.3, 0.1, 0.3}) {
+      Eigen::Vector2d uv;
+      ASSERT_TRUE(ProjectCameraPoint(cam, Eigen::Vector3d(2 * x, 2 * y, 2), &uv));
+      const Eigen::Vector2d n = PixelToNormalised(cam, uv);
+      EXPECT_NEAR(n.x(), x, 1e-9);
+      EXPECT_NEAR(n.y(), y, 1e-9);
+    }
+}
+
 // Through the path the EKF and the fixed-lag gate use: SensorSuite -> ModelSensor::Predict.
 TEST(CameraModel, JacobianMatchesNumericDifferentiation) {
   const CameraModel cam = TestCamera();
