@@ -55,6 +55,26 @@ CalibrationVector TrueValues(const std::string& run_dir, const RunConfig& config
                              t.camera_scale, t.sonar_scale);
 }
 
+// A perturbed run with its true values: as a calibration file, a parameter vector, and its
+// config with the true extrinsics.
+struct PerturbedRun {
+  explicit PerturbedRun(uint64_t seed)
+      : run_dir(SimulatePerturbed(dir, seed)),
+        run(LoadRun(run_dir)),
+        t(ReadCalibrationFile(run_dir + "/calibration_truth.yaml")),
+        truth(TrueValues(run_dir, run.config)),
+        true_config(run.config) {
+    true_config.camera.R_cam_robot = t.R_cam_robot;
+    true_config.camera.t_cam_robot = t.t_cam_robot;
+  }
+  TempDir dir;
+  std::string run_dir;
+  camsonar::Run run;
+  CalibrationFile t;
+  CalibrationVector truth;
+  RunConfig true_config;
+};
+
 // Every estimated parameter within 4 of its Cramer-Rao standard deviations of the truth, and
 // the reported deviation within a factor 1.5 of the bound.
 void ExpectWithinBounds(const CalibrationResult& r, const CalibrationVector& truth) {
@@ -152,18 +172,11 @@ std::vector<Measurement> WalkInABand(
 }
 
 TEST(Calibration, SelfCalibratesWithoutTruthAndHoldsWhatTheRunCannotSay) {
-  TempDir dir;
-  const std::string run_dir = SimulatePerturbed(dir, 5);
-  const camsonar::Run run = LoadRun(run_dir);
-  const CalibrationVector truth = TrueValues(run_dir, run.config);
-  const CalibrationFile t = ReadCalibrationFile(run_dir + "/calibration_truth.yaml");
-  RunConfig true_config = run.config;
-  true_config.camera.R_cam_robot = t.R_cam_robot;
-  true_config.camera.t_cam_robot = t.t_cam_robot;
+  const PerturbedRun p(5);
   const std::vector<Measurement> log =
-      WalkInABand(true_config, 60, t.time_offset_s, t.camera_scale, t.sonar_scale, 5);
-  const CalibrationResult r = Calibrate(log, run.config, {}, CalibrationOptions(), &truth);
-  ExpectWithinBounds(r, truth);
+      WalkInABand(p.true_config, 60, p.t.time_offset_s, p.t.camera_scale, p.t.sonar_scale, 5);
+  const CalibrationResult r = Calibrate(log, p.run.config, {}, CalibrationOptions(), &p.truth);
+  ExpectWithinBounds(r, p.truth);
   // The pod's height stays within a band and the sonar says almost nothing of it, so the
   // camera's pitch (about its x axis) trades with the height: held at run.yaml's value, with a
   // warning. (On SimulatePerturbed's own walk, whose pod goes up and down the whole image, the
@@ -178,14 +191,7 @@ TEST(Calibration, SelfCalibratesWithoutTruthAndHoldsWhatTheRunCannotSay) {
 // The reported deviations stay honest where the model is wrong (the sandwich), where the
 // information alone would be over-confident; with the model right the two agree.
 TEST(Calibration, DeviationsGrowWhereTheModelIsWrong) {
-  TempDir dir;
-  const std::string run_dir = SimulatePerturbed(dir, 7);
-  const camsonar::Run run = LoadRun(run_dir);
-  const CalibrationFile t = ReadCalibrationFile(run_dir + "/calibration_truth.yaml");
-  RunConfig true_config = run.config;
-  true_config.camera.R_cam_robot = t.R_cam_robot;
-  true_config.camera.t_cam_robot = t.t_cam_robot;
-  const CalibrationVector truth = TrueValues(run_dir, run.config);
+  const PerturbedRun p(7);
   CalibrationOptions o;  // the extrinsics only: no offset, the logged covariances as they say
   o.time_offset = o.q = o.camera_scale = o.sonar_scale = false;
   auto ratios = [&](const CalibrationResult& r, double lo, double hi) {
@@ -194,24 +200,24 @@ TEST(Calibration, DeviationsGrowWhereTheModelIsWrong) {
       const double ratio = r.std_dev(i) / r.white_std_dev(i);
       EXPECT_GE(ratio, lo) << CalibrationParameterName(i);
       EXPECT_LE(ratio, hi) << CalibrationParameterName(i);
-      EXPECT_LE(std::abs(r.value(i) - truth(i)), 4 * r.std_dev(i)) << CalibrationParameterName(i);
+      EXPECT_LE(std::abs(r.value(i) - p.truth(i)), 4 * r.std_dev(i)) << CalibrationParameterName(i);
     }
   };
   {  // The model right: independent errors with the logged covariance.
-    const auto log = WalkInABand(true_config, 60, 0.0, 1.0, 1.0, 7);
-    ratios(Calibrate(log, run.config, {}, o, &truth), 1.0, 1.25);
+    const auto log = WalkInABand(p.true_config, 60, 0.0, 1.0, 1.0, 7);
+    ratios(Calibrate(log, p.run.config, {}, o, &p.truth), 1.0, 1.25);
   }
   {  // The camera's clock 60 ms ahead, not estimated: the information is over-confident.
-    const auto log = WalkInABand(true_config, 60, 0.06, 1.0, 1.0, 7);
-    ratios(Calibrate(log, run.config, {}, o, &truth), 1.3, 10);
+    const auto log = WalkInABand(p.true_config, 60, 0.06, 1.0, 1.0, 7);
+    ratios(Calibrate(log, p.run.config, {}, o, &p.truth), 1.3, 10);
   }
   {  // Against the truth, camera errors that persist from frame to frame as a tracker's do
      // (AR(1), coefficient 0.95, the logged variance): far fewer independent ones than frames.
     std::vector<TruthSample> walk;
-    const auto log = WalkInABand(true_config, 60, 0.0, 1.0, 1.0, 7, 0.95, &walk);
+    const auto log = WalkInABand(p.true_config, 60, 0.0, 1.0, 1.0, 7, 0.95, &walk);
     CalibrationOptions with_truth = o;
     with_truth.use_truth = true;
-    const CalibrationResult r = Calibrate(log, run.config, walk, with_truth, &truth);
+    const CalibrationResult r = Calibrate(log, p.run.config, walk, with_truth, &p.truth);
     EXPECT_GT(r.hac_lags, 10);
     ratios(r, 2.0, 20);
   }
@@ -224,35 +230,28 @@ TEST(Calibration, DeviationsGrowWhereTheModelIsWrong) {
 // across the axis is the one that point implies, so that the calibration describes what the
 // tracker saw and, started again with it, the tracker starts on the same point.
 TEST(Calibration, TheInitialBoxAnchorsATrackersLockPoint) {
-  TempDir dir;
-  const std::string run_dir = SimulatePerturbed(dir, 8);
-  const camsonar::Run run = LoadRun(run_dir);
-  const CalibrationFile t = ReadCalibrationFile(run_dir + "/calibration_truth.yaml");
-  RunConfig true_config = run.config;
-  true_config.camera.R_cam_robot = t.R_cam_robot;
-  true_config.camera.t_cam_robot = t.t_cam_robot;
-  const Eigen::Vector3d p0 = run.config.initial_position;
+  const PerturbedRun p(8);
+  const Eigen::Vector3d p0 = p.run.config.initial_position;
   // The point at the initial position's depth in the true camera that appears at the centre of
   // the initial box run.yaml's extrinsics give (no distortion in this camera).
-  const auto box = BoxFromPodPosition(run.config.camera, p0, run.config.person_height_m);
+  const auto box = BoxFromPodPosition(p.run.config.camera, p0, p.run.config.person_height_m);
   ASSERT_TRUE(box);
-  const CameraModel& cam = run.config.camera;
-  const Eigen::Vector3d c_true = RobotToCamera(true_config.camera, p0);
+  const CameraModel& cam = p.run.config.camera;
+  const Eigen::Vector3d c_true = RobotToCamera(p.true_config.camera, p0);
   const Eigen::Vector3d lock_cam(c_true.z() * (box->u - cam.cx) / cam.fx,
                                  c_true.z() * (box->v - cam.cy) / cam.fy, c_true.z());
-  const Eigen::Vector3d lock = t.R_cam_robot.transpose() * (lock_cam - c_true);
+  const Eigen::Vector3d lock = p.t.R_cam_robot.transpose() * (lock_cam - c_true);
   ASSERT_GT(lock.norm(), 0.1) << "the injected error should move the lock point";
   // The extrinsics and the offset (the noise levels as logged: their recovery is tested above).
   const std::vector<Measurement> log =
-      WalkInABand(true_config, 60, t.time_offset_s, 1.0, 1.0, 8, 0, nullptr, lock);
-  const CalibrationVector truth = TrueValues(run_dir, run.config);
+      WalkInABand(p.true_config, 60, p.t.time_offset_s, 1.0, 1.0, 8, 0, nullptr, lock);
   CalibrationOptions o;
   o.q = o.camera_scale = o.sonar_scale = false;
   o.anchor_initial_box = true;
-  const CalibrationResult r = Calibrate(log, run.config, {}, o, &truth);
+  const CalibrationResult r = Calibrate(log, p.run.config, {}, o, &p.truth);
   EXPECT_TRUE(r.anchored[kTransX] && r.anchored[kTransY]);
   EXPECT_FALSE(r.estimated[kTransX] || r.estimated[kTransY]);
-  ExpectWithinBounds(r, truth);
+  ExpectWithinBounds(r, p.truth);
   // The corrected camera sees the initial position at the initial box's centre.
   CameraModel corrected = cam;
   corrected.R_cam_robot = r.R_cam_robot;
@@ -266,7 +265,7 @@ TEST(Calibration, TheInitialBoxAnchorsATrackersLockPoint) {
   // is as uncertain as it leaves it; across, the deviation is centimetres).
   ASSERT_TRUE(r.t_cam_robot_anchored_truth.allFinite());
   EXPECT_LT(r.std_dev(kTransX), 0.05);
-  EXPECT_LT((r.t_cam_robot_anchored_truth - t.t_cam_robot - (lock_cam - c_true)).norm(), 1e-9);
+  EXPECT_LT((r.t_cam_robot_anchored_truth - p.t.t_cam_robot - (lock_cam - c_true)).norm(), 1e-9);
   for (int i = 0; i < 2; ++i) {
     ASSERT_TRUE(std::isfinite(r.std_dev(kTransX + i)));
     EXPECT_LE(std::abs(r.t_cam_robot(i) - r.t_cam_robot_anchored_truth(i)),
