@@ -27,6 +27,25 @@ uint32_t Hash(int32_t a, int32_t b, uint32_t seed) {
 }
 double Hash01(int32_t a, int32_t b, uint32_t seed) { return (Hash(a, b, seed) & 0xffff) / 65535.0; }
 
+// Value noise in [0, 1]: Hash01 on the integer lattice, interpolated with a smoothstep.
+double ValueNoise(double x, double y, uint32_t seed) {
+  const double fx = std::floor(x), fy = std::floor(y);
+  const int32_t ix = static_cast<int32_t>(fx), iy = static_cast<int32_t>(fy);
+  double wx = x - fx, wy = y - fy;
+  wx = wx * wx * (3 - 2 * wx);
+  wy = wy * wy * (3 - 2 * wy);
+  const double a = Hash01(ix, iy, seed), b = Hash01(ix + 1, iy, seed);
+  const double c = Hash01(ix, iy + 1, seed), d = Hash01(ix + 1, iy + 1, seed);
+  return (a + (b - a) * wx) + ((c + (d - c) * wx) - (a + (b - a) * wx)) * wy;
+}
+
+// The factor a texture of amplitude `amp` puts on the light at (x, y) (lattice units): two
+// octaves of value noise, mean 1, within 1 +- amp.
+double TextureGain(double x, double y, double amp, uint32_t seed) {
+  const double n = 0.65 * ValueNoise(x, y, seed) + 0.35 * ValueNoise(2.03 * x, 2.03 * y, seed + 1);
+  return 1 + amp * 2 * (n - 0.5);
+}
+
 // Where drawing goes: colour into the frame, or one value into a mask (the target's silhouette
 // is 255, anything drawn in front of it clears it to 0).
 struct Canvas {
@@ -257,6 +276,18 @@ void Renderer::BuildPanorama(Rng& rng) {
       c += w + rng.Integer(0, 40);
     }
   }
+  if (scene_.texture_background > 0) {  // the far layer's surfaces, as grained as the floor
+    const double m_per_col = 2 * M_PI * scene_.far_distance_m / cols;
+    for (int r = 0; r < rows; ++r) {
+      cv::Vec3b* px = panorama_.ptr<cv::Vec3b>(r);
+      for (int c = 0; c < cols; ++c) {
+        const double g =
+            TextureGain(c * m_per_col / scene_.texture_scale_m,
+                        r * m_per_row / scene_.texture_scale_m, scene_.texture_background, 29);
+        for (int ch = 0; ch < 3; ++ch) px[c][ch] = cv::saturate_cast<uchar>(px[c][ch] * g);
+      }
+    }
+  }
 }
 
 void Renderer::BuildRayTables() {
@@ -327,6 +358,13 @@ void Renderer::DrawBackground(const Pose2& robot, cv::Mat* bgr) const {
         if (!scene_.shade_patches.empty()) {
           const double shade = ShadeGainAt(scene_, X, Y);
           b *= shade, g *= shade, r *= shade;
+        }
+        if (scene_.texture_background > 0) {  // wear, stains and grain, fixed to the floor
+          const double n =
+              1 +
+              scene_.texture_background * 2 *
+                  (ValueNoise(X / scene_.texture_scale_m, Y / scene_.texture_scale_m, 23) - 0.5);
+          b = std::min(255.0, b * n), g = std::min(255.0, g * n), r = std::min(255.0, r * n);
         }
         const double fog = std::min(1.0, fd[u] / (far * 1.2));
         out[u] = cv::Vec3b(static_cast<uchar>(b * (1 - 0.4 * fog) + 60 * fog),
@@ -491,7 +529,8 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
   std::vector<Eigen::Vector2d> shadow_feet;  // where each drawn person stands (world)
   auto add_person = [&](const Eigen::Vector2d& feet_w, double height, double heading, double phase,
                         const Bgr& skin, const Bgr& shirt, const Bgr& trousers, bool stripes,
-                        bool target, double pod_height) -> std::optional<FigureView> {
+                        bool target, double pod_height,
+                        uint32_t texture_seed) -> std::optional<FigureView> {
     const Eigen::Vector3d feet = to_cam({feet_w.x(), feet_w.y(), ground});
     const Eigen::Vector3d head = to_cam({feet_w.x(), feet_w.y(), ground + height});
     if (scene_.shadow_darkness > 0) shadow_feet.push_back(feet_w);
@@ -513,10 +552,12 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
     d.depth = feet.norm();
     d.target = target;
     const double gain = ShadeGainAt(scene_, feet_w.x(), feet_w.y());
-    d.draw = [f, gain](const Canvas& c) {
+    const double amp = scene_.texture_clothing, cell = scene_.texture_scale_m;
+    d.draw = [f, gain, amp, cell, texture_seed](const Canvas& c) {
       DrawFigure(c, f);
-      if (c.mask || gain >= 1) return;
-      // In the shade: the silhouette just drawn, at the shade's light.
+      if (c.mask || (gain >= 1 && amp <= 0)) return;
+      // In the shade, or textured: the silhouette just drawn, at the shade's light and with
+      // the clothing's texture, fixed to the body (metres from the feet) so it moves with it.
       const cv::Rect roi =
           cv::Rect(static_cast<int>(f.feet.x - 0.5 * f.k) - 1,
                    static_cast<int>(f.feet.y - f.height * f.k) - 1, static_cast<int>(f.k) + 3,
@@ -525,26 +566,42 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
       if (roi.area() <= 0) return;
       cv::Mat silhouette = cv::Mat::zeros(roi.size(), CV_8U);
       DrawFigure(Canvas{&silhouette, true, 255, cv::Point2d(-roi.x, -roi.y)}, f);
-      cv::Mat part = (*c.image)(roi), dark;
-      part.convertTo(dark, -1, gain);
-      dark.copyTo(part, silhouette);
+      if (amp <= 0) {
+        cv::Mat part = (*c.image)(roi), dark;
+        part.convertTo(dark, -1, gain);
+        dark.copyTo(part, silhouette);
+        return;
+      }
+      for (int y = 0; y < roi.height; ++y) {
+        const uchar* m = silhouette.ptr<uchar>(y);
+        cv::Vec3b* px = c.image->ptr<cv::Vec3b>(roi.y + y) + roi.x;
+        const double up = (f.feet.y - (roi.y + y + 0.5)) / f.k;
+        for (int x = 0; x < roi.width; ++x) {
+          if (!m[x]) continue;
+          const double lateral = (roi.x + x + 0.5 - f.feet.x) / f.k;
+          const double g = gain * TextureGain(lateral / cell, up / cell, amp, texture_seed);
+          for (int ch = 0; ch < 3; ++ch) px[x][ch] = cv::saturate_cast<uchar>(px[x][ch] * g);
+        }
+      }
     };
     items.push_back(std::move(d));
     return f;
   };
   const bool striped = (static_cast<int>(scene_.shirt[0] + scene_.shirt[2]) % 2) == 0;
+  uint32_t figure_index = 0;
   for (const Figure& fg : world_.figures()) {
+    ++figure_index;
     if (t < fg.t_begin || t > fg.t_end) continue;
     const Eigen::Vector2d p = world_.FigurePosition(fg, t);
     add_person(p, fg.height, std::atan2(fg.velocity.y(), fg.velocity.x()),
                2 * M_PI * fg.velocity.norm() * (t - fg.t_begin) / 1.3, fg.skin, fg.shirt,
-               fg.trousers, fg.dressed_like_target && striped, false, 0);
+               fg.trousers, fg.dressed_like_target && striped, false, 0, 1000 + 2 * figure_index);
   }
   const PersonState me = world_.Person(t);
   const double body_h = scene_.person_height_m * me.body_scale;
   const std::optional<FigureView> target_view =
       add_person(me.pod_world.head<2>(), body_h, me.heading, me.gait_phase, scene_.skin,
-                 scene_.shirt, scene_.trousers, striped, true, me.pod_world.z() - ground);
+                 scene_.shirt, scene_.trousers, striped, true, me.pod_world.z() - ground, 1000);
 
   if (!shadow_feet.empty()) DrawShadows(robot, shadow_feet, bgr);
 

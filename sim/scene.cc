@@ -230,6 +230,9 @@ Scene LoadScene(const std::string& path) {
       r.Fail("shadows", "shade_patches", "each patch is [x0, y0, x1, y1] with x1 > x0 and y1 > y0");
   }
   r.Number("shadows", "shade_gain", 0.1, 1, &s.shade_gain);
+  r.Number("texture", "clothing", 0, 0.9, &s.texture_clothing);
+  r.Number("texture", "background", 0, 0.9, &s.texture_background);
+  r.Number("texture", "scale_m", 0.005, 1, &s.texture_scale_m);
   r.Flag("camera_sensor", "enabled", &s.sensor_model);
   r.Number("camera_sensor", "base_light", 0.05, 4, &s.base_light);
   r.Number("camera_sensor", "auto_exposure_lag_s", 0, 10, &s.auto_exposure_lag_s);

@@ -125,6 +125,12 @@ struct Scene {
   std::vector<std::array<double, 4>> shade_patches;
   double shade_gain = 0.55;
 
+  // Texture (the texture section; off unless given): value noise of cells texture_scale_m
+  // across on every person's clothes, skin and hair (fixed to the body, so it moves with it,
+  // amplitude texture_clothing: the light within 1 +- it) and on the floor and the far walls
+  // (texture_background).
+  double texture_clothing = 0, texture_background = 0, texture_scale_m = 0.05;
+
   // The camera as a sensor (the camera_sensor section; off unless given): light reaching it is
   // base_light x the variation above; auto-exposure gain follows 1 / light with a first-order
   // lag (auto_exposure_lag_s), within [1, max_gain], so a dimmer scene comes out as bright but

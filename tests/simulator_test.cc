@@ -759,6 +759,9 @@ TEST(SceneFile, NewFieldsAreValidatedWithFileAndLine) {
   expect_bad("shadows:\n  shade_patches: [ 2, 0, 1, 1 ]\n", "x1 > x0", 5);  // inverted
   expect_bad("shadows:\n  shade_gain: 0\n", "shadows.shade_gain", 5);
   expect_bad("shadows:\n  sun_bearing: 10\n", "shadows.sun_bearing': unknown field", 5);
+  expect_bad("texture:\n  clothing: 1.5\n", "texture.clothing", 5);
+  expect_bad("texture:\n  scale_m: 0\n", "texture.scale_m", 5);
+  expect_bad("texture:\n  walls: 0.2\n", "texture.walls': unknown field", 5);
   // Every shipped scene reads.
   for (const char* name : {"indoor", "outdoor", "indoor-hard", "outdoor-hard"})
     EXPECT_NO_THROW(SceneNamed(name)) << name;
@@ -822,6 +825,67 @@ TEST(Renderer, ShadowsAndShade) {
   const double floor_ratio = cv::mean(dark(floor))[0] / cv::mean(plain(floor))[0];
   EXPECT_GT(floor_ratio, 0.45);
   EXPECT_LT(floor_ratio, 0.65);
+}
+
+// Texture: the clothes and the floor mottled about their plain light (mean kept), the clothes'
+// pattern fixed to the body: the same person a moment later, elsewhere in the image and at
+// another size, shows the same pattern at the same place on the body.
+TEST(Renderer, TextureOnClothesAndFloor) {
+  Scene scene = SceneNamed("indoor");
+  scene.distractors_per_min = scene.occlusions_per_min = 0;
+  scene.clutter_props = 0;
+  scene.noise_sigma = 0;
+  scene.light_variation = scene.light_events_per_min = 0;
+  scene.blur_exposure_s = 0;
+  const World world(scene, 5, 5, false);
+  const RunConfig c = RunConfigForScene(scene, world.PodInRobot(0));
+  auto render = [&](const Scene& s, double t, PixelBox* box) {
+    cv::Mat bgr;
+    double visible;
+    Renderer(s, world, c.camera, 5).Render(t, &bgr, box, &visible);
+    cv::Mat grey;
+    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+    grey.convertTo(grey, CV_64F);
+    return grey;
+  };
+  Scene textured = scene;
+  textured.texture_clothing = textured.texture_background = 0.5;
+  textured.texture_scale_m = 0.05;
+  // The shirt: a patch of the torso, in body coordinates (fractions of the box).
+  auto shirt = [](const PixelBox& b) {
+    return cv::Rect(static_cast<int>(b.u - b.w / 8), static_cast<int>(b.v - b.h / 4),
+                    static_cast<int>(b.w / 4), static_cast<int>(b.h / 8));
+  };
+  PixelBox box, tbox;
+  const cv::Mat plain = render(scene, 1.0, &box), mottled = render(textured, 1.0, &tbox);
+  EXPECT_EQ(tbox.u, box.u);
+  // The light's factor on the shirt (the plain shirt has stripes) and on the floor.
+  cv::Scalar m, sd;
+  const cv::Mat shirt_gain = mottled(shirt(box)) / plain(shirt(box));
+  cv::meanStdDev(shirt_gain, m, sd);
+  EXPECT_NEAR(m[0], 1.0, 0.1);
+  EXPECT_GT(sd[0], 0.08);
+  const cv::Rect floor(10, plain.rows - 40, 80, 30);
+  const cv::Mat floor_gain = mottled(floor) / plain(floor);
+  cv::meanStdDev(floor_gain, m, sd);
+  EXPECT_NEAR(m[0], 1.0, 0.1);
+  EXPECT_GT(sd[0], 0.08);
+  // Later: the gain pattern on the shirt (textured / plain), resampled to the same body patch,
+  // matches the first one.
+  PixelBox box2, tbox2;
+  const cv::Mat plain2 = render(scene, 3.0, &box2), mottled2 = render(textured, 3.0, &tbox2);
+  ASSERT_GT(std::abs(box2.u - box.u) + std::abs(box2.h - box.h), 10) << "the person should move";
+  auto gain = [&](const cv::Mat& p, const cv::Mat& m, const PixelBox& b) {
+    cv::Mat g = m(shirt(b)) / p(shirt(b)), out;
+    cv::resize(g, out, cv::Size(24, 12), 0, 0, cv::INTER_AREA);
+    return out;
+  };
+  const cv::Mat g1 = gain(plain, mottled, box), g2 = gain(plain2, mottled2, box2);
+  cv::Mat a, b;
+  cv::subtract(g1, cv::mean(g1), a);
+  cv::subtract(g2, cv::mean(g2), b);
+  const double correlation = a.dot(b) / std::sqrt(a.dot(a) * b.dot(b));
+  EXPECT_GT(correlation, 0.8);
 }
 
 TEST(SceneFile, TheWalkKeepsToItsSideOfTheWalls) {

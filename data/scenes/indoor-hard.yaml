@@ -89,6 +89,11 @@ shadows:
                    5.0, -3.5, 6.5, 3.5,
                    8.5, -3.5, 10.0, 3.5 ]
   shade_gain: 0.6
+# Texture (docs/scenes.md): woven and printed clothes, worn floor tiles and scuffed walls.
+texture:
+  clothing: 0.3
+  background: 0.3
+  scale_m: 0.05
 # The camera as a sensor (docs/scenes.md): noise_sigma above is not used.
 camera_sensor:
   enabled: 1

@@ -90,6 +90,11 @@ shadows:
                    27.0, -6.0, 33.0, 6.0,
                    42.0, -6.0, 45.0, 6.0 ]
   shade_gain: 0.5
+# Texture (docs/scenes.md): clothes, cracked asphalt, brick and render on the buildings.
+texture:
+  clothing: 0.3
+  background: 0.3
+  scale_m: 0.05
 # The camera as a sensor (docs/scenes.md): noise_sigma above is not used.
 camera_sensor:
   enabled: 1
