@@ -767,26 +767,35 @@ TEST(SceneFile, NewFieldsAreValidatedWithFileAndLine) {
     EXPECT_NO_THROW(SceneNamed(name)) << name;
 }
 
-// A person's cast shadow darkens the floor on the sun's side of the feet and nowhere else; a
-// person standing in a shade patch is drawn darker, and so is the floor inside it.
-TEST(Renderer, ShadowsAndShade) {
+// The office with nothing but the target: no passers-by, props, noise, light changes or blur.
+Scene QuietIndoor() {
   Scene scene = SceneNamed("indoor");
   scene.distractors_per_min = scene.occlusions_per_min = 0;
   scene.clutter_props = 0;
   scene.noise_sigma = 0;
   scene.light_variation = scene.light_events_per_min = 0;
   scene.blur_exposure_s = 0;
+  return scene;
+}
+
+// Frame t of `scene` (render seed 5) in grey levels, and the target's box.
+cv::Mat RenderGrey(const Scene& scene, const World& world, const RunConfig& c, double t,
+                   PixelBox* box) {
+  cv::Mat bgr, grey;
+  double visible;
+  Renderer(scene, world, c.camera, 5).Render(t, &bgr, box, &visible);
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  return grey;
+}
+
+// A person's cast shadow darkens the floor on the sun's side of the feet and nowhere else; a
+// person standing in a shade patch is drawn darker, and so is the floor inside it.
+TEST(Renderer, ShadowsAndShade) {
+  const Scene scene = QuietIndoor();
   const World world(scene, 5, 5, false);
   const RunConfig c = RunConfigForScene(scene, world.PodInRobot(0));
   const double t = 2.0;
-  auto render = [&](const Scene& s, PixelBox* box) {
-    cv::Mat bgr;
-    double visible;
-    Renderer(s, world, c.camera, 5).Render(t, &bgr, box, &visible);
-    cv::Mat grey;
-    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-    return grey;
-  };
+  auto render = [&](const Scene& s, PixelBox* box) { return RenderGrey(s, world, c, t, box); };
   PixelBox box;
   const cv::Mat plain = render(scene, &box);
   ASSERT_TRUE(std::isfinite(box.u));
@@ -831,21 +840,12 @@ TEST(Renderer, ShadowsAndShade) {
 // pattern fixed to the body: the same person a moment later, elsewhere in the image and at
 // another size, shows the same pattern at the same place on the body.
 TEST(Renderer, TextureOnClothesAndFloor) {
-  Scene scene = SceneNamed("indoor");
-  scene.distractors_per_min = scene.occlusions_per_min = 0;
-  scene.clutter_props = 0;
-  scene.noise_sigma = 0;
-  scene.light_variation = scene.light_events_per_min = 0;
-  scene.blur_exposure_s = 0;
+  const Scene scene = QuietIndoor();
   const World world(scene, 5, 5, false);
   const RunConfig c = RunConfigForScene(scene, world.PodInRobot(0));
   auto render = [&](const Scene& s, double t, PixelBox* box) {
-    cv::Mat bgr;
-    double visible;
-    Renderer(s, world, c.camera, 5).Render(t, &bgr, box, &visible);
     cv::Mat grey;
-    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-    grey.convertTo(grey, CV_64F);
+    RenderGrey(s, world, c, t, box).convertTo(grey, CV_64F);
     return grey;
   };
   Scene textured = scene;
