@@ -71,6 +71,19 @@ CalibrationVector Anchored(const Context& c, CalibrationVector v) {
   return v;
 }
 
+// d(derived translation x, y) / d(v(i)) for each i in `params`, by central differences.
+Eigen::MatrixXd AnchorJacobian(const Context& c, const CalibrationVector& v,
+                               const std::vector<int>& params) {
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2, params.size());
+  for (size_t a = 0; a < params.size(); ++a) {
+    CalibrationVector vp = v, vm = v;
+    vp(params[a]) += 1e-6;
+    vm(params[a]) -= 1e-6;
+    J.col(a) = (Anchored(c, vp).segment<2>(kTransX) - Anchored(c, vm).segment<2>(kTransX)) / 2e-6;
+  }
+  return J;
+}
+
 CameraModel CameraOf(const Context& c, const CalibrationVector& v) {
   const CalibrationVector a = Anchored(c, v);
   CameraModel cam = c.config.camera;
@@ -378,13 +391,7 @@ PriorTerm PriorAt(const Context& c, const CalibrationVector& v, const std::vecto
     const Eigen::Vector2d sd = prior_sd.segment<2>(kTransX);
     const Eigen::Vector2d e = Anchored(c, v).segment<2>(kTransX) - prior.segment<2>(kTransX);
     p.log_density -= 0.5 * e.cwiseQuotient(sd).squaredNorm();
-    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2, n);
-    for (size_t a = 0; a < n; ++a) {
-      CalibrationVector vp = v, vm = v;
-      vp(free[a]) += 1e-6;
-      vm(free[a]) -= 1e-6;
-      J.col(a) = (Anchored(c, vp).segment<2>(kTransX) - Anchored(c, vm).segment<2>(kTransX)) / 2e-6;
-    }
+    const Eigen::MatrixXd J = AnchorJacobian(c, v, free);
     const Eigen::Matrix2d W = sd.cwiseInverse().cwiseAbs2().asDiagonal();
     p.information += J.transpose() * W * J;
     p.gradient -= J.transpose() * W * e;
@@ -740,14 +747,7 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
         Eigen::MatrixXd Cg = Eigen::MatrixXd::Zero(g.size(), g.size());
         Cg.topLeftCorner(f.size(), f.size()) = C;
         for (size_t a = f.size(); a < g.size(); ++a) Cg(a, a) = prior_sd(g[a]) * prior_sd(g[a]);
-        Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2, g.size());
-        for (size_t a = 0; a < g.size(); ++a) {
-          CalibrationVector vp = v, vm = v;
-          vp(g[a]) += 1e-6;
-          vm(g[a]) -= 1e-6;
-          J.col(a) =
-              (Anchored(c, vp).segment<2>(kTransX) - Anchored(c, vm).segment<2>(kTransX)) / 2e-6;
-        }
+        const Eigen::MatrixXd J = AnchorJacobian(c, v, g);
         const Eigen::Matrix2d Cxy = J * Cg * J.transpose();
         r.std_dev(kTransX) = std::sqrt(Cxy(0, 0));
         r.std_dev(kTransY) = std::sqrt(Cxy(1, 1));
