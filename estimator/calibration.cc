@@ -762,12 +762,7 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
   }
   v = Anchored(c, v);
   r.value = v;
-  if (c.anchor && true_values) {
-    Eigen::Matrix3d R;
-    const CalibrationVector a = Anchored(c, *true_values);
-    CorrectedExtrinsics(config.camera, a.segment<3>(kRotX), a.segment<3>(kTransX), &R,
-                        &r.t_cam_robot_anchored_truth);
-  }
+  if (c.anchor && true_values) r.t_cam_robot_anchored_truth = CameraOf(c, *true_values).t_cam_robot;
   std::vector<Innovation> after;
   r.log_likelihood = LogLikelihood(c, v, &after);
   // Residuals per measurement (innovations are indexed by measurement: cameras, then sonar).
@@ -783,8 +778,9 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
   }
   if (!truth.empty()) r.consistent_camera_scale = ConsistentCameraScale(c, v, o.estimator.motion.q);
   r.likelihood_evaluations = c.evaluations;
-  CorrectedExtrinsics(config.camera, v.segment<3>(kRotX), v.segment<3>(kTransX), &r.R_cam_robot,
-                      &r.t_cam_robot);
+  const CameraModel corrected = CameraOf(c, v);
+  r.R_cam_robot = corrected.R_cam_robot;
+  r.t_cam_robot = corrected.t_cam_robot;
   r.time_offset_s = v(kTimeOffset);
   r.q = std::exp(v(kLogQ));
   r.camera_scale = std::exp(v(kLogCameraScale));

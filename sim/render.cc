@@ -39,11 +39,14 @@ double ValueNoise(double x, double y, uint32_t seed) {
   return (a + (b - a) * wx) + ((c + (d - c) * wx) - (a + (b - a) * wx)) * wy;
 }
 
-// The factor a texture of amplitude `amp` puts on the light at (x, y) (lattice units): two
-// octaves of value noise, mean 1, within 1 +- amp.
+// The factor on the light of a texture of amplitude `amp` whose noise is n in [0, 1]: mean 1,
+// within 1 +- amp.
+double Modulation(double n, double amp) { return 1 + amp * 2 * (n - 0.5); }
+
+// The clothes' and walls' texture at (x, y) (lattice units): two octaves of value noise.
 double TextureGain(double x, double y, double amp, uint32_t seed) {
-  const double n = 0.65 * ValueNoise(x, y, seed) + 0.35 * ValueNoise(2.03 * x, 2.03 * y, seed + 1);
-  return 1 + amp * 2 * (n - 0.5);
+  return Modulation(0.65 * ValueNoise(x, y, seed) + 0.35 * ValueNoise(2.03 * x, 2.03 * y, seed + 1),
+                    amp);
 }
 
 // Where drawing goes: colour into the frame, or one value into a mask (the target's silhouette
@@ -361,9 +364,8 @@ void Renderer::DrawBackground(const Pose2& robot, cv::Mat* bgr) const {
         }
         if (scene_.texture_background > 0) {  // wear, stains and grain, fixed to the floor
           const double n =
-              1 +
-              scene_.texture_background * 2 *
-                  (ValueNoise(X / scene_.texture_scale_m, Y / scene_.texture_scale_m, 23) - 0.5);
+              Modulation(ValueNoise(X / scene_.texture_scale_m, Y / scene_.texture_scale_m, 23),
+                         scene_.texture_background);
           b = std::min(255.0, b * n), g = std::min(255.0, g * n), r = std::min(255.0, r * n);
         }
         const double fog = std::min(1.0, fd[u] / (far * 1.2));
