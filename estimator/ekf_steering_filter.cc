@@ -5,7 +5,7 @@
 namespace camsonar {
 
 EkfSteeringFilter::EkfSteeringFilter(const SensorSuite& sensors, const EkfSteeringOptions& options)
-    : sensors_(sensors), o_(options) {
+    : sensors_(sensors), o_(options), watch_(options.independent, options.reset_after_s) {
   ekf_.emplace(sensors_, o_.ekf);
 }
 
@@ -15,21 +15,11 @@ void EkfSteeringFilter::Add(const Measurement& m) {
   const Ekf::Step& st = ekf_->steps().back();
   const bool gated = st.t == m.t && !st.measurements.empty() &&
                      st.measurements.back().sensor == m.sensor && !st.fused.back();
-  if (!gated) {
-    gated_ = 0;
-    return;
-  }
-  if (gated_++ == 0) gated_since_ = m.t;
-  if (o_.reset_after_s <= 0 || gated_ < 2 || m.t - gated_since_ < o_.reset_after_s) return;
-  EstimatorOptions restart = o_.ekf;
-  restart.initial_position = st.x.head<3>();
-  Eigen::Vector2d h;
-  Eigen::Matrix<double, 2, 3> H;
-  if (sensors_.For(m.sensor).Predict(restart.initial_position, &h, &H))
-    restart.initial_sigma_m = std::max(o_.ekf.initial_sigma_m, (m.z - h).norm());
+  if (!watch_.Observe(m, !gated)) return;
+  const EstimatorOptions restart =
+      RestartOptions(o_.ekf, sensors_.For(m.sensor), m, st.x.head<3>());
   ekf_.emplace(sensors_, restart);
   ekf_->Add(m);
-  gated_ = 0;
   ++resets_;
 }
 

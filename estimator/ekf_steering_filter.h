@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "estimator/ekf.h"
+#include "estimator/measurement_update.h"
 #include "frontend/steering_filter.h"
 
 namespace camsonar {
@@ -35,8 +36,7 @@ class EkfSteeringFilter : public SteeringFilter {
   const SensorSuite& sensors_;
   EkfSteeringOptions o_;
   std::optional<Ekf> ekf_;
-  int gated_ = 0;           // consecutive gated measurements of the independent sensor
-  double gated_since_ = 0;  // time of the first of them
+  LostTrackWatch watch_;
   long resets_ = 0;
 };
 

@@ -47,6 +47,7 @@ std::vector<EstimatorRun> RunEstimators(const std::vector<Measurement>& log,
   if (want(EstimatorKind::kFixedLag)) {
     t0 = Clock::now();
     FixedLagSmoother fl(sensors, eo, o.lag_s, o.fixed_lag_solve);
+    fl.set_reset_after_s(o.fixed_lag_reset_after_s);
     for (const Measurement& m : log) fl.Add(m);
     fl.Finish();
     const double s = Since(t0);

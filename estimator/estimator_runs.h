@@ -23,6 +23,7 @@ struct EstimatorRunOptions {
                                    EstimatorKind::kFixedLag, EstimatorKind::kBatch};
   EstimatorOptions estimator;
   double lag_s = 2.0;  // the fixed-lag smoother's window
+  double fixed_lag_reset_after_s = FixedLagSmoother::kDefaultResetAfterS;  // 0: never
   TrajectorySolveOptions batch_solve;
   TrajectorySolveOptions fixed_lag_solve = FixedLagSmoother::FastSolveOptions();
 };

@@ -66,13 +66,21 @@ void FixedLagSmoother::Add(const Measurement& m) {
   } else {
     P = MarginalCovariances(LineariseTrajectory(window_, prior_, motion, sensors_, solve_))[k];
   }
-  if (ComputeInnovation(sensors_.For(m.sensor), m, window_[k].x.head<3>(), P.topLeftCorner<3, 3>(),
-                        gate_)
-          .passes) {
+  const bool passes = ComputeInnovation(sensors_.For(m.sensor), m, window_[k].x.head<3>(),
+                                        P.topLeftCorner<3, 3>(), gate_)
+                          .passes;
+  if (passes) {
     window_[k].measurements.push_back(m);
     ++counts_.fused;
   } else {
     ++counts_.gated;
+  }
+  // Only the newest state restarts the window (a late measurement's successors would be lost).
+  if (k + 1 == window_.size() && watch_.Observe(m, passes)) {
+    counts_.gated += static_cast<long>(window_[k].measurements.size()) - 1;  // dropped below
+    counts_.fused -= static_cast<long>(window_[k].measurements.size());
+    ++counts_.fused;  // the refused fix, fused by the restarted window
+    Restart(m);
   }
   // One linearisation at the solution gives every marginal: the newest state's for the real-time
   // output, the oldest's for the lagged output.
@@ -115,6 +123,27 @@ void FixedLagSmoother::Marginalise() {
   prior_.mean = window_[1].x - Hm.inverse() * gm;
   prior_.sqrt_information = SqrtOfInformation(Eigen::MatrixXd(Hm));
   window_.erase(window_.begin());
+}
+
+void FixedLagSmoother::Restart(const Measurement& refused) {
+  // Everything solved so far goes out as it stands (its covariance from the last solution, which
+  // the refused measurement did not change); the window starts afresh at the refused
+  // measurement's time, from the estimate there.
+  const ChainInformation info =
+      LineariseTrajectory(window_, prior_, options_.motion, sensors_, solve_);
+  const std::vector<StateMatrix> cov = MarginalCovariances(info);
+  TrajectoryState newest = window_.back();
+  for (size_t k = 0; k + 1 < window_.size(); ++k)
+    Emit(&lagged_, on_lagged, {window_[k].t, window_[k].x, cov[k]});
+  const EstimatorOptions restart =
+      LocatedRestartOptions(options_, sensors_.For(refused.sensor), refused, newest.x.head<3>());
+  prior_ = GaussianPrior::FromCovariance(InitialState(restart), InitialCovariance(restart));
+  // As the steering filter's restart, from the fix alone: what else was fused at that time was
+  // fused against the parted estimate.
+  newest.x = InitialState(restart);
+  newest.measurements.assign(1, refused);
+  window_.assign(1, newest);
+  ++counts_.restarts;
 }
 
 void FixedLagSmoother::Finish() {

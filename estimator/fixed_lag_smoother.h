@@ -7,12 +7,17 @@
 // Outputs: each state's estimate when it leaves the window (the lag-L smoothed output) and, at
 // every step, the newest state's estimate (the real-time output), each with its marginal
 // covariance. With L longer than the run, Finish() gives the batch solution.
+//
+// Lost track: when the gate has refused every sonar measurement for `reset_after_s` (at least
+// two; LostTrackWatch), every state in the window is output and the window restarts at the
+// newest estimate with an uncertainty as large as the disagreement (as the steering filter does).
 #pragma once
 
 #include <functional>
 #include <vector>
 
 #include "estimator/estimate.h"
+#include "estimator/measurement_update.h"
 #include "problems/trajectory_problem.h"
 
 namespace camsonar {
@@ -38,11 +43,15 @@ class FixedLagSmoother {
   // Wall time of each Add(), seconds.
   const std::vector<double>& step_seconds() const { return step_seconds_; }
   void set_record_step_times(bool on) { record_times_ = on; }
+  // 0: never restart. Before the first Add().
+  void set_reset_after_s(double seconds) { watch_ = LostTrackWatch(Sensor::kSonar, seconds); }
+  static constexpr double kDefaultResetAfterS = 0.5;
 
   static TrajectorySolveOptions FastSolveOptions();
 
  private:
   void Marginalise();  // folds window_.front() into the prior on its successor
+  void Restart(const Measurement& refused);
   void Emit(std::vector<StateEstimate>* into, const std::function<void(const StateEstimate&)>& sink,
             const StateEstimate& e);
 
@@ -58,6 +67,7 @@ class FixedLagSmoother {
   std::vector<double> step_seconds_;
   bool record_times_ = true;
   size_t max_window_ = 0;
+  LostTrackWatch watch_{Sensor::kSonar, kDefaultResetAfterS};
   // The last real-time output, for gating the next measurement without a chain pass.
   bool have_head_ = false;
   double head_t_ = 0;

@@ -1,6 +1,6 @@
 // What the EKF and the fixed-lag smoother share about taking a measurement in: where in time it
-// goes (late measurements inserted at their own time, within the history), and the chi-square
-// gate on its innovation.
+// goes (late measurements inserted at their own time, within the history), the chi-square gate
+// on its innovation, and the restart when the gate has refused the independent sensor too long.
 #pragma once
 
 #include <Eigen/Core>
@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "estimator/estimate.h"
 #include "problems/sensor_models.h"
 
 namespace camsonar {
@@ -38,5 +39,46 @@ struct Innovation {
 // The threshold is GateThreshold(options) (+inf: no gate).
 Innovation ComputeInnovation(const SensorModel& model, const Measurement& m,
                              const Eigen::Vector3d& x, const Eigen::Matrix3d& P3, double threshold);
+
+// The safeguard against a lost track. Once an estimate has parted from the person (the tracker
+// on a distractor, or a smoother's solve drawn to the singular camera centre), the measurements
+// that would bring it back are the ones its gate refuses, and an over-confident estimate refuses
+// them for good. When every measurement of the independent sensor over `after_s` (at least two)
+// has failed the gate, the estimator restarts (RestartOptions) and fuses the last of them.
+class LostTrackWatch {
+ public:
+  LostTrackWatch(Sensor independent, double after_s) : independent_(independent), after_(after_s) {}
+  // After each measurement: whether it was fused. True when the estimator must restart now.
+  bool Observe(const Measurement& m, bool fused) {
+    if (m.sensor != independent_) return false;
+    if (fused) {
+      gated_ = 0;
+      return false;
+    }
+    if (gated_++ == 0) since_ = m.t;
+    if (after_ <= 0 || gated_ < 2 || m.t - since_ < after_) return false;
+    gated_ = 0;
+    return true;
+  }
+  Sensor independent() const { return independent_; }
+
+ private:
+  Sensor independent_;
+  double after_;
+  int gated_ = 0;     // consecutive gated measurements of the independent sensor
+  double since_ = 0;  // time of the first of them
+};
+
+// The options to restart with at position p, where m was refused: the prior centred there with
+// an uncertainty as large as the disagreement (in m's units, metres for the sonar), no smaller
+// than the options' own. (The steering filter's.)
+EstimatorOptions RestartOptions(const EstimatorOptions& o, const SensorModel& model,
+                                const Measurement& m, const Eigen::Vector3d& p);
+// The same, centred where m locates the person nearest p (SensorModel::Locate) with the options'
+// own uncertainty: an estimate that has parted from the person may be anywhere (at the camera
+// centre, where every bearing is cheap), and a prior there, however wide, can hold a restarted
+// smoother on the wrong branch of the sonar's circle. Falls back to RestartOptions.
+EstimatorOptions LocatedRestartOptions(const EstimatorOptions& o, const SensorModel& model,
+                                       const Measurement& m, const Eigen::Vector3d& p);
 
 }  // namespace camsonar

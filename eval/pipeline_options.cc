@@ -62,6 +62,7 @@ std::vector<OptionsRecorder::Entry> Entries(const PipelineOptions& o) {
   {
     OptionsRecorder r("fixed_lag");
     r.Number("lag_s", 0, 0, &o.estimators.lag_s);
+    r.Number("reset_after_s", 0, 0, &o.estimators.fixed_lag_reset_after_s);
     r.Choice("solver", TrajectorySolverNames(), &o.estimators.fixed_lag_solve.solver);
     add(r.entries());
   }
@@ -129,6 +130,7 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
   {
     YamlFields f(top.Child("fixed_lag"), path, "fixed_lag");
     f.Number("lag_s", 1e-3, 1e6, &o.estimators.lag_s);
+    f.Number("reset_after_s", 0, 1e6, &o.estimators.fixed_lag_reset_after_s);
     f.Choice("solver", TrajectorySolverNames(), &o.estimators.fixed_lag_solve.solver);
     f.RejectUnknown();
   }

@@ -145,6 +145,7 @@ StreamingTrackResult StreamTrack(const StreamingTrackOptions& o, const SensorSui
   std::unique_ptr<FixedLagSmoother> fl;
   if (want_fl) {
     fl = std::make_unique<FixedLagSmoother>(sensors, eo, ro.lag_s, ro.fixed_lag_solve);
+    fl->set_reset_after_s(ro.fixed_lag_reset_after_s);
     fl->set_record_step_times(false);
     fl->on_lagged = [&](const StateEstimate& e) { emit(lagged_out, e); };
     fl->on_head = [&](const StateEstimate& e) { emit(head_out, e); };

@@ -100,7 +100,8 @@ void AddEstimatorMetrics(JsonWriter* json, const EstimatorSummary& r, const Axis
   json->Number("fused", r.counts.fused)
       .Number("gated", r.counts.gated)
       .Number("late_dropped", r.counts.late_dropped);
-  json->Number("rejected", r.counts.rejected).Number("time_s", r.seconds);
+  json->Number("rejected", r.counts.rejected).Number("restarts", r.counts.restarts);
+  json->Number("time_s", r.seconds);
   json->End();
 }
 

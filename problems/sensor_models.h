@@ -23,6 +23,12 @@ class SensorModel {
   // A Ceres cost for `m` on a state block of `state_dim` (3: position; 6: position, velocity),
   // whitened by m's covariance. Ownership passes to the caller (or the Ceres problem).
   virtual ceres::CostFunction* Residual(const Measurement& m, int state_dim) const = 0;
+  // A position that m alone measures, the one nearest `near` where m leaves a freedom; false
+  // where m cannot give one (a pixel measures only a bearing).
+  virtual bool Locate(const Measurement& m, const Eigen::Vector3d& near, Eigen::Vector3d* p) const {
+    (void)m, (void)near, (void)p;
+    return false;
+  }
 };
 
 // Residual functor shared by all sensors: r = U (z - h(x[0:3])), U from the covariance.
@@ -65,6 +71,16 @@ class ModelSensor : public SensorModel {
 
  private:
   Model model_;
+};
+
+// The sonar, which can also locate: its range is in the x-z plane, so a measurement is a circle
+// about the receiver line; the point on it at the height of `near` and in front of the array
+// (the receivers face forward: a pod behind them is not heard), at the height of the receivers
+// where the circle does not reach near's.
+class SonarSensor : public ModelSensor<SonarProjection> {
+ public:
+  using ModelSensor<SonarProjection>::ModelSensor;
+  bool Locate(const Measurement& m, const Eigen::Vector3d& near, Eigen::Vector3d* p) const override;
 };
 
 // The two sensors of a run, switchable for ablation (--sensors).

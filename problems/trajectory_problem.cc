@@ -54,8 +54,9 @@ bool SolveChainNormalEquations(const ChainInformation& info, std::vector<StateVe
 }
 
 // Gauss-Newton on the chain, from the states' current values: each iteration one linearisation
-// and one block-tridiagonal solve; a step that raises the cost is halved (up to 8 times) and
-// the solve stops there if none lowers it.
+// and one block-tridiagonal solve; a step that raises the cost, or leaves more measurements
+// undefined (a state stepped behind the camera), is halved (up to 8 times) and the solve stops
+// there if none is better.
 TrajectorySolveSummary SolveChain(std::vector<TrajectoryState>* states, const GaussianPrior& prior,
                                   const MotionSpec& motion, const SensorSuite& sensors,
                                   const TrajectorySolveOptions& options,
@@ -73,12 +74,14 @@ TrajectorySolveSummary SolveChain(std::vector<TrajectoryState>* states, const Ga
     for (int tries = 0; tries < 9 && !accepted; ++tries, scale *= 0.5) {
       for (size_t k = 0; k < s.size(); ++k) s[k].x = start[k] + scale * dx[k];
       ChainInformation next = LineariseTrajectory(s, prior, motion, sensors, options);
-      if (next.cost <= info.cost) {
+      const bool fewer_undefined = next.undefined < info.undefined;
+      if (fewer_undefined || (next.undefined == info.undefined && next.cost <= info.cost)) {
         const double decrease = info.cost - next.cost;
         info = std::move(next);
         accepted = true;
         ++out.iterations;
-        if (decrease <= options.function_tolerance * std::max(info.cost, 1e-300)) {
+        if (!fewer_undefined &&
+            decrease <= options.function_tolerance * std::max(info.cost, 1e-300)) {
           out.converged = true;
         }
       }
@@ -173,7 +176,10 @@ ChainInformation LineariseTrajectory(const std::vector<TrajectoryState>& s,
       // r = W (z - h(p)), J = -W H on the position part.
       Eigen::Vector2d h;
       Eigen::Matrix<double, 2, 3> H;
-      if (!sensors.For(m.sensor).Predict(s[k].x.head<3>(), &h, &H)) continue;
+      if (!sensors.For(m.sensor).Predict(s[k].x.head<3>(), &h, &H)) {
+        ++info.undefined;
+        continue;
+      }
       const Eigen::Matrix2d Rinv = m.covariance.inverse();
       double weight = 1.0;  // rho'(s), s = r^T r = (z - h)^T R^-1 (z - h)
       const double sq = (m.z - h).dot(Rinv * (m.z - h));

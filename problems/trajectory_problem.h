@@ -89,6 +89,11 @@ struct ChainInformation {
   std::vector<StateVector> gradient;
   std::vector<StateMatrix> forward_motion;  // the part of diag[k] from the factor (k, k+1)
   double cost = 0;  // 1/2 the sum of squared whitened residuals (robustified), as Ceres's
+  // Measurements whose model is undefined at the states (behind the camera): left out of the
+  // cost and the information. A solver must not step into more of them, as Ceres refuses a step
+  // whose residual cannot be evaluated: with the camera's residuals gone, the sonar alone fits
+  // the mirror image behind the camera as well as the person in front (its range is symmetric).
+  int undefined = 0;
 };
 // With a robust loss (as SolveTrajectory applies it to the measurement residuals), each
 // measurement's factor is weighted by rho'(|r|^2), the iteratively-reweighted form: the gradient

@@ -9,6 +9,7 @@
 #include <climits>
 #include <cstdint>
 #include <map>
+#include <set>
 
 #include "estimator/batch_smoother.h"
 #include "estimator/crlb.h"
@@ -340,12 +341,12 @@ TEST(Estimators, GatingRejectsInjectedOutliersAndNanIsNotFused) {
 }
 
 // A camera latched onto a distractor at D agrees with the prior it is steered by; the sonar sees
-// the person at B. Without a reset the sonar stays gated and the prior stays at D; with one, the
-// prior follows the sonar once it has disagreed for 0.5 s, and a single stray fix resets nothing.
-TEST(EkfSteeringFilter, RestartsOnTheIndependentSensorAfterItDisagreesForLong) {
-  const SensorSuite sensors = LinearSensors();
-  const Eigen::Vector3d D(3, 0, 0), B(3, 2, 0);
-  auto measure = [&](Sensor s, double t, const Eigen::Vector3d& at) {
+// the person at B: 2 s of agreement at D, one stray sonar fix at B and agreement again, then 1 s
+// of the camera at D and the sonar at B, 5 fixes a second.
+struct DistractorCase {
+  SensorSuite sensors = LinearSensors();
+  Eigen::Vector3d D{3, 0, 0}, B{3, 2, 0};
+  Measurement Measure(Sensor s, double t, const Eigen::Vector3d& at) const {
     Measurement m;
     m.t = m.arrival_t = t;
     m.sensor = s;
@@ -353,34 +354,57 @@ TEST(EkfSteeringFilter, RestartsOnTheIndependentSensorAfterItDisagreesForLong) {
     sensors.For(s).Predict(at, &m.z, &H);
     m.covariance = 0.01 * Eigen::Matrix2d::Identity();
     return m;
-  };
-  auto sonar_miss = [&](const EkfSteeringFilter& p, double t) {  // |h_sonar(prior) - z_sonar(B)|
+  }
+  std::vector<Measurement> Agreement() const {
+    std::vector<Measurement> log;
+    for (int k = 0; k < 100; ++k) {
+      log.push_back(Measure(Sensor::kCamera, 0.02 * k, D));
+      if (k % 10 == 5) log.push_back(Measure(Sensor::kSonar, 0.02 * k, D));
+    }
+    log.push_back(Measure(Sensor::kSonar, 2.01, B));
+    log.push_back(Measure(Sensor::kCamera, 2.02, D));
+    log.push_back(Measure(Sensor::kSonar, 2.03, D));
+    return log;
+  }
+  std::vector<Measurement> Disagreement() const {
+    std::vector<Measurement> log;
+    for (int k = 0; k < 50; ++k) {
+      const double t = 2.04 + 0.02 * k;
+      log.push_back(Measure(Sensor::kCamera, t, D));
+      if (k % 10 == 9) log.push_back(Measure(Sensor::kSonar, t, B));
+    }
+    return log;
+  }
+  // |h_sonar(x) - z_sonar(B)|
+  double SonarMiss(const Eigen::Vector3d& x) const {
+    return (Measure(Sensor::kSonar, 0, x).z - Measure(Sensor::kSonar, 0, B).z).norm();
+  }
+  EstimatorOptions Options() const {
+    EstimatorOptions o;
+    o.initial_position = D;
+    o.motion.q = 0.05;
+    return o;
+  }
+};
+
+// Without a reset the sonar stays gated and the prior stays at D; with one, the prior follows the
+// sonar once it has disagreed for 0.5 s, and a single stray fix resets nothing.
+TEST(EkfSteeringFilter, RestartsOnTheIndependentSensorAfterItDisagreesForLong) {
+  const DistractorCase c;
+  EkfSteeringOptions o;
+  o.ekf = c.Options();
+  auto sonar_miss = [&](const EkfSteeringFilter& p, double t) {
     Eigen::Vector3d x;
     Eigen::Matrix3d P;
     EXPECT_TRUE(p.Predict(t, &x, &P));
-    return (measure(Sensor::kSonar, t, x).z - measure(Sensor::kSonar, t, B).z).norm();
+    return c.SonarMiss(x);
   };
-  EkfSteeringOptions o;
-  o.ekf.initial_position = D;
-  o.ekf.motion.q = 0.05;
   for (double reset : {0.0, 0.5}) {
     o.reset_after_s = reset;
-    EkfSteeringFilter p(sensors, o);
-    for (int k = 0; k < 100; ++k) {  // 2 s of agreement at D
-      p.Add(measure(Sensor::kCamera, 0.02 * k, D));
-      if (k % 10 == 5) p.Add(measure(Sensor::kSonar, 0.02 * k, D));
-    }
-    // One stray sonar fix at B, then agreement again: no reset.
-    p.Add(measure(Sensor::kSonar, 2.01, B));
-    p.Add(measure(Sensor::kCamera, 2.02, D));
-    p.Add(measure(Sensor::kSonar, 2.03, D));
+    EkfSteeringFilter p(c.sensors, o);
+    for (const Measurement& m : c.Agreement()) p.Add(m);
     EXPECT_EQ(p.resets(), 0);
-    // Then the camera stays at D while the sonar sees B, 5 fixes a second for 1 s.
-    for (int k = 0; k < 50; ++k) {
-      const double t = 2.04 + 0.02 * k;
-      p.Add(measure(Sensor::kCamera, t, D));
-      if (k % 10 == 9) p.Add(measure(Sensor::kSonar, t, B));
-    }
+    for (const Measurement& m : c.Disagreement()) p.Add(m);
     if (reset == 0) {
       EXPECT_EQ(p.resets(), 0);
       EXPECT_GT(sonar_miss(p, 3.05), 0.5);
@@ -389,6 +413,37 @@ TEST(EkfSteeringFilter, RestartsOnTheIndependentSensorAfterItDisagreesForLong) {
       // Restarted at the 4th gated fix (0.6 s after the first), taking that fix.
       EXPECT_LT(sonar_miss(p, 3.05), 0.1);
     }
+  }
+}
+
+// The fixed-lag smoother's own safeguard, the same case: its window stays on the distractor
+// without it and restarts on the sonar with it; every state is output once, in time order.
+TEST(FixedLagSmoother, RestartsOnTheSonarAfterItDisagreesForLong) {
+  const DistractorCase c;
+  std::set<double> times;
+  for (const auto& log : {c.Agreement(), c.Disagreement()})
+    for (const Measurement& m : log) times.insert(m.t);
+  for (double reset : {0.0, 0.5}) {
+    FixedLagSmoother fl(c.sensors, c.Options(), 2.0);
+    fl.set_reset_after_s(reset);
+    for (const Measurement& m : c.Agreement()) fl.Add(m);
+    EXPECT_EQ(fl.counts().restarts, 0);
+    for (const Measurement& m : c.Disagreement()) fl.Add(m);
+    fl.Finish();
+    const Eigen::Vector3d head = fl.head().back().x.head<3>();
+    if (reset == 0) {
+      EXPECT_EQ(fl.counts().restarts, 0);
+      EXPECT_GT(c.SonarMiss(head), 0.5);
+      EXPECT_EQ(fl.counts().gated, 6);
+    } else {
+      EXPECT_EQ(fl.counts().restarts, 1);
+      EXPECT_LT(c.SonarMiss(head), 0.1);
+      // The stray fix, three before the restart; after it the camera's, on the distractor.
+      EXPECT_GT(fl.counts().gated, 4);
+    }
+    const std::vector<StateEstimate>& out = fl.lagged();
+    ASSERT_EQ(out.size(), times.size());
+    for (size_t k = 1; k < out.size(); ++k) EXPECT_LT(out[k - 1].t, out[k].t) << k;
   }
 }
 

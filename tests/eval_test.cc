@@ -147,7 +147,7 @@ TEST(PipelineOptions, PrintedOptionsReadBack) {
   testing::TempDir dir;
   testing::WriteText(dir.File("c.yaml"),
                      "%YAML:1.0\nestimator:\n  motion: constant_velocity\ntracker:\n  cell: 2\n"
-                     "steering:\n  motion: random_walk\n  reset_after_s: 0\n");
+                     "steering:\n  motion: random_walk\n  reset_after_s: 0\nfixed_lag:\n  reset_after_s: 0\n");
   const PipelineOptions o = LoadPipelineOptions(dir.File("c.yaml"));
   EXPECT_EQ(o.estimators.estimator.motion.model, MotionModel::kConstantVelocity);
   EXPECT_DOUBLE_EQ(o.estimators.estimator.motion.q,
@@ -157,6 +157,7 @@ TEST(PipelineOptions, PrintedOptionsReadBack) {
   EXPECT_EQ(s.ekf.motion.model, MotionModel::kRandomWalk);
   EXPECT_DOUBLE_EQ(s.ekf.motion.q, 0.25);
   EXPECT_EQ(s.reset_after_s, 0);
+  EXPECT_EQ(o.estimators.fixed_lag_reset_after_s, 0);
   testing::WriteText(dir.File("printed.yaml"), PipelineOptionsYaml(o));
   EXPECT_EQ(PipelineOptionsYaml(LoadPipelineOptions(dir.File("printed.yaml"))),
             PipelineOptionsYaml(o));

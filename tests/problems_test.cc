@@ -235,5 +235,58 @@ TEST(ChainSolver, ConvergesFromAFarStart) {
     EXPECT_LT((a.states[k].x - b.states[k].x).norm(), 1e-6) << k;
 }
 
+// A prior pulling a state through the camera centre: a Gauss-Newton step there would leave the
+// camera's residual undefined and, with it gone, lower the cost. Both solvers refuse such a step
+// (Ceres because the residual cannot be evaluated): the state stays in front of the camera with
+// every measurement defined, where the camera's bearing and the prior balance.
+TEST(ChainSolver, RefusesAStepBehindTheCamera) {
+  const SensorSuite sensors = SensorSuite::FromModels(TestCamera(), TestArray());
+  const Eigen::Vector3d person(1.5, 0.1, 0.5);
+  Eigen::Vector2d z;
+  ASSERT_TRUE(sensors.For(Sensor::kCamera).Predict(person, &z, nullptr));
+  for (TrajectorySolver solver : {TrajectorySolver::kCeres, TrajectorySolver::kChain}) {
+    TrajectorySolveOptions o;
+    o.solver = solver;
+    o.max_iterations = 50;
+    const GaussianPrior prior = GaussianPrior::FromCovariance(
+        StateVector(Eigen::Vector3d(-2.0, 0.1, 0.5)), 0.5 * StateMatrix::Identity(3, 3));
+    TrajectoryState s;
+    s.x = StateVector(person);
+    s.measurements.push_back(MeasurementOf(Sensor::kCamera, z, 100 * Eigen::Matrix2d::Identity()));
+    std::vector<TrajectoryState> states = {s};
+    MotionSpec motion;
+    ChainInformation at;
+    SolveTrajectory(&states, prior, motion, sensors, o, &at);
+    EXPECT_EQ(at.undefined, 0) << TrajectorySolverName(solver);
+    const Eigen::Vector3d in_camera =
+        RobotToCamera(TestCamera(), Eigen::Vector3d(states[0].x.head<3>()));
+    EXPECT_GT(in_camera.z(), kMinProjectionDepthM) << TrajectorySolverName(solver);
+    EXPECT_LT(states[0].x(0), person.x()) << TrajectorySolverName(solver);  // the prior pulled it
+  }
+}
+
+// The sonar's Locate: the point its measurement gives at the height asked, in front of the array;
+// at the array's height where the range does not reach that height.
+TEST(SonarSensor, LocatesInFrontOfTheArrayAtTheHeightAsked) {
+  const SensorSuite sensors = SensorSuite::FromModels(TestCamera(), TestArray());
+  const SensorModel& sonar = sensors.For(Sensor::kSonar);
+  const Eigen::Vector3d person(2.5, -0.4, 0.6);
+  Eigen::Vector2d z;
+  ASSERT_TRUE(sonar.Predict(person, &z, nullptr));
+  const Measurement m = MeasurementOf(Sensor::kSonar, z, 0.01 * Eigen::Matrix2d::Identity());
+  Eigen::Vector3d p;
+  // Near the mirror image behind the array, at the person's height: the person.
+  ASSERT_TRUE(sonar.Locate(m, Eigen::Vector3d(-2.5, 0.3, 0.6), &p));
+  EXPECT_LT((p - person).norm(), 1e-9);
+  // Asked for a height the range cannot reach: on the circle at the array's height.
+  ASSERT_TRUE(sonar.Locate(m, Eigen::Vector3d(0, 0, 9), &p));
+  Eigen::Vector2d h;
+  ASSERT_TRUE(sonar.Predict(p, &h, nullptr));
+  EXPECT_LT((h - z).norm(), 1e-9);
+  EXPECT_NEAR(p.z(), TestArray().Origin().z(), 1e-12);
+  EXPECT_GT(p.x(), TestArray().Origin().x());
+  EXPECT_FALSE(sensors.For(Sensor::kCamera).Locate(m, person, &p));
+}
+
 }  // namespace
 }  // namespace camsonar
