@@ -75,8 +75,8 @@ class ModelSensor : public SensorModel {
 
 // The sonar, which can also locate: its range is in the x-z plane, so a measurement is a circle
 // about the receiver line; the point on it at the height of `near` and in front of the array
-// (the receivers face forward: a pod behind them is not heard), at the height of the receivers
-// where the circle does not reach near's.
+// (the side the camera sees: the range cannot tell front from back), at the height of the
+// receivers where the circle does not reach near's.
 class SonarSensor : public ModelSensor<SonarProjection> {
  public:
   using ModelSensor<SonarProjection>::ModelSensor;
