@@ -75,8 +75,17 @@ void FixedLagSmoother::Add(const Measurement& m) {
   } else {
     ++counts_.gated;
   }
-  // Only the newest state restarts the window (a late measurement's successors would be lost).
-  if (k + 1 == window_.size() && watch_.Observe(m, passes)) {
+  // Only the newest state restarts the window (a late measurement's successors would be lost),
+  // and only on refused fixes that agree with each other: a person the estimate has lost, not
+  // the scattered fixes of a blocked path or an interfering pod.
+  bool evidence = false;
+  if (m.sensor == Sensor::kSonar && !passes) {
+    evidence = last_refused_ && FixesAgree(*last_refused_, m);
+    last_refused_ = m;
+  } else if (m.sensor == Sensor::kSonar) {
+    last_refused_.reset();
+  }
+  if (k + 1 == window_.size() && watch_.Observe(m, passes || !evidence)) {
     counts_.gated += static_cast<long>(window_[k].measurements.size()) - 1;  // dropped below
     counts_.fused -= static_cast<long>(window_[k].measurements.size());
     ++counts_.fused;  // the refused fix, fused by the restarted window
@@ -123,6 +132,17 @@ void FixedLagSmoother::Marginalise() {
   prior_.mean = window_[1].x - Hm.inverse() * gm;
   prior_.sqrt_information = SqrtOfInformation(Eigen::MatrixXd(Hm));
   window_.erase(window_.begin());
+}
+
+bool FixedLagSmoother::FixesAgree(const Measurement& a, const Measurement& b) const {
+  // Within the gate of their own covariances and the ground a walk covers between them (the
+  // default random walk's rate).
+  const double dt = std::abs(b.t - a.t);
+  const Eigen::Matrix2d C =
+      a.covariance + b.covariance +
+      DefaultProcessNoise(MotionModel::kRandomWalk) * dt * Eigen::Matrix2d::Identity();
+  const Eigen::Vector2d d = b.z - a.z;
+  return d.dot(C.ldlt().solve(d)) <= gate_;
 }
 
 void FixedLagSmoother::Restart(const Measurement& refused) {

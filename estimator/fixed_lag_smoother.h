@@ -14,6 +14,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "estimator/estimate.h"
@@ -52,6 +53,7 @@ class FixedLagSmoother {
  private:
   void Marginalise();  // folds window_.front() into the prior on its successor
   void Restart(const Measurement& refused);
+  bool FixesAgree(const Measurement& a, const Measurement& b) const;
   void Emit(std::vector<StateEstimate>* into, const std::function<void(const StateEstimate&)>& sink,
             const StateEstimate& e);
 
@@ -68,6 +70,7 @@ class FixedLagSmoother {
   bool record_times_ = true;
   size_t max_window_ = 0;
   LostTrackWatch watch_{Sensor::kSonar, kDefaultResetAfterS};
+  std::optional<Measurement> last_refused_;  // the sonar's, since its last fused fix
   // The last real-time output, for gating the next measurement without a chain pass.
   bool have_head_ = false;
   double head_t_ = 0;

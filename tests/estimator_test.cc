@@ -345,7 +345,7 @@ TEST(Estimators, GatingRejectsInjectedOutliersAndNanIsNotFused) {
 // of the camera at D and the sonar at B, 5 fixes a second.
 struct DistractorCase {
   SensorSuite sensors = LinearSensors();
-  Eigen::Vector3d D{3, 0, 0}, B{3, 2, 0};
+  Eigen::Vector3d D{3, 0, 0}, B{3, 2, 0}, C{3, -2, 0};
   Measurement Measure(Sensor s, double t, const Eigen::Vector3d& at) const {
     Measurement m;
     m.t = m.arrival_t = t;
@@ -366,12 +366,13 @@ struct DistractorCase {
     log.push_back(Measure(Sensor::kSonar, 2.03, D));
     return log;
   }
-  std::vector<Measurement> Disagreement() const {
+  // With `scattered`, the sonar's fixes alternate between B and its mirror C: no one place.
+  std::vector<Measurement> Disagreement(bool scattered = false) const {
     std::vector<Measurement> log;
     for (int k = 0; k < 50; ++k) {
       const double t = 2.04 + 0.02 * k;
       log.push_back(Measure(Sensor::kCamera, t, D));
-      if (k % 10 == 9) log.push_back(Measure(Sensor::kSonar, t, B));
+      if (k % 10 == 9) log.push_back(Measure(Sensor::kSonar, t, scattered && k % 20 == 9 ? C : B));
     }
     return log;
   }
@@ -418,6 +419,8 @@ TEST(EkfSteeringFilter, RestartsOnTheIndependentSensorAfterItDisagreesForLong) {
 
 // The fixed-lag smoother's own safeguard, the same case: its window stays on the distractor
 // without it and restarts on the sonar with it; every state is output once, in time order.
+// Refused fixes that do not agree with each other (a blocked path's, an interferer's) restart
+// nothing.
 TEST(FixedLagSmoother, RestartsOnTheSonarAfterItDisagreesForLong) {
   const DistractorCase c;
   std::set<double> times;
@@ -445,6 +448,11 @@ TEST(FixedLagSmoother, RestartsOnTheSonarAfterItDisagreesForLong) {
     ASSERT_EQ(out.size(), times.size());
     for (size_t k = 1; k < out.size(); ++k) EXPECT_LT(out[k - 1].t, out[k].t) << k;
   }
+  FixedLagSmoother scattered(c.sensors, c.Options(), 2.0);
+  for (const auto& log : {c.Agreement(), c.Disagreement(true)})
+    for (const Measurement& m : log) scattered.Add(m);
+  EXPECT_EQ(scattered.counts().restarts, 0);
+  EXPECT_EQ(scattered.counts().gated, 6);
 }
 
 TEST(Estimators, CramerRaoBoundsOfALinearModelAreTheKalmanCovariances) {
