@@ -148,7 +148,7 @@ bool FixedLagSmoother::FixesAgree(const Measurement& a, const Measurement& b) co
 void FixedLagSmoother::Restart(const Measurement& refused) {
   // Everything solved so far goes out as it stands (its covariance from the last solution, which
   // the refused measurement did not change); the window starts afresh at the refused
-  // measurement's time, from the estimate there.
+  // measurement's time, where that measurement locates the person.
   const ChainInformation info =
       LineariseTrajectory(window_, prior_, options_.motion, sensors_, solve_);
   const std::vector<StateMatrix> cov = MarginalCovariances(info);

@@ -8,9 +8,9 @@
 // every step, the newest state's estimate (the real-time output), each with its marginal
 // covariance. With L longer than the run, Finish() gives the batch solution.
 //
-// Lost track: when the gate has refused every sonar measurement for `reset_after_s` (at least
-// two; LostTrackWatch), every state in the window is output and the window restarts at the
-// newest estimate with an uncertainty as large as the disagreement (as the steering filter does).
+// Lost track: when the gate has refused every sonar fix for `reset_after_s` (at least two, each
+// agreeing with the one before; LostTrackWatch), every state in the window is output and the
+// window restarts where the last fix locates the person (LocatedRestartOptions).
 #pragma once
 
 #include <functional>

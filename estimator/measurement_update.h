@@ -44,7 +44,8 @@ Innovation ComputeInnovation(const SensorModel& model, const Measurement& m,
 // on a distractor, or a smoother's solve drawn to the singular camera centre), the measurements
 // that would bring it back are the ones its gate refuses, and an over-confident estimate refuses
 // them for good. When every measurement of the independent sensor over `after_s` (at least two)
-// has failed the gate, the estimator restarts (RestartOptions) and fuses the last of them.
+// has failed the gate, the estimator restarts (RestartOptions, LocatedRestartOptions) and fuses
+// the last of them.
 class LostTrackWatch {
  public:
   LostTrackWatch(Sensor independent, double after_s) : independent_(independent), after_(after_s) {}
