@@ -145,9 +145,10 @@ TEST(PaperTable1, HoldsThePapersFigures) {
 // The effective options, printed as a --config file, read back to the same options.
 TEST(PipelineOptions, PrintedOptionsReadBack) {
   testing::TempDir dir;
-  testing::WriteText(dir.File("c.yaml"),
-                     "%YAML:1.0\nestimator:\n  motion: constant_velocity\ntracker:\n  cell: 2\n"
-                     "steering:\n  motion: random_walk\n  reset_after_s: 0\nfixed_lag:\n  reset_after_s: 0\n");
+  testing::WriteText(
+      dir.File("c.yaml"),
+      "%YAML:1.0\nestimator:\n  motion: constant_velocity\ntracker:\n  cell: 2\n"
+      "steering:\n  motion: random_walk\n  reset_after_s: 0\nfixed_lag:\n  reset_after_s: 0\n");
   const PipelineOptions o = LoadPipelineOptions(dir.File("c.yaml"));
   EXPECT_EQ(o.estimators.estimator.motion.model, MotionModel::kConstantVelocity);
   EXPECT_DOUBLE_EQ(o.estimators.estimator.motion.q,
