@@ -75,22 +75,8 @@ void FixedLagSmoother::Add(const Measurement& m) {
   } else {
     ++counts_.gated;
   }
-  // Only the newest state restarts the window (a late measurement's successors would be lost),
-  // and only on refused fixes that agree with each other: a person the estimate has lost, not
-  // the scattered fixes of a blocked path or an interfering pod.
-  bool evidence = false;
-  if (m.sensor == Sensor::kSonar && !passes) {
-    evidence = last_refused_ && FixesAgree(*last_refused_, m);
-    last_refused_ = m;
-  } else if (m.sensor == Sensor::kSonar) {
-    last_refused_.reset();
-  }
-  if (k + 1 == window_.size() && watch_.Observe(m, passes || !evidence)) {
-    counts_.gated += static_cast<long>(window_[k].measurements.size()) - 1;  // dropped below
-    counts_.fused -= static_cast<long>(window_[k].measurements.size());
-    ++counts_.fused;  // the refused fix, fused by the restarted window
-    Restart(m);
-  }
+  // Only the newest state restarts the window (a late measurement's successors would be lost).
+  if (k + 1 == window_.size() && watch_.Observe(m, passes)) Restart(m);
   // One linearisation at the solution gives every marginal: the newest state's for the real-time
   // output, the oldest's for the lagged output.
   ChainInformation at_solution;
@@ -134,17 +120,6 @@ void FixedLagSmoother::Marginalise() {
   window_.erase(window_.begin());
 }
 
-bool FixedLagSmoother::FixesAgree(const Measurement& a, const Measurement& b) const {
-  // Within the gate of their own covariances and the ground a walk covers between them (the
-  // default random walk's rate).
-  const double dt = std::abs(b.t - a.t);
-  const Eigen::Matrix2d C =
-      a.covariance + b.covariance +
-      DefaultProcessNoise(MotionModel::kRandomWalk) * dt * Eigen::Matrix2d::Identity();
-  const Eigen::Vector2d d = b.z - a.z;
-  return d.dot(C.ldlt().solve(d)) <= gate_;
-}
-
 void FixedLagSmoother::Restart(const Measurement& refused) {
   // Everything solved so far goes out as it stands (its covariance from the last solution, which
   // the refused measurement did not change); the window starts afresh at the refused
@@ -160,6 +135,9 @@ void FixedLagSmoother::Restart(const Measurement& refused) {
   prior_ = GaussianPrior::FromCovariance(InitialState(restart), InitialCovariance(restart));
   // As the steering filter's restart, from the fix alone: what else was fused at that time was
   // fused against the parted estimate.
+  // The others at that time are dropped (counted as gated) and the refused fix is fused.
+  counts_.gated += static_cast<long>(newest.measurements.size()) - 1;
+  counts_.fused -= static_cast<long>(newest.measurements.size()) - 1;
   newest.x = InitialState(restart);
   newest.measurements.assign(1, refused);
   window_.assign(1, newest);

@@ -14,7 +14,6 @@
 #pragma once
 
 #include <functional>
-#include <optional>
 #include <vector>
 
 #include "estimator/estimate.h"
@@ -45,7 +44,9 @@ class FixedLagSmoother {
   const std::vector<double>& step_seconds() const { return step_seconds_; }
   void set_record_step_times(bool on) { record_times_ = on; }
   // 0: never restart. Before the first Add().
-  void set_reset_after_s(double seconds) { watch_ = LostTrackWatch(Sensor::kSonar, seconds); }
+  void set_reset_after_s(double seconds) {
+    watch_ = LostTrackWatch(Sensor::kSonar, seconds, gate_);
+  }
   static constexpr double kDefaultResetAfterS = 0.5;
 
   static TrajectorySolveOptions FastSolveOptions();
@@ -53,7 +54,6 @@ class FixedLagSmoother {
  private:
   void Marginalise();  // folds window_.front() into the prior on its successor
   void Restart(const Measurement& refused);
-  bool FixesAgree(const Measurement& a, const Measurement& b) const;
   void Emit(std::vector<StateEstimate>* into, const std::function<void(const StateEstimate&)>& sink,
             const StateEstimate& e);
 
@@ -69,8 +69,7 @@ class FixedLagSmoother {
   std::vector<double> step_seconds_;
   bool record_times_ = true;
   size_t max_window_ = 0;
-  LostTrackWatch watch_{Sensor::kSonar, kDefaultResetAfterS};
-  std::optional<Measurement> last_refused_;  // the sonar's, since its last fused fix
+  LostTrackWatch watch_{Sensor::kSonar, kDefaultResetAfterS, gate_};
   // The last real-time output, for gating the next measurement without a chain pass.
   bool have_head_ = false;
   double head_t_ = 0;

@@ -1,7 +1,9 @@
 #include "estimator/measurement_update.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <algorithm>
+#include <cmath>
 
 namespace camsonar {
 
@@ -17,6 +19,35 @@ Innovation ComputeInnovation(const SensorModel& model, const Measurement& m,
   in.S_inverse = (in.H * PHt + m.covariance).inverse();
   in.passes = in.y.dot(in.S_inverse * in.y) <= threshold;
   return in;
+}
+
+bool LostTrackWatch::Observe(const Measurement& m, bool fused) {
+  if (m.sensor != independent_) return false;
+  if (fused) {
+    gated_ = 0;
+    last_refused_.reset();
+    return false;
+  }
+  const bool counts =
+      std::isinf(agreement_) || (last_refused_ && FixesAgree(*last_refused_, m, agreement_));
+  last_refused_ = m;
+  if (!counts) {
+    gated_ = 0;
+    return false;
+  }
+  if (gated_++ == 0) since_ = m.t;
+  if (after_ <= 0 || gated_ < 2 || m.t - since_ < after_) return false;
+  gated_ = 0;
+  return true;
+}
+
+bool FixesAgree(const Measurement& a, const Measurement& b, double threshold) {
+  const double dt = std::abs(b.t - a.t);
+  const Eigen::Matrix2d C =
+      a.covariance + b.covariance +
+      DefaultProcessNoise(MotionModel::kRandomWalk) * dt * Eigen::Matrix2d::Identity();
+  const Eigen::Vector2d d = b.z - a.z;
+  return d.dot(C.ldlt().solve(d)) <= threshold;
 }
 
 EstimatorOptions RestartOptions(const EstimatorOptions& o, const SensorModel& model,

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -45,30 +46,30 @@ Innovation ComputeInnovation(const SensorModel& model, const Measurement& m,
 // that would bring it back are the ones its gate refuses, and an over-confident estimate refuses
 // them for good. When every measurement of the independent sensor over `after_s` (at least two)
 // has failed the gate, the estimator restarts (RestartOptions, LocatedRestartOptions) and fuses
-// the last of them.
+// the last of them. With an `agreement` threshold (FixesAgree), a refused measurement counts only
+// if it agrees with the refused one before it: a person the estimate has lost, not the scattered
+// fixes of a blocked path or an interfering pod. Infinite: every refused one counts.
 class LostTrackWatch {
  public:
-  LostTrackWatch(Sensor independent, double after_s) : independent_(independent), after_(after_s) {}
+  LostTrackWatch(Sensor independent, double after_s,
+                 double agreement = std::numeric_limits<double>::infinity())
+      : independent_(independent), after_(after_s), agreement_(agreement) {}
   // After each measurement: whether it was fused. True when the estimator must restart now.
-  bool Observe(const Measurement& m, bool fused) {
-    if (m.sensor != independent_) return false;
-    if (fused) {
-      gated_ = 0;
-      return false;
-    }
-    if (gated_++ == 0) since_ = m.t;
-    if (after_ <= 0 || gated_ < 2 || m.t - since_ < after_) return false;
-    gated_ = 0;
-    return true;
-  }
-  Sensor independent() const { return independent_; }
+  bool Observe(const Measurement& m, bool fused);
 
  private:
   Sensor independent_;
   double after_;
+  double agreement_;
   int gated_ = 0;     // consecutive gated measurements of the independent sensor
   double since_ = 0;  // time of the first of them
+  std::optional<Measurement> last_refused_;  // since the last fused one
 };
+
+// Whether two fixes of one sensor could be of the same walking person: their difference within
+// `threshold` (squared Mahalanobis) of their covariances plus the ground the default random walk
+// covers between them.
+bool FixesAgree(const Measurement& a, const Measurement& b, double threshold);
 
 // The options to restart with at position p, where m was refused: the prior centred there with
 // an uncertainty as large as the disagreement (in m's units, metres for the sonar), no smaller

@@ -25,8 +25,7 @@ class SensorModel {
   virtual ceres::CostFunction* Residual(const Measurement& m, int state_dim) const = 0;
   // A position that m alone measures, the one nearest `near` where m leaves a freedom; false
   // where m cannot give one (a pixel measures only a bearing).
-  virtual bool Locate(const Measurement& m, const Eigen::Vector3d& near, Eigen::Vector3d* p) const {
-    (void)m, (void)near, (void)p;
+  virtual bool Locate(const Measurement&, const Eigen::Vector3d&, Eigen::Vector3d*) const {
     return false;
   }
 };
