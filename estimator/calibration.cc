@@ -95,18 +95,17 @@ CameraModel CameraOf(const Context& c, const CalibrationVector& v) {
 // The measurements at the parameters' clock and noise, merged in time order; `ids`, when given,
 // says which measurement each is (camera i: i, sonar j: cameras + j), so that innovations under
 // different offsets, which may order them differently, are compared measurement by measurement.
+// With `order` given, the measurements are taken in that order (ids as above) instead.
 std::vector<Measurement> Events(const Context& c, const CalibrationVector& v,
-                                std::vector<size_t>* ids = nullptr) {
+                                std::vector<size_t>* ids = nullptr,
+                                const std::vector<size_t>* order = nullptr) {
   const double d = v(kTimeOffset), sc = std::exp(v(kLogCameraScale)),
                su = std::exp(v(kLogSonarScale));
   std::vector<Measurement> out;
   out.reserve(c.camera.size() + c.sonar.size());
-  size_t i = 0, j = 0;
-  while (i < c.camera.size() || j < c.sonar.size()) {
-    const bool take_camera =
-        j >= c.sonar.size() || (i < c.camera.size() && c.camera[i].t - d <= c.sonar[j].t);
-    if (ids) ids->push_back(take_camera ? i : c.camera.size() + j);
-    Measurement m = take_camera ? c.camera[i++] : c.sonar[j++];
+  auto push = [&](size_t id) {
+    if (ids) ids->push_back(id);
+    Measurement m = id < c.camera.size() ? c.camera[id] : c.sonar[id - c.camera.size()];
     if (m.sensor == Sensor::kCamera) {
       m.t -= d;
       m.covariance *= sc;
@@ -114,9 +113,30 @@ std::vector<Measurement> Events(const Context& c, const CalibrationVector& v,
       m.covariance *= su;
     }
     out.push_back(m);
+  };
+  if (order) {
+    for (size_t id : *order) push(id);
+    return out;
+  }
+  size_t i = 0, j = 0;
+  while (i < c.camera.size() || j < c.sonar.size()) {
+    const bool take_camera =
+        j >= c.sonar.size() || (i < c.camera.size() && c.camera[i].t - d <= c.sonar[j].t);
+    push(take_camera ? i++ : c.camera.size() + j++);
   }
   return out;
 }
+
+// The filter's discrete decisions at one point: the order in which it fused the measurements and
+// which of them passed the gate. The likelihood is not smooth across them (a measurement that
+// crosses the gate changes every state after it; an offset that re-orders a camera and a sonar
+// measurement changes both innovations), so its derivatives are taken with them held: those of
+// the smooth piece the parameters lie on. Central differences across a decision would otherwise
+// read a jump as a slope and report an information without bound.
+struct Association {
+  std::vector<size_t> order;
+  std::vector<char> fused;  // by id
+};
 
 Eigen::Vector3d TruthAt(const std::vector<TruthSample>& s, double t) {
   auto it = std::lower_bound(s.begin(), s.end(), t,
@@ -132,13 +152,20 @@ Eigen::Vector3d TruthAt(const std::vector<TruthSample>& s, double t) {
 // The log-likelihood of the measurements with the trajectory marginalised: the EKF's
 // innovations (or, with the truth, the measurements about the true positions and the truth's
 // own increments for q). Optionally each measurement's innovation and the filtered states.
+// With `held`, the order and the gate's decisions are `held`'s; with `association`, those made
+// are returned.
 double LogLikelihood(const Context& c, const CalibrationVector& v,
                      std::vector<Innovation>* innovations = nullptr,
                      std::vector<std::pair<double, StateVector>>* filtered = nullptr,
-                     double* nees = nullptr) {
+                     double* nees = nullptr, const Association* held = nullptr,
+                     Association* association = nullptr) {
   ++c.evaluations;
   std::vector<size_t> ids;
-  const std::vector<Measurement> events = Events(c, v, &ids);
+  const std::vector<Measurement> events = Events(c, v, &ids, held ? &held->order : nullptr);
+  if (association) {
+    association->order = ids;
+    association->fused.assign(ids.size(), 0);
+  }
   const CameraModel cam = CameraOf(c, v);
   const CameraProjection camera{cam};
   const SonarProjection sonar{c.config.sonar.Origin()};
@@ -150,9 +177,11 @@ double LogLikelihood(const Context& c, const CalibrationVector& v,
     const Eigen::LLT<Eigen::Matrix2d> llt(S);
     const double d2 = nu.dot(llt.solve(nu));
     const double logdet = 2 * std::log(llt.matrixL()(0, 0) * llt.matrixL()(1, 1));
-    L += -0.5 * (std::min(d2, kGate) + logdet + 2 * kLog2Pi);
-    if (innovations) (*innovations)[ids[k]] = {nu, S, d2 < kGate};
-    return d2 < kGate;
+    const bool fuse = held ? held->fused[ids[k]] != 0 : d2 < kGate;
+    L += -0.5 * ((fuse ? d2 : kGate) + logdet + 2 * kLog2Pi);
+    if (innovations) (*innovations)[ids[k]] = {nu, S, fuse};
+    if (association) association->fused[ids[k]] = fuse;
+    return fuse;
   };
   auto predict = [&](const Measurement& m, const Eigen::Vector3d& p, Eigen::Vector2d* z,
                      Eigen::Matrix<double, 2, 3>* H) {
@@ -265,7 +294,8 @@ Sensitivity Sensitivities(const Context& c, const CalibrationVector& v,
   static const double step[kNumCalibrationParameters] = {1e-4, 1e-4, 1e-4, 1e-4, 1e-4,
                                                          1e-4, 1e-4, 1e-3, 1e-3, 1e-3};
   std::vector<Innovation> base;
-  LogLikelihood(c, v, &base);
+  Association held;
+  LogLikelihood(c, v, &base, nullptr, nullptr, nullptr, &held);
   const size_t N = base.size();
   const size_t n = free.size();
   std::vector<std::vector<Eigen::Vector2d>> dnu(
@@ -281,8 +311,8 @@ Sensitivity Sensitivities(const Context& c, const CalibrationVector& v,
     vp(i) += step[i];
     vm(i) -= step[i];
     std::vector<Innovation> ip, im;
-    LogLikelihood(c, vp, &ip);
-    LogLikelihood(c, vm, &im);
+    LogLikelihood(c, vp, &ip, nullptr, nullptr, &held);
+    LogLikelihood(c, vm, &im, nullptr, nullptr, &held);
     for (size_t k = 0; k < N; ++k) {
       dnu[a][k] = (ip[k].nu - im[k].nu) / (2 * step[i]);
       dS[a][k] = (ip[k].S - im[k].S) / (2 * step[i]);

@@ -115,18 +115,20 @@ TEST(Calibration, RecoversInjectedErrorsAgainstTheTruth) {
 // noise and offset as SimulatePerturbed's run would be. `persistence`: the camera's noise an
 // AR(1) with that coefficient from frame to frame (its variance unchanged), like a tracker's.
 // `camera_point`: the camera sees that point instead of the pod (robot frame, from the pod).
-std::vector<Measurement> WalkInABand(
-    const RunConfig& true_config, double duration_s, double time_offset_s, double camera_scale,
-    double sonar_scale, uint32_t seed, double persistence = 0,
-    std::vector<TruthSample>* truth = nullptr,
-    const Eigen::Vector3d& camera_point = Eigen::Vector3d::Zero()) {
+// `sonar_phase_s`: the sonar readings' time after each fifth frame.
+std::vector<Measurement> WalkInABand(const RunConfig& true_config, double duration_s,
+                                     double time_offset_s, double camera_scale, double sonar_scale,
+                                     uint32_t seed, double persistence = 0,
+                                     std::vector<TruthSample>* truth = nullptr,
+                                     const Eigen::Vector3d& camera_point = Eigen::Vector3d::Zero(),
+                                     double sonar_phase_s = 0.013) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal;
   // Camera frames at 25 Hz, sonar readings at 5 Hz between them (true times).
   std::vector<std::pair<double, Sensor>> events;
   for (int k = 0; k * 0.04 < duration_s; ++k) events.emplace_back(k * 0.04, Sensor::kCamera);
-  for (int k = 0; k * 0.2 + 0.013 < duration_s; ++k)
-    events.emplace_back(k * 0.2 + 0.013, Sensor::kSonar);
+  for (int k = 0; k * 0.2 + sonar_phase_s < duration_s; ++k)
+    events.emplace_back(k * 0.2 + sonar_phase_s, Sensor::kSonar);
   std::sort(events.begin(), events.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<Measurement> out;
@@ -221,6 +223,34 @@ TEST(Calibration, DeviationsGrowWhereTheModelIsWrong) {
     EXPECT_GT(r.hac_lags, 10);
     ratios(r, 2.0, 20);
   }
+}
+
+// Camera and sonar stamps that coincide at the offset's value, as a simulator's or a driver's
+// on one clock grid do: each coincident pair is fused in one order on one side of that value
+// and in the other on the other side, and the likelihood has a kink there. The offset's
+// information is that of the smooth likelihood either side, about that of a run whose stamps
+// do not coincide, not one that reads the re-ordering as a slope (on the rendered indoor 5 the
+// calibration stopped at such a kink with a deviation of 0.09 ms, against 4.7 ms with the
+// filter's decisions held).
+TEST(Calibration, TheOffsetsBoundIgnoresStampsThatCoincide) {
+  const PerturbedRun p(8);
+  CalibrationOptions o;
+  o.extrinsics = o.q = o.camera_scale = o.sonar_scale = false;
+  auto bound = [&](double sonar_phase_s) {
+    const std::vector<Measurement> log =
+        WalkInABand(p.true_config, 60, p.t.time_offset_s, 1.0, 1.0, 8, 0, nullptr,
+                    Eigen::Vector3d::Zero(), sonar_phase_s);
+    const CalibrationResult r = Calibrate(log, p.true_config, {}, o, &p.truth);
+    EXPECT_TRUE(r.estimated[kTimeOffset] && !r.held[kTimeOffset]);
+    EXPECT_LE(std::abs(r.value(kTimeOffset) - p.truth(kTimeOffset)), 4 * r.std_dev(kTimeOffset));
+    return r.bound(kTimeOffset);
+  };
+  // The two differ for real (measured: 1.03 ms coincident, 1.40 ms apart; a sonar reading fused
+  // at a frame's own time says more about the offset); reading the re-ordering as a slope gave
+  // 0.002 ms.
+  const double apart = bound(0.013), coincident = bound(0.0);
+  EXPECT_GT(coincident, apart / 2);
+  EXPECT_LT(coincident, apart * 2);
 }
 
 // A tracker started on the box run.yaml's (wrong) extrinsics project follows the body point at
