@@ -289,8 +289,12 @@ struct Sensitivity {
   // time order: what the sandwich covariance below needs.
   std::vector<std::pair<double, Eigen::VectorXd>> scores;
 };
+// `hold`: the differences keep the filter's decisions at v (Association): what the reported
+// uncertainty and the bound use. The search (Score) takes its steps from differences that do
+// not: with the decisions held it climbs past the likelihood's steps along the camera pitch's
+// trade with the pod's height (docs/calibration.md, "Derivatives").
 Sensitivity Sensitivities(const Context& c, const CalibrationVector& v,
-                          const std::vector<int>& free) {
+                          const std::vector<int>& free, bool hold) {
   static const double step[kNumCalibrationParameters] = {1e-4, 1e-4, 1e-4, 1e-4, 1e-4,
                                                          1e-4, 1e-4, 1e-3, 1e-3, 1e-3};
   std::vector<Innovation> base;
@@ -311,8 +315,8 @@ Sensitivity Sensitivities(const Context& c, const CalibrationVector& v,
     vp(i) += step[i];
     vm(i) -= step[i];
     std::vector<Innovation> ip, im;
-    LogLikelihood(c, vp, &ip, nullptr, nullptr, &held);
-    LogLikelihood(c, vm, &im, nullptr, nullptr, &held);
+    LogLikelihood(c, vp, &ip, nullptr, nullptr, hold ? &held : nullptr);
+    LogLikelihood(c, vm, &im, nullptr, nullptr, hold ? &held : nullptr);
     for (size_t k = 0; k < N; ++k) {
       dnu[a][k] = (ip[k].nu - im[k].nu) / (2 * step[i]);
       dS[a][k] = (ip[k].S - im[k].S) / (2 * step[i]);
@@ -442,7 +446,7 @@ CalibrationVector Score(const Context& c, CalibrationVector v, const std::vector
   double f = objective(v);
   for (int it = 0; it < 30; ++it) {
     ++*iterations;
-    const Sensitivity s = Sensitivities(c, v, free);
+    const Sensitivity s = Sensitivities(c, v, free, false);
     const PriorTerm p = PriorAt(c, v, free, prior, prior_sd);
     const Eigen::MatrixXd A = s.information + p.information;
     const Eigen::VectorXd g = s.gradient + p.gradient;
@@ -697,7 +701,7 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
   // information and it is the inverse of H; with a front end's persistent errors it is larger.
   // Only the variances are used (the deviations and the observability test).
   auto posterior = [&](const std::vector<int>& f, Eigen::MatrixXd* info) {
-    const Sensitivity s = Sensitivities(c, v, f);
+    const Sensitivity s = Sensitivities(c, v, f, true);
     *info = s.information;
     const Eigen::MatrixXd prior_information = PriorAt(c, v, f, prior, prior_sd).information;
     const Eigen::MatrixXd H = *info + prior_information;
@@ -784,7 +788,7 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
       }
       if (true_values) {
         // The Cramer-Rao bound: the inverse Fisher information at the true values (no prior).
-        const Eigen::MatrixXd It = Sensitivities(c, *true_values, f).information;
+        const Eigen::MatrixXd It = Sensitivities(c, *true_values, f, true).information;
         const Eigen::MatrixXd B = It.inverse();
         for (size_t a = 0; a < f.size(); ++a) r.bound(f[a]) = std::sqrt(B(a, a));
       }

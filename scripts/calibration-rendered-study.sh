@@ -93,4 +93,50 @@ for cal in ("none", "ignore", "use"):
         v = totals.get((cal, k), [])
         row.append("%.4f (%.2f)" % (sum(a for a, _ in v) / len(v), sum(b for _, b in v) / len(v)) if v else "")
     print("| %s | %s |" % ({"none": "none", "ignore": "self-calibrated", "use": "with the truth"}[cal], " | ".join(row)))
+# The same over the span the three tracks of a run all estimate (from the latest first estimate
+# to the earliest last one, each estimator's own): errors.csv scores each track over the
+# estimates it emitted, so a track that falls silent when the person leaves the view is not
+# scored there, while one that goes on (the tracker re-acquiring someone else) is.
+import bisect
+def span_errors(track, est, t0, t1, truth_t, truth_p):
+    s = n = 0
+    with open(os.path.join(track, est + ".csv")) as f:
+        for r in csv.DictReader(f):
+            t = float(r["t"])
+            if t < t0 or t > t1:
+                continue
+            i = min(bisect.bisect_left(truth_t, t), len(truth_t) - 1)
+            s += sum(abs(float(r[a]) - truth_p[i][j]) for j, a in enumerate("xyz"))
+            n += 1
+    return s / n if n else float("nan")
+def first_last(track, est):
+    with open(os.path.join(track, est + ".csv")) as f:
+        ts = [float(r["t"]) for r in csv.DictReader(f)]
+    return ts[0], ts[-1]
+span = {}
+for line in open(os.path.join(out, "jobs.txt")):
+    scene, seed = line.split()
+    run = os.path.join(out, scene + seed)
+    tracks = {"none": run + "-track", "ignore": run + "-track-ignore", "use": run + "-track-use"}
+    try:
+        with open(os.path.join(run, "truth.csv")) as f:
+            rows = list(csv.DictReader(f))
+        truth_t = [float(r["t"]) for r in rows]
+        truth_p = [(float(r["x"]), float(r["y"]), float(r["z"])) for r in rows]
+        for k in ("ekf", "fixed_lag", "batch"):
+            fl = [first_last(d, k) for d in tracks.values()]
+            t0, t1 = max(a for a, _ in fl), min(b for _, b in fl)
+            for cal, d in tracks.items():
+                span.setdefault((cal, k), []).append(span_errors(d, k, t0, t1, truth_t, truth_p))
+    except (OSError, IndexError):
+        continue
+print()
+print("| calibration | EKF mean of sum MAE m, the span all three tracks estimate | fixed-lag | batch |")
+print("|---|---|---|---|")
+for cal in ("none", "ignore", "use"):
+    row = []
+    for k in ("ekf", "fixed_lag", "batch"):
+        v = span.get((cal, k), [])
+        row.append("%.4f" % (sum(v) / len(v)) if v else "")
+    print("| %s | %s |" % ({"none": "none", "ignore": "self-calibrated", "use": "with the truth"}[cal], " | ".join(row)))
 PYEOF

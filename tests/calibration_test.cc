@@ -230,7 +230,7 @@ TEST(Calibration, DeviationsGrowWhereTheModelIsWrong) {
 // and in the other on the other side, and the likelihood has a kink there. The offset's
 // information is that of the smooth likelihood either side, about that of a run whose stamps
 // do not coincide, not one that reads the re-ordering as a slope (on the rendered indoor 5 the
-// calibration stopped at such a kink with a deviation of 0.09 ms, against 4.7 ms with the
+// calibration stopped at such a kink with a deviation of 0.09 ms, against 4.9 ms with the
 // filter's decisions held).
 TEST(Calibration, TheOffsetsBoundIgnoresStampsThatCoincide) {
   const PerturbedRun p(8);
