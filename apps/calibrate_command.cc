@@ -46,10 +46,12 @@ std::string RunCalibrate(const CalibrateCommandOptions& o) {
         co.camera_scale = true;
       } else if (p == "sonar_scale") {
         co.sonar_scale = true;
+      } else if (p == "sonar_origin") {
+        co.sonar_origin = true;
       } else {
-        throw std::invalid_argument(
-            "--params: " + Excerpt(p) +
-            " is not a parameter (extrinsics, time_offset, noise = q, camera_scale, sonar_scale)");
+        throw std::invalid_argument("--params: " + Excerpt(p) +
+                                    " is not a parameter (extrinsics, time_offset, noise = q, "
+                                    "camera_scale, sonar_scale; sonar_origin)");
       }
       if (!seen.insert(p).second) throw std::invalid_argument("--params: " + p + " twice");
     }
@@ -87,9 +89,12 @@ std::string RunCalibrate(const CalibrateCommandOptions& o) {
     CalibrationFile t = *truth_file;
     // Relative to what the log now says: a starting calibration already moved its clock.
     if (start_file && start_file->has_time_offset) t.time_offset_s -= start_file->time_offset_s;
-    true_values =
-        CalibrationVectorOf(rm.config, t.R_cam_robot, t.t_cam_robot, t.time_offset_s,
-                            t.q > 0 ? t.q : co.estimator.motion.q, t.camera_scale, t.sonar_scale);
+    SonarArray true_sonar = rm.config.sonar;
+    if (t.has_receivers) true_sonar.receivers = t.receivers;
+    const Eigen::Vector3d true_origin = true_sonar.Origin();
+    true_values = CalibrationVectorOf(rm.config, t.R_cam_robot, t.t_cam_robot, t.time_offset_s,
+                                      t.q > 0 ? t.q : co.estimator.motion.q, t.camera_scale,
+                                      t.sonar_scale, &true_origin);
   }
   const CalibrationResult r =
       Calibrate(rm.log, rm.config, rm.truth, co, true_values ? &*true_values : nullptr);
@@ -112,6 +117,10 @@ std::string RunCalibrate(const CalibrateCommandOptions& o) {
       result.has_scales = true;
     }
     if (result.q == 0) result.q = start_file->q;
+    if (!result.has_receivers && start_file->has_receivers) {
+      result.has_receivers = true;
+      result.receivers = start_file->receivers;
+    }
   }
   WriteCalibrationFile(result, out.File("calibration.yaml"));
   // The errors against the truth of the final, absolute calibration.

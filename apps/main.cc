@@ -137,7 +137,9 @@ DEFINE_string(
     "time offset, noise levels.");
 DEFINE_string(params, "extrinsics,time_offset,noise",
               "calibrate: what to estimate, any of extrinsics, time_offset, noise (= q, "
-              "camera_scale, sonar_scale).");
+              "camera_scale, sonar_scale), and sonar_origin (the receiver line's position; "
+              "not by default: without the truth a shift of the sonar's frame is a shift of "
+              "the trajectory).");
 DEFINE_string(anchor, "auto",
               "calibrate: initial_box makes the corrected camera see person.initial_position at "
               "the centre of the initial box run.yaml's extrinsics give (the tracker followed the "
@@ -149,6 +151,9 @@ DEFINE_double(perturb_extrinsics_deg, 0,
               "(the data keep the true one, in calibration_truth.yaml).");
 DEFINE_double(perturb_extrinsics_m, 0,
               "simulate: write run.yaml's t_cam_robot moved this far in a random direction.");
+DEFINE_double(perturb_sonar_origin_m, 0,
+              "simulate: write run.yaml's sonar receivers moved this far in a random direction "
+              "(the data keep the true ones, in calibration_truth.yaml).");
 DEFINE_double(time_offset_s, 0,
               "simulate: camera stamps on a clock this far ahead of the sonar's.");
 DEFINE_double(noise_scale_camera, 1,
@@ -238,6 +243,7 @@ camsonar::SimulateOptions SimulateOptionsFromFlags(const std::string& command_li
   if (FLAGS_sweep_repeats < 1) throw std::invalid_argument("--sweep_repeats must be at least 1");
   o.perturb_extrinsics_deg = FLAGS_perturb_extrinsics_deg;
   o.perturb_extrinsics_m = FLAGS_perturb_extrinsics_m;
+  o.perturb_sonar_origin_m = FLAGS_perturb_sonar_origin_m;
   o.time_offset_s = FLAGS_time_offset_s;
   o.noise_scale_camera = FLAGS_noise_scale_camera;
   o.noise_scale_sonar = FLAGS_noise_scale_sonar;
@@ -592,8 +598,9 @@ const std::map<std::string, Command> kCommands = {
       "Writes run.yaml, frames.avi, frames.csv, sonar.csv and truth.csv (docs/run-format.md);\n"
       "with --measurements_only run.yaml, measurements.csv and truth.csv; with --sweep run.yaml\n"
       "and sweep.csv. Scenes are described in docs/scenes.md. For calibration studies,\n"
-      "--perturb_extrinsics_deg/_m, --time_offset_s and --noise_scale_camera/_sonar write\n"
-      "run.yaml (and the camera stamps) with those errors while drawing the data with the true\n"
+      "--perturb_extrinsics_deg/_m, --perturb_sonar_origin_m, --time_offset_s and\n"
+      "--noise_scale_camera/_sonar write run.yaml (and the camera stamps) with those errors\n"
+      "while drawing the data with the true\n"
       "values, which go to calibration_truth.yaml. A following robot steers on its own\n"
       "estimate (the front ends and the EKF run live on what is simulated; --config,\n"
       "--tracker_options and --sonar_model set them), or with --steer=truth on the true position.",
@@ -610,6 +617,7 @@ const std::map<std::string, Command> kCommands = {
        "sweep_repeats",
        "perturb_extrinsics_deg",
        "perturb_extrinsics_m",
+       "perturb_sonar_origin_m",
        "time_offset_s",
        "noise_scale_camera",
        "noise_scale_sonar",
@@ -688,7 +696,8 @@ const std::map<std::string, Command> kCommands = {
       CmdTrack}},
     {"calibrate",
      {"estimate the camera's extrinsics, the camera-sonar time offset and the noise levels",
-      "camsonar calibrate --run=DIR --out=DIR [--params=extrinsics,time_offset,noise]\n"
+      "camsonar calibrate --run=DIR --out=DIR [--params=extrinsics,time_offset,noise\n"
+      "                   [,sonar_origin]]\n"
       "                   [--truth=use|ignore] [--anchor=auto|initial_box|none]\n"
       "                   [--calibration=FILE] [--config=FILE]\n"
       "camsonar calibrate --measurements=FILE [--run_yaml=run.yaml] --out=DIR ...\n"
@@ -699,7 +708,9 @@ const std::map<std::string, Command> kCommands = {
       "determine is warned about and held at run.yaml's value. Where the tracker runs on the\n"
       "run's frames, the camera's translation across its axis follows from the initial box\n"
       "(--anchor: the tracker follows the point that box centred). Writes calibration.yaml (for\n"
-      "track --calibration=FILE), metrics.json and report.png; docs/calibration.md.",
+      "track --calibration=FILE), metrics.json and report.png; docs/calibration.md. The sonar\n"
+      "receiver line's position (sonar_origin) only where asked: without the truth it trades\n"
+      "with the trajectory and the camera's translation.",
       {"run", "measurements", "run_yaml", "out", "params", "truth", "anchor", "calibration",
        "config", "motion", "q", "tracker_options", "sonar_model"},
       CmdCalibrate}},

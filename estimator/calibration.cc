@@ -21,14 +21,16 @@ namespace camsonar {
 
 const char* CalibrationParameterName(int i) {
   static const char* names[kNumCalibrationParameters] = {
-      "rotation_x",    "rotation_y",  "rotation_z", "translation_x",    "translation_y",
-      "translation_z", "time_offset", "log_q",      "log_camera_scale", "log_sonar_scale"};
+      "rotation_x",     "rotation_y",     "rotation_z",    "translation_x",    "translation_y",
+      "translation_z",  "time_offset",    "log_q",         "log_camera_scale", "log_sonar_scale",
+      "sonar_origin_x", "sonar_origin_y", "sonar_origin_z"};
   return names[i];
 }
 
 CalibrationVector CalibrationVectorOf(const RunConfig& config, const Eigen::Matrix3d& R,
                                       const Eigen::Vector3d& t, double time_offset_s, double q,
-                                      double camera_scale, double sonar_scale) {
+                                      double camera_scale, double sonar_scale,
+                                      const Eigen::Vector3d* sonar_origin) {
   CalibrationVector v;
   // R = Exp(omega) R0: omega = Log(R R0^T).
   const Eigen::Matrix<double, 3, 3, Eigen::ColMajor> E = R * config.camera.R_cam_robot.transpose();
@@ -40,6 +42,9 @@ CalibrationVector CalibrationVectorOf(const RunConfig& config, const Eigen::Matr
   v(kLogQ) = std::log(q);
   v(kLogCameraScale) = std::log(camera_scale);
   v(kLogSonarScale) = std::log(sonar_scale);
+  v.segment<3>(kSonarOriginX) = sonar_origin
+                                    ? Eigen::Vector3d(*sonar_origin - config.sonar.Origin())
+                                    : Eigen::Vector3d::Zero();
   return v;
 }
 
@@ -82,6 +87,10 @@ Eigen::MatrixXd AnchorJacobian(const Context& c, const CalibrationVector& v,
     J.col(a) = (Anchored(c, vp).segment<2>(kTransX) - Anchored(c, vm).segment<2>(kTransX)) / 2e-6;
   }
   return J;
+}
+
+Eigen::Vector3d SonarOriginOf(const Context& c, const CalibrationVector& v) {
+  return c.config.sonar.Origin() + v.segment<3>(kSonarOriginX);
 }
 
 CameraModel CameraOf(const Context& c, const CalibrationVector& v) {
@@ -168,7 +177,7 @@ double LogLikelihood(const Context& c, const CalibrationVector& v,
   }
   const CameraModel cam = CameraOf(c, v);
   const CameraProjection camera{cam};
-  const SonarProjection sonar{c.config.sonar.Origin()};
+  const SonarProjection sonar{SonarOriginOf(c, v)};
   MotionSpec motion = c.options.estimator.motion;
   motion.q = std::exp(v(kLogQ));
   if (innovations) innovations->assign(events.size(), Innovation());
@@ -295,8 +304,8 @@ struct Sensitivity {
 // trade with the pod's height (docs/calibration.md, "Derivatives").
 Sensitivity Sensitivities(const Context& c, const CalibrationVector& v,
                           const std::vector<int>& free, bool hold) {
-  static const double step[kNumCalibrationParameters] = {1e-4, 1e-4, 1e-4, 1e-4, 1e-4,
-                                                         1e-4, 1e-4, 1e-3, 1e-3, 1e-3};
+  static const double step[kNumCalibrationParameters] = {1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4,
+                                                         1e-3, 1e-3, 1e-3, 1e-4, 1e-4, 1e-4};
   std::vector<Innovation> base;
   Association held;
   LogLikelihood(c, v, &base, nullptr, nullptr, nullptr, &held);
@@ -512,7 +521,7 @@ CalibrationVector SolveExtrinsics(const Context& c, CalibrationVector v,
   Eigen::Vector3d omega = v.segment<3>(kRotX), delta = v.segment<3>(kTransX);
   ceres::Problem problem;
   const std::unique_ptr<SensorModel> sonar_model =
-      std::make_unique<ModelSensor<SonarProjection>>(SonarProjection{c.config.sonar.Origin()});
+      std::make_unique<ModelSensor<SonarProjection>>(SonarProjection{SonarOriginOf(c, v)});
   EstimatorOptions eo = c.options.estimator;
   eo.initial_position = c.config.initial_position;
   eo.motion = motion;
@@ -602,13 +611,15 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
   CalibrationVector prior_sd;
   prior_sd << o.prior_rotation_rad, o.prior_rotation_rad, o.prior_rotation_rad,
       o.prior_translation_m, o.prior_translation_m, o.prior_translation_m, o.prior_time_offset_s,
-      o.prior_log_scale, o.prior_log_scale, o.prior_log_scale;
+      o.prior_log_scale, o.prior_log_scale, o.prior_log_scale, o.prior_sonar_origin_m,
+      o.prior_sonar_origin_m, o.prior_sonar_origin_m;
   for (int i = 0; i < kNumCalibrationParameters; ++i) {
     const bool want = i <= kTransZ           ? o.extrinsics
                       : i == kTimeOffset     ? o.time_offset
                       : i == kLogQ           ? o.q
                       : i == kLogCameraScale ? o.camera_scale
-                                             : o.sonar_scale;
+                      : i == kLogSonarScale  ? o.sonar_scale
+                                             : o.sonar_origin;
     r.estimated[i] = want;
   }
   // Neither clock can be compared without both sensors; a sensor that is absent has no scale.
@@ -624,7 +635,12 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
     r.estimated[kLogCameraScale] = false;
     if (o.extrinsics) r.warnings.push_back("extrinsics: no camera measurements; held");
   }
-  if (c.sonar.empty()) r.estimated[kLogSonarScale] = false;
+  if (c.sonar.empty()) {
+    if (r.estimated[kSonarOriginX])
+      r.warnings.push_back("sonar_origin: no sonar measurements; held");
+    for (int i : {kLogSonarScale, kSonarOriginX, kSonarOriginY, kSonarOriginZ})
+      r.estimated[i] = false;
+  }
   if (o.anchor_initial_box && !c.camera.empty() && o.extrinsics) {
     const auto box =
         BoxFromPodPosition(config.camera, config.initial_position, config.person_height_m);
@@ -819,6 +835,8 @@ CalibrationResult Calibrate(const std::vector<Measurement>& log, const RunConfig
   r.q = std::exp(v(kLogQ));
   r.camera_scale = std::exp(v(kLogCameraScale));
   r.sonar_scale = std::exp(v(kLogSonarScale));
+  for (int i = 0; i < kNumReceivers; ++i)
+    r.receivers[i] = config.sonar.receivers[i] + v.segment<3>(kSonarOriginX);
   return r;
 }
 

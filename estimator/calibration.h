@@ -28,7 +28,8 @@ namespace camsonar {
 // The parameter vector: corrections to run.yaml's extrinsics (a rotation vector in the camera
 // frame, radians, and a translation, metres: R = Exp(omega) R0, t = Exp(omega) t0 + delta), the
 // camera clock's offset (s), log of the process noise q, log of the camera and sonar covariance
-// scales.
+// scales, and a shift of the sonar's receiver line (robot frame, metres: the receivers at
+// run.yaml's plus this).
 enum CalibrationParameter {
   kRotX,
   kRotY,
@@ -40,6 +41,9 @@ enum CalibrationParameter {
   kLogQ,
   kLogCameraScale,
   kLogSonarScale,
+  kSonarOriginX,
+  kSonarOriginY,
+  kSonarOriginZ,
   kNumCalibrationParameters
 };
 using CalibrationVector = Eigen::Matrix<double, kNumCalibrationParameters, 1>;
@@ -48,6 +52,9 @@ const char* CalibrationParameterName(int i);
 struct CalibrationOptions {
   // What to estimate (--params): the extrinsics, the offset, and each noise level.
   bool extrinsics = true, time_offset = true, q = true, camera_scale = true, sonar_scale = true;
+  // The receiver line's origin, only where asked (--params=sonar_origin): without the truth a
+  // shift of the sonar's frame is a shift of the trajectory and of the camera's translation.
+  bool sonar_origin = false;
   bool use_truth = false;  // the trajectory from truth.csv instead of estimated with it
   // The camera measurements come from a tracker started on the box run.yaml's extrinsics project
   // from person.initial_position (the front ends ran on the run's frames): the corrected camera
@@ -60,7 +67,7 @@ struct CalibrationOptions {
   // parameter whose posterior standard deviation is more than kHeldRatio of it is not
   // determined by the run: warned about and held at the prior's value.
   double prior_rotation_rad = 10 * 3.14159265358979 / 180, prior_translation_m = 0.3,
-         prior_time_offset_s = 0.5, prior_log_scale = 1.0;
+         prior_time_offset_s = 0.5, prior_log_scale = 1.0, prior_sonar_origin_m = 0.3;
   double offset_range_s = 0.5;  // the offset profile's half-width
   int max_rounds = 4;
   std::function<void(const std::string&)> progress;
@@ -88,6 +95,7 @@ struct CalibrationResult {
   Eigen::Matrix3d R_cam_robot;
   Eigen::Vector3d t_cam_robot;
   double time_offset_s = 0, q = 0, camera_scale = 1, sonar_scale = 1;
+  std::array<Eigen::Vector3d, kNumReceivers> receivers{};
   // Eigenvalues of the run's information, each parameter scaled by its prior deviation (a
   // direction with eigenvalue under 3 is one the run shrinks by less than half).
   std::vector<double> scaled_information_eigenvalues;
@@ -109,10 +117,12 @@ struct CalibrationResult {
 };
 
 // The true values, where a simulated run has them (calibration_truth.yaml), as a parameter
-// vector relative to `config`.
+// vector relative to `config`; `sonar_origin` the true receiver line's centre (run.yaml's when
+// not given).
 CalibrationVector CalibrationVectorOf(const RunConfig& config, const Eigen::Matrix3d& R,
                                       const Eigen::Vector3d& t, double time_offset_s, double q,
-                                      double camera_scale, double sonar_scale);
+                                      double camera_scale, double sonar_scale,
+                                      const Eigen::Vector3d* sonar_origin = nullptr);
 
 // `log`: the measurement log (camera stamps on the camera's clock); `truth`: truth.csv's samples
 // (needed with use_truth, optional otherwise); `true_values`: where known, for the bounds.

@@ -20,19 +20,20 @@ bool Used(const CalibrationResult& r, int i) { return r.estimated[i] && !r.held[
 
 // A parameter in the units people read: degrees, metres, seconds; the noise levels as the
 // factor exp(log) with its deviation by the delta method.
+bool IsLog(int i) { return i >= kLogQ && i <= kLogSonarScale; }
 double Shown(int i, double v) {
   if (i <= kRotZ) return v * kDeg;
-  if (i >= kLogQ) return std::exp(v);
+  if (IsLog(i)) return std::exp(v);
   return v;
 }
 double ShownSd(int i, double value, double sd) {
   if (i <= kRotZ) return sd * kDeg;
-  if (i >= kLogQ) return std::exp(value) * sd;
+  if (IsLog(i)) return std::exp(value) * sd;
   return sd;
 }
 const char* Unit(int i) {
   if (i <= kRotZ) return "deg";
-  if (i <= kTransZ) return "m";
+  if (i <= kTransZ || i >= kSonarOriginX) return "m";
   if (i == kTimeOffset) return "s";
   if (i == kLogQ) return "q";
   return "x";
@@ -59,6 +60,10 @@ CalibrationFile CalibrationFileOf(const CalibrationResult& r) {
     f.camera_scale = r.camera_scale;
     f.sonar_scale = r.sonar_scale;
   }
+  if (Used(r, kSonarOriginX) || Used(r, kSonarOriginY) || Used(r, kSonarOriginZ)) {
+    f.has_receivers = true;
+    f.receivers = r.receivers;
+  }
   return f;
 }
 
@@ -76,6 +81,11 @@ CalibrationErrors ErrorsAgainst(const CalibrationResult& r, const CalibrationFil
   if (t.q > 0) e.q_ratio = r.q / t.q;
   e.camera_scale_ratio = r.camera_scale / t.camera_scale;
   e.sonar_scale_ratio = r.sonar_scale / t.sonar_scale;
+  if (t.has_receivers) {
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    for (int i = 0; i < kNumReceivers; ++i) d += (r.receivers[i] - t.receivers[i]) / kNumReceivers;
+    e.sonar_origin_m = d.norm();
+  }
   return e;
 }
 
@@ -122,7 +132,10 @@ void WriteCalibrationMetrics(const CalibrationResult& r, const CalibrationVector
   for (int i = 0; i < kNumCalibrationParameters; ++i) {
     j.Begin(CalibrationParameterName(i));
     j.Number("value", r.value(i)).Number("sd", r.std_dev(i)).Number("sd_white", r.white_std_dev(i));
-    j.String("unit", i <= kRotZ ? "rad" : i <= kTransZ ? "m" : i == kTimeOffset ? "s" : "log");
+    j.String("unit", i <= kRotZ                           ? "rad"
+                     : i <= kTransZ || i >= kSonarOriginX ? "m"
+                     : i == kTimeOffset                   ? "s"
+                                                          : "log");
     j.String("status", r.anchored[i]     ? "derived from the initial box's anchor"
                        : !r.estimated[i] ? "not estimated"
                        : r.held[i]       ? "held at prior"
@@ -147,6 +160,7 @@ void WriteCalibrationMetrics(const CalibrationResult& r, const CalibrationVector
         .Number("q_ratio", e.q_ratio)
         .Number("camera_scale_ratio", e.camera_scale_ratio)
         .Number("sonar_scale_ratio", e.sonar_scale_ratio)
+        .Number("sonar_origin_m", e.sonar_origin_m)
         .End();
   }
   j.Begin("observability").Number("rank", r.rank).Number("long_run_lags", r.hac_lags);

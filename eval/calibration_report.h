@@ -23,6 +23,8 @@ struct CalibrationErrors {
   // anchor implies at the true rotation (what the run can determine; NaN without the anchor).
   double translation_axis_m = 0, translation_anchored_m = std::nan("");
   double q_ratio = 1, camera_scale_ratio = 1, sonar_scale_ratio = 1;
+  // The receiver line's centre against the truth's, where calibration_truth.yaml gives it.
+  double sonar_origin_m = std::nan("");
 };
 CalibrationErrors ErrorsAgainst(const CalibrationResult& r, const CalibrationFile& truth);
 

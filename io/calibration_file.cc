@@ -38,7 +38,7 @@ void RejectUnknown(const cv::FileNode& n, const std::vector<std::string>& known,
 CalibrationFile ReadCalibrationFile(const std::string& path) {
   cv::FileStorage fs = OpenYaml(path, "calibration file");
   const cv::FileNode root = fs.root();
-  RejectUnknown(root, {"format", "camera", "time_offset_s", "noise"}, path, "");
+  RejectUnknown(root, {"format", "camera", "time_offset_s", "noise", "sonar"}, path, "");
   if (!root["format"].isString() || static_cast<std::string>(root["format"]) != kFormat)
     throw InputError(path, 0, std::string("field 'format': must be ") + kFormat);
   CalibrationFile c;
@@ -75,6 +75,18 @@ CalibrationFile ReadCalibrationFile(const std::string& path) {
         c.sonar_scale = YamlNumber(n["sonar_scale"], path, "noise.sonar_scale", 1e-3, 1e3);
     }
   }
+  if (!root["sonar"].empty()) {
+    const cv::FileNode n = root["sonar"];
+    if (!n.isMap()) throw InputError(path, 0, "field 'sonar': must be a mapping");
+    RejectUnknown(n, {"receivers"}, path, "sonar");
+    if (n["receivers"].empty()) throw InputError(path, 0, "field 'sonar': needs receivers");
+    const auto r = Numbers(n["receivers"], path, "sonar.receivers", 3 * kNumReceivers, -10, 10);
+    for (int i = 0; i < kNumReceivers; ++i)
+      c.receivers[i] = Eigen::Vector3d(r[3 * i], r[3 * i + 1], r[3 * i + 2]);
+    const std::string line = ReceiverLineProblem(c.receivers);
+    if (!line.empty()) throw InputError(path, 0, "field 'sonar.receivers': " + line);
+    c.has_receivers = true;
+  }
   return c;
 }
 
@@ -102,6 +114,15 @@ void WriteCalibrationFile(const CalibrationFile& c, const std::string& path) {
     if (c.has_scales) out << "camera_scale" << c.camera_scale << "sonar_scale" << c.sonar_scale;
     out << "}";
   }
+  if (c.has_receivers) {
+    out << "sonar"
+        << "{"
+        << "receivers"
+        << "[:";
+    for (const Eigen::Vector3d& r : c.receivers) out << r.x() << r.y() << r.z();
+    out << "]"
+        << "}";
+  }
   out.release();
 }
 
@@ -110,6 +131,7 @@ void ApplyCalibration(const CalibrationFile& c, RunConfig* config, std::vector<M
     config->camera.R_cam_robot = c.R_cam_robot;
     config->camera.t_cam_robot = c.t_cam_robot;
   }
+  if (c.has_receivers) config->sonar.receivers = c.receivers;
   if (!log) return;
   for (Measurement& m : *log) {
     if (m.sensor == Sensor::kCamera) {

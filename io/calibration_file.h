@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -25,15 +26,19 @@ struct CalibrationFile {
   double q = 0;
   bool has_scales = false;
   double camera_scale = 1, sonar_scale = 1;
+  // The sonar receivers' positions in the robot frame (run.yaml's sonar.receivers): where
+  // `calibrate --params=sonar_origin` moved the receiver line.
+  bool has_receivers = false;
+  std::array<Eigen::Vector3d, kNumReceivers> receivers{};
 };
 
-// InputError (file and field) on an unknown field, a value out of range or a rotation that is
-// not orthonormal with determinant +1.
+// InputError (file and field) on an unknown field, a value out of range, a rotation that is
+// not orthonormal with determinant +1 or receivers not on one line parallel to y.
 CalibrationFile ReadCalibrationFile(const std::string& path);
 void WriteCalibrationFile(const CalibrationFile& c, const std::string& path);
 
-// run.yaml's extrinsics replaced; camera measurements moved to the sonar clock (t and arrival_t
-// minus the offset) and the log re-sorted by arrival; covariances scaled.
+// run.yaml's extrinsics (and receivers) replaced; camera measurements moved to the sonar clock (t
+// and arrival_t minus the offset) and the log re-sorted by arrival; covariances scaled.
 void ApplyCalibration(const CalibrationFile& c, RunConfig* config, std::vector<Measurement>* log);
 
 }  // namespace camsonar

@@ -92,6 +92,18 @@ void RequireIncreasing(const std::string& path, int line, double t, double previ
 
 }  // namespace
 
+std::string ReceiverLineProblem(const std::array<Eigen::Vector3d, kNumReceivers>& receivers) {
+  for (int i = 1; i < kNumReceivers; ++i) {
+    const Eigen::Vector3d d = receivers[i] - receivers[0];
+    if (!(std::abs(d.x()) <= 1e-6 && std::abs(d.z()) <= 1e-6))
+      return "receivers must lie on one line parallel to the robot's y axis (equal x and z), as "
+             "eq. (sonar_measure) assumes";
+    if (!(receivers[i].y() > receivers[i - 1].y()))
+      return "receivers must be listed in increasing y, distinct";
+  }
+  return "";
+}
+
 RunConfig ReadRunConfig(const std::string& path) {
   cv::FileStorage storage = OpenYaml(path, "file");
   const YamlReader yaml(path);
@@ -130,17 +142,8 @@ RunConfig ReadRunConfig(const std::string& path) {
   if (!sonar.isMap()) throw yaml.Error("sonar", "expected a map");
   const auto rec = yaml.Numbers(sonar, "sonar", "receivers", 3 * kNumReceivers, -10, 10);
   for (int i = 0; i < kNumReceivers; ++i) c.sonar.receivers[i] = ToVector3(rec, 3 * i);
-  for (int i = 1; i < kNumReceivers; ++i) {
-    const Eigen::Vector3d d = c.sonar.receivers[i] - c.sonar.receivers[0];
-    if (std::abs(d.x()) > 1e-6 || std::abs(d.z()) > 1e-6) {
-      throw yaml.Error("sonar.receivers",
-                       "receivers must lie on one line parallel to the robot's y axis "
-                       "(equal x and z), as eq. (sonar_measure) assumes");
-    }
-    if (!(c.sonar.receivers[i].y() > c.sonar.receivers[i - 1].y())) {
-      throw yaml.Error("sonar.receivers", "receivers must be listed in increasing y, distinct");
-    }
-  }
+  const std::string line = ReceiverLineProblem(c.sonar.receivers);
+  if (!line.empty()) throw yaml.Error("sonar.receivers", line);
   const auto em = yaml.Numbers(sonar, "sonar", "emitter_offsets", 3 * kNumEmitters, -1, 1);
   for (int j = 0; j < kNumEmitters; ++j) c.sonar.emitter_offsets[j] = ToVector3(em, 3 * j);
   const bool has_speed = !sonar["speed_of_sound_mps"].empty();

@@ -70,6 +70,9 @@ constexpr double kMaxTofS = 0.1;          // ~34 m of travel: far beyond any arr
 constexpr double kMaxPositionM = 1000.0;  // sanity bound on truth, far beyond any sensor
 
 RunConfig ReadRunConfig(const std::string& yaml_path);
+// Empty when the receivers lie on one line parallel to the robot's y axis, listed in increasing
+// y, as eq. (sonar_measure) assumes; otherwise what is wrong.
+std::string ReceiverLineProblem(const std::array<Eigen::Vector3d, kNumReceivers>& receivers);
 void WriteRunConfig(const RunConfig& config, const std::string& yaml_path);
 
 std::vector<FrameStamp> ReadFramesCsv(const std::string& path);

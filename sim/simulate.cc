@@ -125,7 +125,7 @@ std::string Describe(const Scene& scene, const SimulateOptions& o) {
 
 bool Perturbed(const SimulateOptions& o) {
   return o.perturb_extrinsics_deg != 0 || o.perturb_extrinsics_m != 0 || o.time_offset_s != 0 ||
-         o.noise_scale_camera != 1 || o.noise_scale_sonar != 1;
+         o.noise_scale_camera != 1 || o.noise_scale_sonar != 1 || o.perturb_sonar_origin_m != 0;
 }
 
 // What run.yaml will say: the true extrinsics with the injected errors. Writes the true values
@@ -144,6 +144,10 @@ RunConfig PerturbedConfig(const RunConfig& truth, const Scene& scene, const Simu
       Eigen::AngleAxisd(o.perturb_extrinsics_deg * M_PI / 180, axis).toRotationMatrix() *
       truth.camera.R_cam_robot;
   c.camera.t_cam_robot = truth.camera.t_cam_robot + o.perturb_extrinsics_m * shift;
+  // Drawn after the camera's, so that runs without it keep their draws.
+  const Eigen::Vector3d receivers_shift = direction();
+  if (o.perturb_sonar_origin_m != 0)
+    for (Eigen::Vector3d& r : c.sonar.receivers) r += o.perturb_sonar_origin_m * receivers_shift;
   CalibrationFile f;
   f.has_extrinsics = true;
   f.R_cam_robot = truth.camera.R_cam_robot;
@@ -156,6 +160,8 @@ RunConfig PerturbedConfig(const RunConfig& truth, const Scene& scene, const Simu
   f.has_scales = true;
   f.camera_scale = o.noise_scale_camera;
   f.sonar_scale = o.noise_scale_sonar;
+  f.has_receivers = o.perturb_sonar_origin_m != 0;
+  f.receivers = truth.sonar.receivers;
   WriteCalibrationFile(f, out.File("calibration_truth.yaml"));
   return c;
 }
@@ -388,9 +394,10 @@ SimulationSummary SimulateSweepRun(const Scene& scene, const SimulateOptions& o,
 SimulationSummary Simulate(const Scene& scene, const SimulateOptions& o,
                            const std::string& out_dir) {
   if (!(std::abs(o.perturb_extrinsics_deg) <= 90) || !(std::abs(o.perturb_extrinsics_m) <= 2) ||
-      !(std::abs(o.time_offset_s) <= 5))
+      !(std::abs(o.time_offset_s) <= 5) || !(std::abs(o.perturb_sonar_origin_m) <= 2))
     throw std::invalid_argument(
-        "perturbations: |extrinsics| at most 90 deg and 2 m, |time offset| at most 5 s");
+        "perturbations: |extrinsics| at most 90 deg and 2 m, |time offset| at most 5 s, "
+        "|sonar origin| at most 2 m");
   if (!(o.noise_scale_camera >= 0.01 && o.noise_scale_camera <= 100) ||
       !(o.noise_scale_sonar >= 0.01 && o.noise_scale_sonar <= 100))
     throw std::invalid_argument("noise scales must be in [0.01, 100]");

@@ -59,8 +59,10 @@ struct SimulateOptions {
   // perturb_extrinsics_m in a random direction; camera stamps are written on a clock
   // time_offset_s ahead of the sonar's (frames.csv, or the log's camera rows); with
   // --measurements_only the measurement noise is drawn with noise_scale x the covariance the log
-  // states.
+  // states; the sonar receivers are written moved by perturb_sonar_origin_m in a random
+  // direction.
   double perturb_extrinsics_deg = 0, perturb_extrinsics_m = 0, time_offset_s = 0;
+  double perturb_sonar_origin_m = 0;
   double noise_scale_camera = 1, noise_scale_sonar = 1;
   // With follow_robot, rendered runs: steer on this estimate (the closed loop) instead of the
   // true position (null). Not owned.

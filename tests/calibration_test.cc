@@ -98,7 +98,8 @@ TEST(Calibration, RecoversInjectedErrorsAgainstTheTruth) {
   o.use_truth = true;
   const CalibrationResult r = Calibrate(run.measurements, run.config, run.truth, o, &truth);
   for (int i = 0; i < kNumCalibrationParameters; ++i) {
-    EXPECT_TRUE(r.estimated[i]) << CalibrationParameterName(i);
+    // The receiver line's origin only where asked.
+    EXPECT_EQ(r.estimated[i], i < kSonarOriginX) << CalibrationParameterName(i);
     EXPECT_FALSE(r.held[i]) << CalibrationParameterName(i);
   }
   EXPECT_TRUE(r.warnings.empty());
@@ -107,6 +108,53 @@ TEST(Calibration, RecoversInjectedErrorsAgainstTheTruth) {
   EXPECT_GT(truth.segment<3>(kRotX).norm(), 20 * (r.value - truth).segment<3>(kRotX).norm());
   EXPECT_GT(std::abs(truth(kTimeOffset)), 20 * std::abs(r.value(kTimeOffset) - truth(kTimeOffset)));
   EXPECT_GT(r.log_likelihood, r.log_likelihood_before);
+}
+
+// The receiver line's origin, asked for (--params=sonar_origin): with the truth it is recovered
+// within its bounds with every other parameter; without the truth a shift of the sonar's frame
+// is one of the trajectory and of the camera's translation together, and it is held.
+TEST(Calibration, RecoversTheReceiverLineWithTheTruthAndHoldsItWithout) {
+  TempDir dir;
+  SimulateOptions so;
+  so.mode = SimulationMode::kMeasurementsOnly;
+  so.truth_motion = TruthMotion::kRandomWalk;
+  so.duration_s = 60;
+  so.seed = 9;
+  so.perturb_extrinsics_deg = 3;
+  so.perturb_extrinsics_m = 0.1;
+  so.perturb_sonar_origin_m = 0.1;
+  so.time_offset_s = 0.04;
+  const std::string run_dir = dir.File("run");
+  Simulate(LoadScene(std::string(CAMSONAR_DATA_DIR) + "/scenes/indoor.yaml"), so, run_dir);
+  const camsonar::Run run = LoadRun(run_dir);
+  const CalibrationFile t = ReadCalibrationFile(run_dir + "/calibration_truth.yaml");
+  ASSERT_TRUE(t.has_receivers);
+  SonarArray true_sonar = run.config.sonar;
+  true_sonar.receivers = t.receivers;
+  const Eigen::Vector3d true_origin = true_sonar.Origin();
+  EXPECT_NEAR((true_origin - run.config.sonar.Origin()).norm(), 0.1, 1e-9);
+  const CalibrationVector truth =
+      CalibrationVectorOf(run.config, t.R_cam_robot, t.t_cam_robot, t.time_offset_s, t.q,
+                          t.camera_scale, t.sonar_scale, &true_origin);
+  CalibrationOptions o;
+  o.sonar_origin = true;
+  o.use_truth = true;
+  const CalibrationResult r = Calibrate(run.measurements, run.config, run.truth, o, &truth);
+  for (int i = kSonarOriginX; i <= kSonarOriginZ; ++i) {
+    EXPECT_TRUE(r.estimated[i] && !r.held[i]) << CalibrationParameterName(i);
+  }
+  ExpectWithinBounds(r, truth);
+  SonarArray found = run.config.sonar;
+  found.receivers = r.receivers;
+  EXPECT_LT((found.Origin() - true_origin).norm(), 0.01);
+  o.use_truth = false;
+  const CalibrationResult w = Calibrate(run.measurements, run.config, {}, o, &truth);
+  int held = 0;
+  for (int i = kSonarOriginX; i <= kSonarOriginZ; ++i) held += w.held[i];
+  EXPECT_GE(held, 1);
+  bool warned = false;
+  for (const std::string& s : w.warnings) warned = warned || s.find("sonar_origin_") == 0;
+  EXPECT_TRUE(warned);
 }
 
 // A random walk (q = 0.25 per axis) kept 2-8 m ahead, within +-19 degrees and with the pod
@@ -368,6 +416,9 @@ TEST(CalibrationFile, RoundTripAndApply) {
   c.has_scales = true;
   c.camera_scale = 1.5;
   c.sonar_scale = 0.7;
+  c.has_receivers = true;
+  for (int i = 0; i < kNumReceivers; ++i)
+    c.receivers[i] = Eigen::Vector3d(0.05, -0.3 + 0.2 * i, 0.8);
   WriteCalibrationFile(c, dir.File("c.yaml"));
   const CalibrationFile d = ReadCalibrationFile(dir.File("c.yaml"));
   EXPECT_TRUE(d.has_extrinsics && d.has_time_offset && d.has_scales);
@@ -377,6 +428,9 @@ TEST(CalibrationFile, RoundTripAndApply) {
   EXPECT_DOUBLE_EQ(d.q, 0.3);
   EXPECT_DOUBLE_EQ(d.camera_scale, 1.5);
   EXPECT_DOUBLE_EQ(d.sonar_scale, 0.7);
+  ASSERT_TRUE(d.has_receivers);
+  for (int i = 0; i < kNumReceivers; ++i)
+    EXPECT_LT((d.receivers[i] - c.receivers[i]).norm(), 1e-12);
   RunConfig config;
   std::vector<Measurement> log(2);
   log[0].sensor = Sensor::kSonar;
@@ -387,6 +441,7 @@ TEST(CalibrationFile, RoundTripAndApply) {
   log[1].covariance = Eigen::Matrix2d::Identity();
   ApplyCalibration(d, &config, &log);
   EXPECT_LT((config.camera.R_cam_robot - c.R_cam_robot).norm(), 1e-12);
+  EXPECT_LT((config.sonar.Origin() - Eigen::Vector3d(0.05, 0, 0.8)).norm(), 1e-12);
   EXPECT_EQ(log[0].sensor, Sensor::kCamera);
   EXPECT_NEAR(log[0].t, 0.978, 1e-12);
   EXPECT_DOUBLE_EQ(log[0].covariance(0, 0), 1.5);
@@ -402,6 +457,10 @@ TEST(CalibrationFile, RoundTripAndApply) {
       {head + "noise:\n  camera_scal: 2\n", "'noise.camera_scal': unknown field"},
       {head + "noise:\n  camera_scale: -2\n", "out of range"},
       {"%YAML:1.0\ntime_offset_s: 0.1\n", "field 'format'"},
+      {head + "sonar:\n  receivers: [0, -0.3, 0.8, 0, -0.1, 0.8, 0, 0.1, 0.9, 0, 0.3, 0.8]\n",
+       "one line parallel to the robot's y axis"},
+      {head + "sonar:\n  receivers: [0, -0.3, 0.8, 0, -0.1, 0.8]\n", "a list of 12 numbers"},
+      {head + "sonar:\n  receiver: [0, 0, 0]\n", "'sonar.receiver': unknown field"},
   };
   for (size_t i = 0; i < bad.size(); ++i) {
     const std::string p = dir.File("bad" + std::to_string(i) + ".yaml");
