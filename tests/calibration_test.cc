@@ -33,7 +33,9 @@ using testing::WriteText;
 std::string Cli(const std::string& args) { return std::string(CAMSONAR_BINARY) + " " + args; }
 
 // A measurements-only random-walk run with errors injected into run.yaml.
-std::string SimulatePerturbed(const TempDir& dir, uint64_t seed, double duration_s = 60) {
+// `sonar_origin_m`: the receivers written that far off too.
+std::string SimulatePerturbed(const TempDir& dir, uint64_t seed, double duration_s = 60,
+                              double sonar_origin_m = 0) {
   SimulateOptions o;
   o.mode = SimulationMode::kMeasurementsOnly;
   o.truth_motion = TruthMotion::kRandomWalk;
@@ -44,6 +46,7 @@ std::string SimulatePerturbed(const TempDir& dir, uint64_t seed, double duration
   o.time_offset_s = 0.06;
   o.noise_scale_camera = 1.8;
   o.noise_scale_sonar = 0.6;
+  o.perturb_sonar_origin_m = sonar_origin_m;
   const std::string out = dir.File("run" + std::to_string(seed));
   Simulate(LoadScene(std::string(CAMSONAR_DATA_DIR) + "/scenes/indoor.yaml"), o, out);
   return out;
@@ -115,17 +118,7 @@ TEST(Calibration, RecoversInjectedErrorsAgainstTheTruth) {
 // is one of the trajectory and of the camera's translation together, and it is held.
 TEST(Calibration, RecoversTheReceiverLineWithTheTruthAndHoldsItWithout) {
   TempDir dir;
-  SimulateOptions so;
-  so.mode = SimulationMode::kMeasurementsOnly;
-  so.truth_motion = TruthMotion::kRandomWalk;
-  so.duration_s = 60;
-  so.seed = 9;
-  so.perturb_extrinsics_deg = 3;
-  so.perturb_extrinsics_m = 0.1;
-  so.perturb_sonar_origin_m = 0.1;
-  so.time_offset_s = 0.04;
-  const std::string run_dir = dir.File("run");
-  Simulate(LoadScene(std::string(CAMSONAR_DATA_DIR) + "/scenes/indoor.yaml"), so, run_dir);
+  const std::string run_dir = SimulatePerturbed(dir, 9, 60, 0.1);
   const camsonar::Run run = LoadRun(run_dir);
   const CalibrationFile t = ReadCalibrationFile(run_dir + "/calibration_truth.yaml");
   ASSERT_TRUE(t.has_receivers);
