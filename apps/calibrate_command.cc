@@ -89,12 +89,9 @@ std::string RunCalibrate(const CalibrateCommandOptions& o) {
     CalibrationFile t = *truth_file;
     // Relative to what the log now says: a starting calibration already moved its clock.
     if (start_file && start_file->has_time_offset) t.time_offset_s -= start_file->time_offset_s;
-    SonarArray true_sonar = rm.config.sonar;
-    if (t.has_receivers) true_sonar.receivers = t.receivers;
-    const Eigen::Vector3d true_origin = true_sonar.Origin();
     true_values = CalibrationVectorOf(rm.config, t.R_cam_robot, t.t_cam_robot, t.time_offset_s,
                                       t.q > 0 ? t.q : co.estimator.motion.q, t.camera_scale,
-                                      t.sonar_scale, &true_origin);
+                                      t.sonar_scale, t.has_receivers ? &t.receivers : nullptr);
   }
   const CalibrationResult r =
       Calibrate(rm.log, rm.config, rm.truth, co, true_values ? &*true_values : nullptr);

@@ -30,7 +30,7 @@ const char* CalibrationParameterName(int i) {
 CalibrationVector CalibrationVectorOf(const RunConfig& config, const Eigen::Matrix3d& R,
                                       const Eigen::Vector3d& t, double time_offset_s, double q,
                                       double camera_scale, double sonar_scale,
-                                      const Eigen::Vector3d* sonar_origin) {
+                                      const std::array<Eigen::Vector3d, kNumReceivers>* receivers) {
   CalibrationVector v;
   // R = Exp(omega) R0: omega = Log(R R0^T).
   const Eigen::Matrix<double, 3, 3, Eigen::ColMajor> E = R * config.camera.R_cam_robot.transpose();
@@ -42,9 +42,9 @@ CalibrationVector CalibrationVectorOf(const RunConfig& config, const Eigen::Matr
   v(kLogQ) = std::log(q);
   v(kLogCameraScale) = std::log(camera_scale);
   v(kLogSonarScale) = std::log(sonar_scale);
-  v.segment<3>(kSonarOriginX) = sonar_origin
-                                    ? Eigen::Vector3d(*sonar_origin - config.sonar.Origin())
-                                    : Eigen::Vector3d::Zero();
+  SonarArray true_sonar = config.sonar;
+  if (receivers) true_sonar.receivers = *receivers;
+  v.segment<3>(kSonarOriginX) = true_sonar.Origin() - config.sonar.Origin();
   return v;
 }
 
@@ -308,7 +308,7 @@ Sensitivity Sensitivities(const Context& c, const CalibrationVector& v,
                                                          1e-3, 1e-3, 1e-3, 1e-4, 1e-4, 1e-4};
   std::vector<Innovation> base;
   Association held;
-  LogLikelihood(c, v, &base, nullptr, nullptr, nullptr, &held);
+  LogLikelihood(c, v, &base, nullptr, nullptr, nullptr, hold ? &held : nullptr);
   const size_t N = base.size();
   const size_t n = free.size();
   std::vector<std::vector<Eigen::Vector2d>> dnu(

@@ -117,12 +117,11 @@ struct CalibrationResult {
 };
 
 // The true values, where a simulated run has them (calibration_truth.yaml), as a parameter
-// vector relative to `config`; `sonar_origin` the true receiver line's centre (run.yaml's when
-// not given).
-CalibrationVector CalibrationVectorOf(const RunConfig& config, const Eigen::Matrix3d& R,
-                                      const Eigen::Vector3d& t, double time_offset_s, double q,
-                                      double camera_scale, double sonar_scale,
-                                      const Eigen::Vector3d* sonar_origin = nullptr);
+// vector relative to `config`; `receivers` the true receivers (run.yaml's when not given).
+CalibrationVector CalibrationVectorOf(
+    const RunConfig& config, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+    double time_offset_s, double q, double camera_scale, double sonar_scale,
+    const std::array<Eigen::Vector3d, kNumReceivers>* receivers = nullptr);
 
 // `log`: the measurement log (camera stamps on the camera's clock); `truth`: truth.csv's samples
 // (needed with use_truth, optional otherwise); `true_values`: where known, for the bounds.

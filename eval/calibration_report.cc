@@ -31,6 +31,13 @@ double ShownSd(int i, double value, double sd) {
   if (IsLog(i)) return std::exp(value) * sd;
   return sd;
 }
+// metrics.json's unit: the parameter's own (radians, log of a factor).
+const char* StoredUnit(int i) {
+  if (i <= kRotZ) return "rad";
+  if (i <= kTransZ || i >= kSonarOriginX) return "m";
+  if (i == kTimeOffset) return "s";
+  return "log";
+}
 const char* Unit(int i) {
   if (i <= kRotZ) return "deg";
   if (i <= kTransZ || i >= kSonarOriginX) return "m";
@@ -82,9 +89,10 @@ CalibrationErrors ErrorsAgainst(const CalibrationResult& r, const CalibrationFil
   e.camera_scale_ratio = r.camera_scale / t.camera_scale;
   e.sonar_scale_ratio = r.sonar_scale / t.sonar_scale;
   if (t.has_receivers) {
-    Eigen::Vector3d d = Eigen::Vector3d::Zero();
-    for (int i = 0; i < kNumReceivers; ++i) d += (r.receivers[i] - t.receivers[i]) / kNumReceivers;
-    e.sonar_origin_m = d.norm();
+    SonarArray found, truth;
+    found.receivers = r.receivers;
+    truth.receivers = t.receivers;
+    e.sonar_origin_m = (found.Origin() - truth.Origin()).norm();
   }
   return e;
 }
@@ -132,10 +140,7 @@ void WriteCalibrationMetrics(const CalibrationResult& r, const CalibrationVector
   for (int i = 0; i < kNumCalibrationParameters; ++i) {
     j.Begin(CalibrationParameterName(i));
     j.Number("value", r.value(i)).Number("sd", r.std_dev(i)).Number("sd_white", r.white_std_dev(i));
-    j.String("unit", i <= kRotZ                           ? "rad"
-                     : i <= kTransZ || i >= kSonarOriginX ? "m"
-                     : i == kTimeOffset                   ? "s"
-                                                          : "log");
+    j.String("unit", StoredUnit(i));
     j.String("status", r.anchored[i]     ? "derived from the initial box's anchor"
                        : !r.estimated[i] ? "not estimated"
                        : r.held[i]       ? "held at prior"

@@ -84,35 +84,36 @@ for line in open(os.path.join(out, "jobs.txt")):
             1000 * er["time_offset_s"], 1000 * sd, scale, cells(e)))
         for k in ("ekf", "fixed_lag", "batch"):
             totals.setdefault((truth, k), []).append(e[k])
-print()
-print("| calibration | EKF mean of sum MAE m (mean NEES) | fixed-lag | batch |")
-print("|---|---|---|---|")
-for cal in ("none", "ignore", "use"):
-    row = []
-    for k in ("ekf", "fixed_lag", "batch"):
-        v = totals.get((cal, k), [])
-        row.append("%.4f (%.2f)" % (sum(a for a, _ in v) / len(v), sum(b for _, b in v) / len(v)) if v else "")
-    print("| %s | %s |" % ({"none": "none", "ignore": "self-calibrated", "use": "with the truth"}[cal], " | ".join(row)))
+LABELS = {"none": "none", "ignore": "self-calibrated", "use": "with the truth"}
+def mean_table(title, cells, cell):
+    """A row per calibration, a column per estimator: cell(list of per-run values)."""
+    print()
+    print("| calibration | %s | fixed-lag | batch |" % title)
+    print("|---|---|---|---|")
+    for cal in ("none", "ignore", "use"):
+        row = []
+        for k in ("ekf", "fixed_lag", "batch"):
+            v = cells.get((cal, k), [])
+            row.append(cell(v) if v else "")
+        print("| %s | %s |" % (LABELS[cal], " | ".join(row)))
+mean_table("EKF mean of sum MAE m (mean NEES)", totals,
+           lambda v: "%.4f (%.2f)" % (sum(a for a, _ in v) / len(v), sum(b for _, b in v) / len(v)))
 # The same over the span the three tracks of a run all estimate (from the latest first estimate
 # to the earliest last one, each estimator's own): errors.csv scores each track over the
 # estimates it emitted, so a track that falls silent when the person leaves the view is not
 # scored there, while one that goes on (the tracker re-acquiring someone else) is.
 import bisect
-def span_errors(track, est, t0, t1, truth_t, truth_p):
-    s = n = 0
+def estimates(track, est):
     with open(os.path.join(track, est + ".csv")) as f:
-        for r in csv.DictReader(f):
-            t = float(r["t"])
-            if t < t0 or t > t1:
-                continue
-            i = min(bisect.bisect_left(truth_t, t), len(truth_t) - 1)
-            s += sum(abs(float(r[a]) - truth_p[i][j]) for j, a in enumerate("xyz"))
+        return [(float(r["t"]), float(r["x"]), float(r["y"]), float(r["z"])) for r in csv.DictReader(f)]
+def span_error(rows, t0, t1, truth_t, truth_p):
+    s = n = 0
+    for t, *p in rows:
+        if t0 <= t <= t1:
+            q = truth_p[min(bisect.bisect_left(truth_t, t), len(truth_t) - 1)]
+            s += sum(abs(a - b) for a, b in zip(p, q))
             n += 1
     return s / n if n else float("nan")
-def first_last(track, est):
-    with open(os.path.join(track, est + ".csv")) as f:
-        ts = [float(r["t"]) for r in csv.DictReader(f)]
-    return ts[0], ts[-1]
 span = {}
 for line in open(os.path.join(out, "jobs.txt")):
     scene, seed = line.split()
@@ -124,19 +125,12 @@ for line in open(os.path.join(out, "jobs.txt")):
         truth_t = [float(r["t"]) for r in rows]
         truth_p = [(float(r["x"]), float(r["y"]), float(r["z"])) for r in rows]
         for k in ("ekf", "fixed_lag", "batch"):
-            fl = [first_last(d, k) for d in tracks.values()]
-            t0, t1 = max(a for a, _ in fl), min(b for _, b in fl)
-            for cal, d in tracks.items():
-                span.setdefault((cal, k), []).append(span_errors(d, k, t0, t1, truth_t, truth_p))
+            e = {cal: estimates(d, k) for cal, d in tracks.items()}
+            t0, t1 = max(v[0][0] for v in e.values()), min(v[-1][0] for v in e.values())
+            for cal, v in e.items():
+                span.setdefault((cal, k), []).append(span_error(v, t0, t1, truth_t, truth_p))
     except (OSError, IndexError):
         continue
-print()
-print("| calibration | EKF mean of sum MAE m, the span all three tracks estimate | fixed-lag | batch |")
-print("|---|---|---|---|")
-for cal in ("none", "ignore", "use"):
-    row = []
-    for k in ("ekf", "fixed_lag", "batch"):
-        v = span.get((cal, k), [])
-        row.append("%.4f" % (sum(v) / len(v)) if v else "")
-    print("| %s | %s |" % ({"none": "none", "ignore": "self-calibrated", "use": "with the truth"}[cal], " | ".join(row)))
+mean_table("EKF mean of sum MAE m, the span all three tracks estimate", span,
+           lambda v: "%.4f" % (sum(v) / len(v)))
 PYEOF

@@ -55,7 +55,8 @@ std::string SimulatePerturbed(const TempDir& dir, uint64_t seed, double duration
 CalibrationVector TrueValues(const std::string& run_dir, const RunConfig& config) {
   const CalibrationFile t = ReadCalibrationFile(run_dir + "/calibration_truth.yaml");
   return CalibrationVectorOf(config, t.R_cam_robot, t.t_cam_robot, t.time_offset_s, t.q,
-                             t.camera_scale, t.sonar_scale);
+                             t.camera_scale, t.sonar_scale,
+                             t.has_receivers ? &t.receivers : nullptr);
 }
 
 // A perturbed run with its true values: as a calibration file, a parameter vector, and its
@@ -126,9 +127,7 @@ TEST(Calibration, RecoversTheReceiverLineWithTheTruthAndHoldsItWithout) {
   true_sonar.receivers = t.receivers;
   const Eigen::Vector3d true_origin = true_sonar.Origin();
   EXPECT_NEAR((true_origin - run.config.sonar.Origin()).norm(), 0.1, 1e-9);
-  const CalibrationVector truth =
-      CalibrationVectorOf(run.config, t.R_cam_robot, t.t_cam_robot, t.time_offset_s, t.q,
-                          t.camera_scale, t.sonar_scale, &true_origin);
+  const CalibrationVector truth = TrueValues(run_dir, run.config);
   CalibrationOptions o;
   o.sonar_origin = true;
   o.use_truth = true;
