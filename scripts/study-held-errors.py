@@ -23,9 +23,17 @@ ESTIMATORS = ["ekf", "rts", "fixed_lag", "batch"]
 SETS = ["camera+sonar", "camera", "sonar"]
 
 
+class BadInput(Exception):
+    pass
+
+
 def load(path):
-    with open(path) as f:
-        return [(float(r["t"]), float(r["x"]), float(r["y"]), float(r["z"])) for r in csv.DictReader(f)]
+    try:
+        with open(path) as f:
+            return [(float(r["t"]), float(r["x"]), float(r["y"]), float(r["z"]))
+                    for r in csv.DictReader(f)]
+    except (OSError, KeyError, TypeError, ValueError) as e:
+        raise BadInput("%s: not a trajectory with t, x, y, z columns (%s)" % (path, e))
 
 
 def emitted(rows, truth):
@@ -94,4 +102,8 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except BadInput as e:
+        sys.stderr.write("study-held-errors.py: %s\n" % e)
+        sys.exit(2)
