@@ -79,6 +79,11 @@ DEFINE_string(motion, camsonar::MotionName(camsonar::EstimatorOptions().motion.m
 DEFINE_double(q, 0,
               "Process noise per axis: m^2/s (random walk) or m^2/s^3 (constant velocity); 0: the "
               "motion model's default (0.25 or 0.05).");
+DEFINE_double(
+    vertical_q_ratio, 0,
+    "The height's (z) process noise as a fraction of q: a person's pod changes height far "
+    "less than it moves across the floor; 0: the options file's, else 1 (the paper's, "
+    "the same on every axis).");
 DEFINE_double(lag_s, camsonar::EstimatorRunOptions().lag_s,
               "Window of the fixed-lag smoother, seconds.");
 DEFINE_string(sigma_3d, camsonar::ScaleSigmaName(camsonar::FrontEndOptions().sigma_3d),
@@ -432,6 +437,11 @@ camsonar::PipelineOptions PipelineOptionsFromFlags() {
     if (!(FLAGS_q > 0)) throw std::invalid_argument("--q must be positive (0: the default)");
     eo.motion.q = FLAGS_q;
   }
+  if (Given("vertical_q_ratio") && FLAGS_vertical_q_ratio != 0) {
+    if (!(FLAGS_vertical_q_ratio > 0 && FLAGS_vertical_q_ratio <= 1e3))
+      throw std::invalid_argument("--vertical_q_ratio must be in (0, 1000] (0: the default)");
+    eo.motion.vertical_q_ratio = FLAGS_vertical_q_ratio;
+  }
   if (Given("lag_s")) {
     if (!(FLAGS_lag_s > 0)) throw std::invalid_argument("--lag_s must be positive");
     p.estimators.lag_s = FLAGS_lag_s;
@@ -626,6 +636,7 @@ const std::map<std::string, Command> kCommands = {
        "sonar_model",
        "motion",
        "q",
+       "vertical_q_ratio",
        "gate"},
       CmdSimulate}},
     {"info",
@@ -691,8 +702,8 @@ const std::map<std::string, Command> kCommands = {
       "length, progress on the terminal; --stream=false holds it in memory); rts and batch need\n"
       "the whole run in memory.",
       {"run", "measurements", "truth", "run_yaml", "config", "out", "estimators", "sensors",
-       "motion", "q", "tracker_options", "lag_s", "gate", "loss", "sigma_3d", "sonar_model",
-       "stream", "calibration"},
+       "motion", "q", "vertical_q_ratio", "tracker_options", "lag_s", "gate", "loss", "sigma_3d",
+       "sonar_model", "stream", "calibration"},
       CmdTrack}},
     {"calibrate",
      {"estimate the camera's extrinsics, the camera-sonar time offset and the noise levels",
@@ -712,7 +723,7 @@ const std::map<std::string, Command> kCommands = {
       "receiver line's position (sonar_origin) only where asked: without the truth it trades\n"
       "with the trajectory and the camera's translation.",
       {"run", "measurements", "run_yaml", "out", "params", "truth", "anchor", "calibration",
-       "config", "motion", "q", "tracker_options", "sonar_model"},
+       "config", "motion", "q", "vertical_q_ratio", "tracker_options", "sonar_model"},
       CmdCalibrate}},
     {"eval-tracker",
      {"our tracker beside OpenCV's KCF, CSRT and MOSSE on the same frames; metrics.json",

@@ -104,7 +104,8 @@ void AddRunJson(JsonWriter* json, const std::string& front_end, const EstimatorR
   const EstimatorOptions& eo = ro.estimator;
   json->String("front_end", front_end)
       .String("motion", MotionName(eo.motion.model))
-      .Number("q", eo.motion.q);
+      .Number("q", eo.motion.q)
+      .Number("vertical_q_ratio", eo.motion.vertical_q_ratio);
   json->Number("lag_s", ro.lag_s)
       .Number("gate_probability", eo.gate_probability)
       .Number("history_s", eo.history_s)

@@ -210,9 +210,10 @@ double LogLikelihood(const Context& c, const CalibrationVector& v,
       for (size_t k = 1; k < c.truth.size(); ++k) {
         const double dt = c.truth[k].t - c.truth[k - 1].t;
         if (!(dt > 0)) continue;
-        const double var = motion.q * dt;
-        L += -0.5 * ((c.truth[k].position - c.truth[k - 1].position).squaredNorm() / var +
-                     3 * std::log(var) + 3 * kLog2Pi);
+        const Eigen::Vector3d var = motion.AxisNoise() * dt;
+        const Eigen::Vector3d d = c.truth[k].position - c.truth[k - 1].position;
+        L += -0.5 *
+             ((d.array().square() / var.array()).sum() + var.array().log().sum() + 3 * kLog2Pi);
       }
     }
     return L;

@@ -24,6 +24,7 @@ template <typename V, typename O>
 void EstimatorFields(O* o, V* f) {
   f->Choice("motion", MotionModelNames(), &o->motion.model);
   f->Number("q", 1e-9, 1e3, &o->motion.q);
+  f->Number("vertical_q_ratio", 1e-6, 1e3, &o->motion.vertical_q_ratio);
   f->Number("initial_sigma_m", 1e-6, 1e3, &o->initial_sigma_m);
   f->Number("initial_velocity_sigma_mps", 1e-6, 1e3, &o->initial_velocity_sigma_mps);
   f->Number("gate_probability", 0, 0.999999999, &o->gate_probability);
@@ -73,6 +74,7 @@ std::vector<OptionsRecorder::Entry> Entries(const PipelineOptions& o) {
     OptionsRecorder r("steering");
     r.Choice("motion", MotionModelNames(), &s.ekf.motion.model);
     r.Number("q", 0, 0, &s.ekf.motion.q);
+    r.Number("vertical_q_ratio", 0, 0, &s.ekf.motion.vertical_q_ratio);
     r.Number("gate_probability", 0, 0, &s.ekf.gate_probability);
     r.Number("reset_after_s", 0, 0, &s.reset_after_s);
     add(r.entries());
@@ -90,6 +92,7 @@ EkfSteeringOptions PipelineOptions::EffectiveSteering() const {
     if (!steering.q) s.ekf.motion.q = DefaultProcessNoise(*steering.motion);
   }
   if (steering.q) s.ekf.motion.q = *steering.q;
+  s.ekf.motion.vertical_q_ratio = steering.vertical_q_ratio;
   if (steering.gate_probability) s.ekf.gate_probability = *steering.gate_probability;
   s.reset_after_s = steering.reset_after_s;
   return s;
@@ -144,9 +147,10 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
   {
     YamlFields f(top.Child("steering"), path, "steering");
     EstimatorOptions e = o.estimators.estimator;
-    EstimatorFields(&e, &f);  // only motion, q and gate_probability are taken from it
+    EstimatorFields(&e, &f);  // only motion, q, vertical_q_ratio and gate_probability are taken
     if (f.Has("motion")) o.steering.motion = e.motion.model;
     if (f.Has("q")) o.steering.q = e.motion.q;
+    if (f.Has("vertical_q_ratio")) o.steering.vertical_q_ratio = e.motion.vertical_q_ratio;
     if (f.Has("gate_probability")) o.steering.gate_probability = e.gate_probability;
     for (const char* k : {"initial_sigma_m", "initial_velocity_sigma_mps", "history_s"})
       if (f.Has(k))

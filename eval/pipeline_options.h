@@ -18,10 +18,16 @@ struct PipelineOptions {
   FrontEndOptions front_end;       // sections front_end, tracker, sonar_localiser
   EstimatorRunOptions estimators;  // sections estimator, fixed_lag, solve
   // The tracker's steering filter (section steering): the estimators' motion model, process
-  // noise and gate unless set here.
+  // noise and gate unless set here. Its height noise is its own: the tracker searches and a
+  // following robot drives where this filter predicts, and with the estimators' default (the
+  // paper's noise, alike on every axis) its height slides along the sonar's circle while the
+  // camera is blind, taking the search window off the person (docs/scenes.md, "The steering
+  // filter's height"). 0.04 of q: 0.1 m of spread after 1 s at the default q, where sitting
+  // down takes the pod 0.5 m in a second and the camera follows that within frames.
   struct Steering {
     std::optional<MotionModel> motion;
     std::optional<double> q, gate_probability;
+    double vertical_q_ratio = 0.04;
     double reset_after_s = EkfSteeringOptions().reset_after_s;
   } steering;
 

@@ -111,6 +111,7 @@ std::string OptionValue(const SpecReader& r, const std::string& flag, const std:
   if (flag == "lag_s") return number(0.05, 600);
   if (flag == "gate") return number(0, 0.999999);
   if (flag == "q") return number(1e-9, 1e3);
+  if (flag == "vertical_q_ratio") return number(1e-6, 1e3);
   const std::set<std::string> allowed =
       flag == "motion" ? std::set<std::string>{"random_walk", "constant_velocity"}
                        : std::set<std::string>{"none", "huber", "cauchy"};
@@ -264,10 +265,12 @@ StudySpec LoadStudySpec(const std::string& path) {
   if (!root["vary"].empty()) {
     const cv::FileNode v = root["vary"];
     if (!v.isMap()) throw r.Fail("vary", "must be a mapping of option: [values]");
-    static const std::set<std::string> flags = {"lag_s", "motion", "loss", "gate", "q"};
+    static const std::set<std::string> flags = {"lag_s", "motion", "loss",
+                                                "gate",  "q",      "vertical_q_ratio"};
     for (const std::string& k : v.keys()) {
       if (!flags.count(k))
-        throw r.Fail(k, "unknown option (lag_s, motion, loss, gate or q)", "vary");
+        throw r.Fail(k, "unknown option (lag_s, motion, loss, gate, q or vertical_q_ratio)",
+                     "vary");
       StudyOption o;
       o.flag = k;
       const cv::FileNode n = v[k];
@@ -371,6 +374,8 @@ std::vector<std::string> SimulateArgs(const StudySpec& spec, const StudyCell& ce
       "simulate", "--scene=" + cell.source.scene, "--seed=" + std::to_string(cell.source.seed),
       "--duration_s=" + Format("%.10g", spec.duration_s), "--robot=" + spec.robot};
   if (!spec.rendered) a.push_back("--measurements_only");
+  // A following robot steers on an EKF: it takes the same options as the tracks.
+  if (!spec.config.empty()) a.push_back("--config=" + spec.config);
   a.push_back("--out=" + CellRunDir(cell, study_dir));
   return a;
 }

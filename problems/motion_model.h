@@ -27,6 +27,13 @@ struct MotionSpec {
   MotionModel model = MotionModel::kRandomWalk;
   // random walk: m^2/s per axis; constant velocity: m^2/s^3 per axis
   double q = DefaultProcessNoise(MotionModel::kRandomWalk);
+  // The process noise on z (height) as a fraction of q. A walker's pod changes height far less
+  // than it moves across the floor (sitting down lowers it about 0.5 m in a second); 1 treats
+  // the three axes alike, as the paper does.
+  double vertical_q_ratio = 1.0;
+
+  // q on each axis.
+  Eigen::Vector3d AxisNoise() const { return Eigen::Vector3d(q, q, q * vertical_q_ratio); }
 
   int dim() const { return model == MotionModel::kRandomWalk ? 3 : 6; }
   StateMatrix Transition(double dt) const {
@@ -36,13 +43,13 @@ struct MotionSpec {
     return F;
   }
   StateMatrix ProcessNoise(double dt) const {
-    if (model == MotionModel::kRandomWalk) return q * dt * StateMatrix::Identity(3, 3);
+    const Eigen::Matrix3d q_axes = AxisNoise().asDiagonal();
+    if (model == MotionModel::kRandomWalk) return dt * q_axes;
     StateMatrix Q = StateMatrix::Zero(6, 6);
-    const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
-    Q.topLeftCorner<3, 3>() = q * dt * dt * dt / 3.0 * I;
-    Q.topRightCorner<3, 3>() = q * dt * dt / 2.0 * I;
-    Q.bottomLeftCorner<3, 3>() = q * dt * dt / 2.0 * I;
-    Q.bottomRightCorner<3, 3>() = q * dt * I;
+    Q.topLeftCorner<3, 3>() = dt * dt * dt / 3.0 * q_axes;
+    Q.topRightCorner<3, 3>() = dt * dt / 2.0 * q_axes;
+    Q.bottomLeftCorner<3, 3>() = dt * dt / 2.0 * q_axes;
+    Q.bottomRightCorner<3, 3>() = dt * q_axes;
     return Q;
   }
 };

@@ -324,6 +324,9 @@ TEST(Cli, FlagsAndConfigFile) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("'abc' is not a valid value"), std::string::npos) << r.output;
   EXPECT_EQ(RunCli("simulate --seed=-4 --out=" + dir.File("s")).status, 2);
+  r = RunCli("track --run=" + dir.File("m") + " --vertical_q_ratio=-1 --out=" + dir.File("t"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--vertical_q_ratio must be"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir.File("t")));
 
   testing::WriteText(dir.File("c.yaml"),
@@ -340,6 +343,7 @@ TEST(Cli, FlagsAndConfigFile) {
   EXPECT_EQ(JsonNumberAfter(metrics, "estimator", "q"), 0.05) << metrics;     // CV's default q
   EXPECT_EQ(JsonNumberAfter(metrics, "options", "history_s"), 2) << metrics;
   EXPECT_NE(metrics.find("\"loss\": \"huber\""), std::string::npos) << metrics;
+  EXPECT_EQ(JsonNumberAfter(metrics, "options", "vertical_q_ratio"), 1) << metrics;
   // The steering filter follows the estimator section.
   const size_t steering = metrics.find("\"steering\"");
   ASSERT_NE(steering, std::string::npos);

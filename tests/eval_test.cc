@@ -166,6 +166,36 @@ TEST(PipelineOptions, PrintedOptionsReadBack) {
   EXPECT_THROW(LoadPipelineOptions(dir.File("bad.yaml")), InputError);
 }
 
+// The height's process noise: the estimators' default is the paper's (alike on every axis), the
+// steering filter's its own unless its section sets it; a ratio that is not positive is refused.
+TEST(PipelineOptions, VerticalNoiseRatioOfTheEstimatorsAndOfTheSteeringFilter) {
+  testing::TempDir dir;
+  const PipelineOptions defaults;
+  EXPECT_DOUBLE_EQ(defaults.estimators.estimator.motion.vertical_q_ratio, 1.0);
+  EXPECT_DOUBLE_EQ(defaults.EffectiveSteering().ekf.motion.vertical_q_ratio, 0.04);
+  testing::WriteText(dir.File("c.yaml"), "%YAML:1.0\nestimator:\n  vertical_q_ratio: 0.5\n");
+  PipelineOptions o = LoadPipelineOptions(dir.File("c.yaml"));
+  EXPECT_DOUBLE_EQ(o.estimators.estimator.motion.vertical_q_ratio, 0.5);
+  EXPECT_DOUBLE_EQ(o.EffectiveSteering().ekf.motion.vertical_q_ratio, 0.04);
+  EXPECT_NE(PipelineOptionsYaml(o).find("vertical_q_ratio: 0.5"), std::string::npos);
+  testing::WriteText(dir.File("s.yaml"),
+                     "%YAML:1.0\nestimator:\n  vertical_q_ratio: 0.5\n"
+                     "steering:\n  vertical_q_ratio: 1\n");
+  o = LoadPipelineOptions(dir.File("s.yaml"));
+  EXPECT_DOUBLE_EQ(o.estimators.estimator.motion.vertical_q_ratio, 0.5);
+  EXPECT_DOUBLE_EQ(o.EffectiveSteering().ekf.motion.vertical_q_ratio, 1.0);
+  testing::WriteText(dir.File("printed.yaml"), PipelineOptionsYaml(o));
+  EXPECT_EQ(PipelineOptionsYaml(LoadPipelineOptions(dir.File("printed.yaml"))),
+            PipelineOptionsYaml(o));
+  for (const char* bad : {"0", "-1", "nan", "\"low\""}) {
+    for (const char* section : {"estimator", "steering"}) {
+      testing::WriteText(dir.File("bad.yaml"), std::string("%YAML:1.0\n") + section +
+                                                   ":\n  vertical_q_ratio: " + bad + "\n");
+      EXPECT_THROW(LoadPipelineOptions(dir.File("bad.yaml")), InputError) << section << bad;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace camsonar
 

@@ -85,6 +85,46 @@ TEST(Residuals, MotionAndPriorResidualsMatchNumericDifferentiation) {
   }
 }
 
+// The height's process noise is q * vertical_q_ratio, the other axes' q, in both models; the
+// motion residual whitens by it.
+TEST(MotionModel, VerticalRatioScalesOnlyTheHeightsNoise) {
+  const double q = 0.3, r = 0.04, dt = 0.2;
+  for (MotionModel model : {MotionModel::kRandomWalk, MotionModel::kConstantVelocity}) {
+    MotionSpec motion;
+    motion.model = model;
+    motion.q = q;
+    motion.vertical_q_ratio = r;
+    const StateMatrix Q = motion.ProcessNoise(dt);
+    const int d = motion.dim();
+    ASSERT_EQ(Q.rows(), d);
+    for (int i = 0; i < d; ++i)
+      for (int j = 0; j < d; ++j) {
+        const double axis_q = (i % 3 == 2) ? q * r : q;
+        double want = 0;
+        if (i % 3 == j % 3) {
+          if (model == MotionModel::kRandomWalk)
+            want = axis_q * dt;
+          else if (i < 3 && j < 3)
+            want = axis_q * dt * dt * dt / 3;
+          else if (i >= 3 && j >= 3)
+            want = axis_q * dt;
+          else
+            want = axis_q * dt * dt / 2;
+        }
+        EXPECT_NEAR(Q(i, j), want, 1e-15) << i << "," << j;
+      }
+    // A step of 0.1 m in height alone costs (0.1)^2 / (q r dt) with a random walk.
+    if (model == MotionModel::kRandomWalk) {
+      std::unique_ptr<ceres::CostFunction> cost(CreateMotionResidual(motion, dt));
+      const double a[3] = {3, 0, 0}, b[3] = {3, 0, 0.1};
+      const double* params[2] = {a, b};
+      double res[3];
+      ASSERT_TRUE(cost->Evaluate(params, res, nullptr));
+      EXPECT_NEAR(res[0] * res[0] + res[1] * res[1] + res[2] * res[2], 0.01 / (q * r * dt), 1e-9);
+    }
+  }
+}
+
 // A short chain with camera and sonar measurements, one of them a gross outlier.
 struct Chain {
   std::vector<TrajectoryState> states;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -68,6 +69,9 @@ TEST(StudySpec, RejectsEveryClassOfBadInputWithFileAndLine) {
        "not a number in", 6},
       {head + "scenes: [indoor]\nseeds: [1]\nsensor_sets: [sonar]\nvary:\n  motion: [jump]\n",
        "not allowed", 6},
+      {head +
+           "scenes: [indoor]\nseeds: [1]\nsensor_sets: [sonar]\nvary:\n  vertical_q_ratio: [0]\n",
+       "not a number in", 6},
       {head + "scenes: [indoor]\nseeds: [1]\nsensor_sets: [sonar]\nvary:\n  loss: []\n",
        "non-empty list", 6},
       {head + "runs: [no-such-run]\nsensor_sets: [sonar]\n", "not a run directory", 2},
@@ -173,6 +177,29 @@ std::string SmallSpec(const std::string& extra) {
   return "%YAML:1.0\nname: small\nscenes: [indoor]\nseeds: [1, 2]\nduration_s: 15\nrendered: "
          "0\nsensor_sets: [\"camera,sonar\", sonar]\nestimators: \"ekf,fixed_lag,batch\"\n" +
          extra;
+}
+
+// The spec's options file reaches the simulator too: a following robot steers on an EKF that
+// should use the options the tracks use.
+TEST(StudySpec, TheSpecsConfigSteersTheSimulatedRobotAsWellAsTheTracks) {
+  TempDir dir;
+  WriteText(dir.File("options.yaml"), "%YAML:1.0\nestimator:\n  vertical_q_ratio: 0.1\n");
+  WriteText(dir.File("spec.yaml"), SmallSpec("config: options.yaml\n"));
+  const StudySpec s = LoadStudySpec(dir.File("spec.yaml"));
+  const std::vector<StudyCell> cells = StudyCells(s);
+  ASSERT_FALSE(cells.empty());
+  const std::string flag = "--config=" + dir.File("options.yaml");
+  for (const std::vector<std::string>& args :
+       {SimulateArgs(s, cells[0], dir.File("out")), TrackArgs(s, cells[0], dir.File("out"))})
+    EXPECT_EQ(std::count(args.begin(), args.end(), flag), 1) << args[0];
+  WriteText(dir.File("varied.yaml"), SmallSpec("vary:\n  vertical_q_ratio: [0.04]\n"));
+  const StudySpec varied = LoadStudySpec(dir.File("varied.yaml"));
+  const std::vector<std::string> track = TrackArgs(varied, StudyCells(varied)[0], dir.File("out"));
+  EXPECT_EQ(std::count(track.begin(), track.end(), "--vertical_q_ratio=0.04"), 1);
+  WriteText(dir.File("plain.yaml"), SmallSpec(""));
+  const StudySpec plain = LoadStudySpec(dir.File("plain.yaml"));
+  for (const std::string& a : SimulateArgs(plain, StudyCells(plain)[0], dir.File("out")))
+    EXPECT_EQ(a.find("--config"), std::string::npos) << a;
 }
 
 TEST(StudyCli, SmallStudyEndToEndResumesAndAgreesWithThePlanThroughParallelAndSlurm) {
