@@ -81,9 +81,10 @@ DEFINE_double(q, 0,
               "motion model's default (0.25 or 0.05).");
 DEFINE_double(
     vertical_q_ratio, 0,
-    "The height's (z) process noise as a fraction of q: a person's pod changes height far "
-    "less than it moves across the floor; 0: the options file's, else 1 (the paper's, "
-    "the same on every axis).");
+    "The estimators' height (z) process noise as a fraction of q: a person's pod changes height "
+    "far less than it moves across the floor; 0: the options file's, else 1 (the paper's, the "
+    "same on every axis). The steering filter's is its own (options file: "
+    "steering.vertical_q_ratio, 0.04).");
 DEFINE_double(lag_s, camsonar::EstimatorRunOptions().lag_s,
               "Window of the fixed-lag smoother, seconds.");
 DEFINE_string(sigma_3d, camsonar::ScaleSigmaName(camsonar::FrontEndOptions().sigma_3d),
@@ -636,7 +637,6 @@ const std::map<std::string, Command> kCommands = {
        "sonar_model",
        "motion",
        "q",
-       "vertical_q_ratio",
        "gate"},
       CmdSimulate}},
     {"info",
