@@ -439,8 +439,13 @@ camsonar::PipelineOptions PipelineOptionsFromFlags() {
     eo.motion.q = FLAGS_q;
   }
   if (Given("vertical_q_ratio") && FLAGS_vertical_q_ratio != 0) {
-    if (!(FLAGS_vertical_q_ratio > 0 && FLAGS_vertical_q_ratio <= 1e3))
-      throw std::invalid_argument("--vertical_q_ratio must be in (0, 1000] (0: the default)");
+    if (!(FLAGS_vertical_q_ratio >= camsonar::kMinVerticalQRatio &&
+          FLAGS_vertical_q_ratio <= camsonar::kMaxVerticalQRatio)) {
+      char what[96];
+      std::snprintf(what, sizeof what, "--vertical_q_ratio must be in [%g, %g] (0: the default)",
+                    camsonar::kMinVerticalQRatio, camsonar::kMaxVerticalQRatio);
+      throw std::invalid_argument(what);
+    }
     eo.motion.vertical_q_ratio = FLAGS_vertical_q_ratio;
   }
   if (Given("lag_s")) {

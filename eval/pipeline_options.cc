@@ -24,7 +24,8 @@ template <typename V, typename O>
 void EstimatorFields(O* o, V* f) {
   f->Choice("motion", MotionModelNames(), &o->motion.model);
   f->Number("q", 1e-9, 1e3, &o->motion.q);
-  f->Number("vertical_q_ratio", 1e-6, 1e3, &o->motion.vertical_q_ratio);
+  f->Number("vertical_q_ratio", kMinVerticalQRatio, kMaxVerticalQRatio,
+            &o->motion.vertical_q_ratio);
   f->Number("initial_sigma_m", 1e-6, 1e3, &o->initial_sigma_m);
   f->Number("initial_velocity_sigma_mps", 1e-6, 1e3, &o->initial_velocity_sigma_mps);
   f->Number("gate_probability", 0, 0.999999999, &o->gate_probability);

@@ -21,6 +21,7 @@
 #include "io/json_writer.h"
 #include "io/output_guard.h"
 #include "io/yaml_file.h"
+#include "problems/motion_model.h"
 
 namespace camsonar {
 namespace fs = std::filesystem;
@@ -111,7 +112,7 @@ std::string OptionValue(const SpecReader& r, const std::string& flag, const std:
   if (flag == "lag_s") return number(0.05, 600);
   if (flag == "gate") return number(0, 0.999999);
   if (flag == "q") return number(1e-9, 1e3);
-  if (flag == "vertical_q_ratio") return number(1e-6, 1e3);
+  if (flag == "vertical_q_ratio") return number(kMinVerticalQRatio, kMaxVerticalQRatio);
   const std::set<std::string> allowed =
       flag == "motion" ? std::set<std::string>{"random_walk", "constant_velocity"}
                        : std::set<std::string>{"none", "huber", "cauchy"};

@@ -23,6 +23,10 @@ inline double DefaultProcessNoise(MotionModel m) {
   return m == MotionModel::kRandomWalk ? 0.25 : 0.05;
 }
 
+// The range every reader (options file, flag, study) accepts for MotionSpec::vertical_q_ratio.
+inline constexpr double kMinVerticalQRatio = 1e-6;
+inline constexpr double kMaxVerticalQRatio = 1e3;
+
 struct MotionSpec {
   MotionModel model = MotionModel::kRandomWalk;
   // random walk: m^2/s per axis; constant velocity: m^2/s^3 per axis
