@@ -19,7 +19,7 @@ void EstimateSteering::Start(const RunConfig& config) {
   sensors_ = std::make_unique<SensorSuite>(SensorSuite::FromModels(config_.camera, config_.sonar));
   sensors_->Enable(fo.camera, fo.sonar);
   EkfSteeringOptions so = options_.EffectiveSteering();
-  so.ekf.initial_position = config_.initial_position;
+  so.ekf = ForRun(so.ekf, config_);
   filter_ = std::make_unique<EkfSteeringFilter>(*sensors_, so);
   front_ends_ = std::make_unique<FrontEnds>(config_, "the simulated run's configuration",
                                             sonar_model_, fo, filter_.get(), &stats_);

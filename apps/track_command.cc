@@ -105,7 +105,10 @@ void AddRunJson(JsonWriter* json, const std::string& front_end, const EstimatorR
   json->String("front_end", front_end)
       .String("motion", MotionName(eo.motion.model))
       .Number("q", eo.motion.q)
-      .Number("vertical_q_ratio", eo.motion.vertical_q_ratio);
+      .Number("vertical_q_ratio", eo.motion.vertical_q_ratio)
+      // The height bounds in use (robot frame z; null: none, docs/estimators.md).
+      .Number("height_min_z", eo.height_bounds.min_z)
+      .Number("height_max_z", eo.height_bounds.max_z);
   json->Number("lag_s", ro.lag_s)
       .Number("gate_probability", eo.gate_probability)
       .Number("history_s", eo.history_s)
@@ -132,7 +135,7 @@ TrackResult TrackStreaming(const TrackOptions& o, const std::string& measurement
   const RunConfig config = ReadRunConfig(run_yaml);
   const SensorSuite sensors = SensorsFor(config, po.front_end);
   EstimatorRunOptions ro = po.estimators;
-  ro.estimator.initial_position = config.initial_position;
+  ro.estimator = ForRun(ro.estimator, config);
 
   OutputDir out(o.out_dir);
   StreamingTrackOptions so;
@@ -246,7 +249,7 @@ TrackResult Track(const TrackOptions& o) {
     throw InputError(o.run_dir.empty() ? o.measurements : o.run_dir, 0, "no measurements to track");
 
   EstimatorRunOptions ro = po.estimators;
-  ro.estimator.initial_position = in.config.initial_position;
+  ro.estimator = ForRun(ro.estimator, in.config);
   if (calibration && calibration->q > 0) ro.estimator.motion.q = calibration->q;
   const std::vector<EstimatorRun> runs = RunEstimators(in.log, sensors, ro);
   const TruthTrack truth(in.truth);

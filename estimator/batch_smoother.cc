@@ -16,9 +16,11 @@ BatchResult BatchSmooth(const std::vector<Ekf::Step>& steps,
   }
   const GaussianPrior prior =
       GaussianPrior::FromCovariance(InitialState(options), InitialCovariance(options));
-  out.summary = SolveTrajectory(&states, prior, options.motion, sensors, solve);
+  TrajectorySolveOptions bounded = solve;
+  bounded.height_bounds = options.height_bounds;
+  out.summary = SolveTrajectory(&states, prior, options.motion, sensors, bounded);
   const std::vector<StateMatrix> cov =
-      MarginalCovariances(LineariseTrajectory(states, prior, options.motion, sensors, solve));
+      MarginalCovariances(LineariseTrajectory(states, prior, options.motion, sensors, bounded));
   out.estimates.resize(states.size());
   for (size_t k = 0; k < states.size(); ++k) out.estimates[k] = {states[k].t, states[k].x, cov[k]};
   return out;

@@ -47,6 +47,7 @@ void Ekf::Apply(Step* step, const StateVector& x0, const StateMatrix& P0, double
     step->fused[i] = Update(step->measurements[i], &step->x, &step->P);
     step->gated += !step->fused[i];
   }
+  ApplyHeightBounds(options_.height_bounds, &step->x, step->P);
 }
 
 void Ekf::Add(const Measurement& m) {

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "models/measurement.h"
+#include "problems/height_bounds.h"
 #include "problems/motion_model.h"
 
 namespace camsonar {
@@ -20,7 +21,21 @@ struct EstimatorOptions {
   // A measurement arriving up to this much later than the newest one fused is still fused at its
   // own time; later than that it is dropped and counted.
   double history_s = 2.0;
+  // Keep the pod between the floor and the wearer's head, where the run says how high its
+  // receivers are above the floor (ForRun). `height_bounds` is the range in use: none until
+  // ForRun has set it.
+  bool bound_height = true;
+  HeightBounds height_bounds;
 };
+
+// The height bounds' range: from the floor to the top of the wearer's head, as fractions of
+// their height. The widest that is certain (docs/estimators.md).
+constexpr double kPodLowestFractionOfHeight = 0.0, kPodHighestFractionOfHeight = 1.0;
+
+// The options for one run: started at its pod's initial position, and with its height bounds
+// when bound_height and the run gives the receivers' height above the floor.
+struct RunConfig;
+EstimatorOptions ForRun(const EstimatorOptions& options, const RunConfig& run);
 
 struct StateEstimate {
   double t = 0;

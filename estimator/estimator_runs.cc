@@ -4,6 +4,7 @@
 
 #include "estimator/batch_smoother.h"
 #include "estimator/ekf.h"
+#include "estimator/measurement_update.h"
 #include "estimator/rts.h"
 
 namespace camsonar {
@@ -37,6 +38,9 @@ std::vector<EstimatorRun> RunEstimators(const std::vector<Measurement>& log,
   if (want(EstimatorKind::kRts) || want(EstimatorKind::kBatch)) {
     t0 = Clock::now();
     rts = RtsSmooth(ekf.steps(), eo.motion);
+    // The backward pass can carry a height past a bound the filter held: projected as the
+    // filter projects.
+    for (StateEstimate& e : rts) ApplyHeightBounds(eo.height_bounds, &e.x, e.P);
     if (want(EstimatorKind::kRts)) runs.push_back({"rts", rts, ekf.counts(), Since(t0), true});
   }
   if (want(EstimatorKind::kBatch)) {

@@ -23,6 +23,7 @@ FixedLagSmoother::FixedLagSmoother(const SensorSuite& sensors, const EstimatorOp
       lag_(lag_s),
       solve_(solve),
       gate_(GateThreshold(options)) {
+  solve_.height_bounds = options.height_bounds;
   prior_ = GaussianPrior::FromCovariance(InitialState(options), InitialCovariance(options));
 }
 

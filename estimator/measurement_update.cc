@@ -21,6 +21,14 @@ Innovation ComputeInnovation(const SensorModel& model, const Measurement& m,
   return in;
 }
 
+bool ApplyHeightBounds(const HeightBounds& bounds, StateVector* x, const StateMatrix& P) {
+  const double z = (*x)(2);
+  if (!bounds.Outside(z)) return false;
+  if (P(2, 2) > 0) *x += P.col(2) * ((bounds.Clamp(z) - z) / P(2, 2));
+  (*x)(2) = bounds.Clamp(z);  // exactly on the bound, whatever the rounding
+  return true;
+}
+
 bool LostTrackWatch::Observe(const Measurement& m, bool fused) {
   if (m.sensor != independent_) return false;
   if (fused) {

@@ -41,6 +41,13 @@ struct Innovation {
 Innovation ComputeInnovation(const SensorModel& model, const Measurement& m,
                              const Eigen::Vector3d& x, const Eigen::Matrix3d& P3, double threshold);
 
+// The height bounds as the EKF takes them (problems/height_bounds.h): when the estimate's z lies
+// outside the range, the estimate is projected onto the bound it crossed, x + P e_z (b - z) /
+// P_zz (the mean given z = b), and P is kept: the bound says where the pod cannot be, not how
+// well the rest is known, and a covariance shrunk to the bound would refuse the camera when it
+// finds the person again. Inside the range nothing changes. True when it acted.
+bool ApplyHeightBounds(const HeightBounds& bounds, StateVector* x, const StateMatrix& P);
+
 // The safeguard against a lost track. Once an estimate has parted from the person (the tracker
 // on a distractor, or a smoother's solve drawn to the singular camera centre), the measurements
 // that would bring it back are the ones its gate refuses, and an over-confident estimate refuses

@@ -30,6 +30,7 @@ void EstimatorFields(O* o, V* f) {
   f->Number("initial_velocity_sigma_mps", 1e-6, 1e3, &o->initial_velocity_sigma_mps);
   f->Number("gate_probability", 0, 0.999999999, &o->gate_probability);
   f->Number("history_s", 0, 1e6, &o->history_s);
+  f->Bool("bound_height", &o->bound_height);
 }
 template <typename V, typename O>
 void SolveFields(O* o, V* f) {
@@ -104,7 +105,7 @@ std::vector<Measurement> RunSteeredFrontEnds(const Run& run, const std::string& 
                                              const FrontEndOptions& front_end,
                                              const SensorSuite& sensors, FrontEndStats* stats) {
   EkfSteeringOptions so = options.EffectiveSteering();
-  so.ekf.initial_position = run.config.initial_position;
+  so.ekf = ForRun(so.ekf, run.config);
   EkfSteeringFilter steering(sensors, so);
   return RunFrontEnds(run, sonar_model, front_end, &steering, stats);
 }
@@ -153,7 +154,8 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
     if (f.Has("q")) o.steering.q = e.motion.q;
     if (f.Has("vertical_q_ratio")) o.steering.vertical_q_ratio = e.motion.vertical_q_ratio;
     if (f.Has("gate_probability")) o.steering.gate_probability = e.gate_probability;
-    for (const char* k : {"initial_sigma_m", "initial_velocity_sigma_mps", "history_s"})
+    for (const char* k :
+         {"initial_sigma_m", "initial_velocity_sigma_mps", "history_s", "bound_height"})
       if (f.Has(k))
         throw InputError(path, 0,
                          std::string("field 'steering.") + k + "': follows the estimator section");

@@ -156,6 +156,8 @@ RunConfig ReadRunConfig(const std::string& path) {
           ? yaml.Number(sonar, "sonar", "speed_of_sound_mps", 300, 400)
           : SpeedOfSoundFromTemperature(yaml.Number(sonar, "sonar", "temperature_c", -40, 60));
   c.sonar_rate_hz = yaml.Number(sonar, "sonar", "rate_hz", 0.1, 1000);
+  if (!sonar["height_above_floor_m"].empty())
+    c.sonar_height_above_floor_m = yaml.Number(sonar, "sonar", "height_above_floor_m", 0, 10);
 
   const cv::FileNode person = yaml.Child(root, "", "person");
   c.person_height_m = yaml.Number(person, "person", "height_m", 0.5, 2.5);
@@ -220,6 +222,8 @@ void WriteRunConfig(const RunConfig& c, const std::string& path) {
   out << "]";
   out << "speed_of_sound_mps" << c.sonar.speed_of_sound_mps;
   out << "rate_hz" << c.sonar_rate_hz;
+  if (std::isfinite(c.sonar_height_above_floor_m))
+    out << "height_above_floor_m" << c.sonar_height_above_floor_m;
   out << "}";
   out << "person"
       << "{";

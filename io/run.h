@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,6 +28,10 @@ struct RunConfig {
   SonarArray sonar;
   double sonar_rate_hz = 5.0;
   double person_height_m = 1.75;
+  // How high the receiver line is above the floor the person walks on (metres; optional, NaN
+  // when the run does not say): with it the estimators keep the pod between the floor and the
+  // wearer's head (problems/height_bounds.h).
+  double sonar_height_above_floor_m = std::numeric_limits<double>::quiet_NaN();
   Eigen::Vector3d initial_position = Eigen::Vector3d(3, 0, 0);  // pod, robot frame
   FrameSource frame_source = FrameSource::kVideo;
   std::string video_file = "frames.avi";          // relative to the run directory

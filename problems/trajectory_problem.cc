@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <cmath>
 #include <memory>
 
 #include "problems/motion_residuals.h"
@@ -53,6 +54,25 @@ bool SolveChainNormalEquations(const ChainInformation& info, std::vector<StateVe
   return true;
 }
 
+// The projected Newton step's system (Bertsekas): each height on a bound that the step would
+// push beyond is held, its row and column of the information replaced by the identity's and its
+// gradient zeroed, so the step moves the rest as if it were fixed there.
+ChainInformation HoldBlockedHeights(const ChainInformation& info,
+                                    const std::vector<TrajectoryState>& s,
+                                    const HeightBounds& bounds) {
+  ChainInformation held = info;
+  for (size_t k = 0; k < s.size(); ++k) {
+    if (!bounds.Blocks(s[k].x(2), info.gradient[k](2))) continue;
+    held.diag[k].row(2).setZero();
+    held.diag[k].col(2).setZero();
+    held.diag[k](2, 2) = 1;
+    held.gradient[k](2) = 0;
+    if (k > 0) held.upper[k - 1].col(2).setZero();
+    if (k + 1 < s.size()) held.upper[k].row(2).setZero();
+  }
+  return held;
+}
+
 // Gauss-Newton on the chain, from the states' current values: each iteration one linearisation
 // and one block-tridiagonal solve; a step that raises the cost, or leaves more measurements
 // undefined (a state stepped behind the camera), is halved (up to 8 times) and the solve stops
@@ -66,13 +86,19 @@ TrajectorySolveSummary SolveChain(std::vector<TrajectoryState>* states, const Ga
   ChainInformation info = LineariseTrajectory(s, prior, motion, sensors, options);
   std::vector<StateVector> dx;
   std::vector<StateVector> start(s.size());
+  const HeightBounds& bounds = options.height_bounds;
   for (int it = 0; it < options.max_iterations; ++it) {
-    if (!SolveChainNormalEquations(info, &dx)) break;
+    if (!SolveChainNormalEquations(bounds.active() ? HoldBlockedHeights(info, s, bounds) : info,
+                                   &dx))
+      break;
     for (size_t k = 0; k < s.size(); ++k) start[k] = s[k].x;
     bool accepted = false;
     double scale = 1.0;
     for (int tries = 0; tries < 9 && !accepted; ++tries, scale *= 0.5) {
-      for (size_t k = 0; k < s.size(); ++k) s[k].x = start[k] + scale * dx[k];
+      for (size_t k = 0; k < s.size(); ++k) {
+        s[k].x = start[k] + scale * dx[k];
+        s[k].x(2) = bounds.Clamp(s[k].x(2));
+      }
       ChainInformation next = LineariseTrajectory(s, prior, motion, sensors, options);
       const bool fewer_undefined = next.undefined < info.undefined;
       if (fewer_undefined || (next.undefined == info.undefined && next.cost <= info.cost)) {
@@ -98,20 +124,11 @@ TrajectorySolveSummary SolveChain(std::vector<TrajectoryState>* states, const Ga
   return out;
 }
 
-}  // namespace
-
-TrajectorySolveSummary SolveTrajectory(std::vector<TrajectoryState>* states,
-                                       const GaussianPrior& prior, const MotionSpec& motion,
-                                       const SensorSuite& sensors,
-                                       const TrajectorySolveOptions& options,
-                                       ChainInformation* at_solution) {
-  TrajectorySolveSummary out;
-  if (states->empty()) {
-    if (at_solution) *at_solution = LineariseTrajectory(*states, prior, motion, sensors, options);
-    return out;
-  }
-  if (options.solver == TrajectorySolver::kChain)
-    return SolveChain(states, prior, motion, sensors, options, at_solution);
+// One Ceres solve of the trajectory, the heights of the `held` states kept where they are.
+TrajectorySolveSummary SolveWithCeres(std::vector<TrajectoryState>* states,
+                                      const std::vector<char>& held, const GaussianPrior& prior,
+                                      const MotionSpec& motion, const SensorSuite& sensors,
+                                      const TrajectorySolveOptions& options) {
   const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options);
   ceres::Problem::Options po;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -122,6 +139,7 @@ TrajectorySolveSummary SolveTrajectory(std::vector<TrajectoryState>* states,
                            s[0].x.data());
   for (size_t k = 0; k < s.size(); ++k) {
     problem.AddParameterBlock(s[k].x.data(), d);
+    if (held[k]) problem.SetManifold(s[k].x.data(), new ceres::SubsetManifold(d, {2}));
     if (k > 0) {
       problem.AddResidualBlock(CreateMotionResidual(motion, s[k].t - s[k - 1].t), nullptr,
                                s[k - 1].x.data(), s[k].x.data());
@@ -144,9 +162,59 @@ TrajectorySolveSummary SolveTrajectory(std::vector<TrajectoryState>* states,
   so.minimizer_progress_to_stdout = false;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
+  TrajectorySolveSummary out;
   out.iterations = static_cast<int>(summary.iterations.size());
   out.converged = summary.termination_type == ceres::CONVERGENCE;
   out.final_cost = summary.final_cost;
+  return out;
+}
+
+}  // namespace
+
+TrajectorySolveSummary SolveTrajectory(std::vector<TrajectoryState>* states,
+                                       const GaussianPrior& prior, const MotionSpec& motion,
+                                       const SensorSuite& sensors,
+                                       const TrajectorySolveOptions& options,
+                                       ChainInformation* at_solution) {
+  TrajectorySolveSummary out;
+  if (states->empty()) {
+    if (at_solution) *at_solution = LineariseTrajectory(*states, prior, motion, sensors, options);
+    return out;
+  }
+  // Both solvers start inside the height bounds (Ceres refuses an infeasible start).
+  for (TrajectoryState& st : *states) st.x(2) = options.height_bounds.Clamp(st.x(2));
+  if (options.solver == TrajectorySolver::kChain)
+    return SolveChain(states, prior, motion, sensors, options, at_solution);
+  std::vector<TrajectoryState>& s = *states;
+  const HeightBounds& bounds = options.height_bounds;
+  // Ceres with the height bounds: an active-set loop. Ceres's own parameter bounds project each
+  // step onto the box, and on a 6-state test chain they stalled short of the minimum (cost 77.84
+  // against 77.07). Instead a height that leaves the range is held on its bound (a
+  // SubsetManifold) and the rest solved again, and a held one that the cost pulls back inside
+  // is freed, until neither happens.
+  std::vector<char> held(s.size(), 0);
+  for (int round = 0; round < 20; ++round) {
+    const TrajectorySolveSummary one = SolveWithCeres(&s, held, prior, motion, sensors, options);
+    out.iterations += one.iterations;
+    out.converged = one.converged;
+    out.final_cost = one.final_cost;
+    if (!bounds.active()) break;
+    bool changed = false;
+    for (size_t k = 0; k < s.size(); ++k) {
+      if (!held[k] && bounds.Outside(s[k].x(2))) {
+        s[k].x(2) = bounds.Clamp(s[k].x(2));
+        held[k] = changed = true;
+      }
+    }
+    if (!changed) {
+      const ChainInformation info = LineariseTrajectory(s, prior, motion, sensors, options);
+      for (size_t k = 0; k < s.size(); ++k) {
+        if (held[k] && !bounds.Blocks(s[k].x(2), info.gradient[k](2))) held[k] = 0, changed = true;
+      }
+    }
+    if (!changed) break;
+    out.converged = false;
+  }
   if (at_solution) *at_solution = LineariseTrajectory(s, prior, motion, sensors, options);
   return out;
 }

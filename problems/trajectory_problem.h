@@ -12,6 +12,7 @@
 
 #include "io/enum_names.h"
 #include "models/measurement.h"
+#include "problems/height_bounds.h"
 #include "problems/motion_model.h"
 #include "problems/sensor_models.h"
 
@@ -62,6 +63,10 @@ struct TrajectorySolveOptions {
   int max_iterations = 20;
   double function_tolerance = 1e-10;
   bool sparse = true;  // SuiteSparse Cholesky; dense for small windows
+  // The range every state's height is held to (problems/height_bounds.h; none by default): the
+  // cost is minimised subject to it. The linearisation and so the covariances are the cost's
+  // own, as the EKF keeps its covariance when it projects.
+  HeightBounds height_bounds;
 };
 
 struct TrajectorySolveSummary {

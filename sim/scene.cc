@@ -274,6 +274,7 @@ RunConfig RunConfigForScene(const Scene& s, const Eigen::Vector3d& initial_posit
   }
   c.sonar.speed_of_sound_mps = SpeedOfSoundFromTemperature(s.temperature_c);
   c.sonar_rate_hz = s.sonar_rate_hz;
+  c.sonar_height_above_floor_m = s.sonar_height_m;
   c.person_height_m = s.person_height_m;
   c.initial_position = initial_position;
   return c;

@@ -344,6 +344,9 @@ TEST(Cli, FlagsAndConfigFile) {
   EXPECT_EQ(JsonNumberAfter(metrics, "options", "history_s"), 2) << metrics;
   EXPECT_NE(metrics.find("\"loss\": \"huber\""), std::string::npos) << metrics;
   EXPECT_EQ(JsonNumberAfter(metrics, "options", "vertical_q_ratio"), 1) << metrics;
+  // The simulated run gives its floor: the pod is held between it and the wearer's head.
+  EXPECT_NEAR(JsonNumberAfter(metrics, "front_end", "height_min_z"), -0.85, 1e-9) << metrics;
+  EXPECT_NEAR(JsonNumberAfter(metrics, "front_end", "height_max_z"), -0.85 + 1.75, 1e-9) << metrics;
   // The steering filter follows the estimator section.
   const size_t steering = metrics.find("\"steering\"");
   ASSERT_NE(steering, std::string::npos);

@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <climits>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <set>
@@ -16,6 +17,7 @@
 #include "estimator/ekf.h"
 #include "estimator/ekf_steering_filter.h"
 #include "estimator/fixed_lag_smoother.h"
+#include "estimator/measurement_update.h"
 #include "estimator/rts.h"
 #include "sim/random.h"
 
@@ -69,8 +71,11 @@ struct Dense {
   Eigen::VectorXd mean;
   Eigen::MatrixXd cov;
 };
+// `height_at`: states (by index) whose z is held at `height` (an equality constraint, by the
+// KKT system), the height bound where it acts; the covariance is the unconstrained one, as the
+// estimators report it.
 Dense DenseSolve(const Scenario& s, const SensorSuite& sensors, double until,
-                 size_t count = SIZE_MAX) {
+                 size_t count = SIZE_MAX, const std::set<int>& height_at = {}, double height = 0) {
   std::map<double, std::vector<Measurement>> by_time;
   for (size_t i = 0; i < s.log.size() && i < count; ++i)
     if (s.log[i].t <= until + 1e-12) by_time[s.log[i].t].push_back(s.log[i]);
@@ -108,6 +113,19 @@ Dense DenseSolve(const Scenario& s, const SensorSuite& sensors, double until,
   }
   d.cov = H.inverse();
   d.mean = d.cov * b;
+  if (!height_at.empty()) {
+    const int m = static_cast<int>(height_at.size());
+    Eigen::MatrixXd K = Eigen::MatrixXd::Zero(D * n + m, D * n + m);
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(D * n + m);
+    K.topLeftCorner(D * n, D * n) = H;
+    rhs.head(D * n) = b;
+    int row = D * n;
+    for (int k : height_at) {
+      K(row, D * k + 2) = K(D * k + 2, row) = 1;
+      rhs(row++) = height;
+    }
+    d.mean = K.fullPivLu().solve(rhs).head(D * n);
+  }
   return d;
 }
 
@@ -191,6 +209,125 @@ TEST_P(LinearGaussian, MarginalisationIsExact) {
   }
   EXPECT_GT(head_time_at_leave.size(), 20u);
   EXPECT_LE(fl.max_window_size(), 12u);
+}
+
+// The height bound is an inequality constraint. The EKF projects: where its estimate crosses
+// the bound, the mean is the Gaussian's conditional mean given z at the bound, the covariance
+// its own. The smoothers minimise subject to it: on the linear model the solution is the
+// closed form with z held at the bound at the states it lies on (and free elsewhere), and no
+// state beyond it.
+std::set<int> OnTheBound(const std::vector<StateEstimate>& e, double min_z) {
+  std::set<int> on;
+  for (size_t k = 0; k < e.size(); ++k) {
+    EXPECT_GE(e[k].x(2), min_z - 1e-9) << k;
+    if (std::abs(e[k].x(2) - min_z) < 1e-9) on.insert(static_cast<int>(k));
+  }
+  return on;
+}
+
+Scenario BoundedScenario(MotionModel model, uint64_t seed) {
+  Scenario s = MakeScenario(model, 40, seed);
+  // At the unbounded filter's median height, so that the bound acts on part of the run.
+  const SensorSuite sensors = LinearSensors();
+  Ekf free(sensors, s.options);
+  for (const Measurement& m : s.log) free.Add(m);
+  std::vector<double> z;
+  for (const StateEstimate& e : free.Filtered()) z.push_back(e.x(2));
+  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+  s.options.height_bounds.min_z = z[z.size() / 2];
+  return s;
+}
+
+TEST(HeightBounds, TheEkfProjectsOntoTheBoundItCrossed) {
+  StateMatrix P(3, 3);
+  P << 0.5, 0.1, 0.2, 0.1, 0.4, -0.15, 0.2, -0.15, 0.3;
+  StateVector x(3);
+  x << 3.0, 0.5, -1.2;
+  HeightBounds b;
+  b.min_z = -0.8;
+  b.max_z = 0.9;
+  StateVector inside = x;
+  inside(2) = 0.1;
+  EXPECT_FALSE(ApplyHeightBounds(b, &inside, P));
+  EXPECT_EQ(inside(2), 0.1);
+  StateVector projected = x;
+  ASSERT_TRUE(ApplyHeightBounds(b, &projected, P));
+  // The conditional mean of the other coordinates given z = -0.8.
+  const Eigen::Vector2d expected = x.head<2>() + P.block<2, 1>(0, 2) / P(2, 2) * (b.min_z - x(2));
+  EXPECT_NEAR((projected.head<2>() - expected).norm(), 0, 1e-12);
+  EXPECT_EQ(projected(2), b.min_z);
+  StateVector above = x;
+  above(2) = 1.5;
+  ASSERT_TRUE(ApplyHeightBounds(b, &above, P));
+  EXPECT_EQ(above(2), b.max_z);
+}
+
+TEST_P(LinearGaussian, HeightBoundHoldsEveryEstimatorAboveTheFloor) {
+  const Scenario s = BoundedScenario(GetParam(), 7);
+  const double bound = s.options.height_bounds.min_z;
+  const SensorSuite sensors = LinearSensors();
+  Ekf ekf(sensors, s.options);
+  for (const Measurement& m : s.log) ekf.Add(m);
+  const std::set<int> ekf_on = OnTheBound(ekf.Filtered(), bound);
+  ASSERT_GE(ekf_on.size(), 3u);
+  // Each step: the unbounded update from the previous step's (projected) estimate, then the
+  // projection: the estimate is the previous filter's plus this step's measurements.
+  const auto& steps = ekf.steps();
+  for (size_t k = 0; k < steps.size(); ++k) {
+    StateVector x = steps[k].x_pred;
+    StateMatrix P = steps[k].P_pred;
+    for (const Measurement& m : steps[k].measurements) {
+      Eigen::Vector2d h;
+      Eigen::Matrix<double, 2, 3> A;
+      sensors.For(m.sensor).Predict(x.head<3>(), &h, &A);
+      Eigen::MatrixXd Hk = Eigen::MatrixXd::Zero(2, x.size());
+      Hk.leftCols(3) = A;
+      const Eigen::MatrixXd Kg =
+          P * Hk.transpose() * (Hk * P * Hk.transpose() + m.covariance).inverse();
+      x += Kg * (m.z - h);
+      P = (StateMatrix::Identity(x.size(), x.size()) - Kg * Hk) * P;
+    }
+    ApplyHeightBounds(s.options.height_bounds, &x, P);
+    EXPECT_NEAR((steps[k].x - x).norm(), 0, 1e-9) << k;
+    EXPECT_NEAR((steps[k].P - P).norm(), 0, 1e-9) << k;
+    if (k + 1 < steps.size()) {
+      const StateMatrix F = s.options.motion.Transition(steps[k + 1].t - steps[k].t);
+      EXPECT_NEAR((steps[k + 1].x_pred - F * x).norm(), 0, 1e-9) << k;
+    }
+  }
+
+  // The batch smoother, by either solver, and the fixed-lag smoother longer than the run.
+  std::vector<std::pair<std::string, std::vector<StateEstimate>>> smoothed;
+  for (TrajectorySolver solver : {TrajectorySolver::kCeres, TrajectorySolver::kChain}) {
+    TrajectorySolveOptions solve;
+    solve.solver = solver;
+    solve.max_iterations = 100;
+    solve.function_tolerance = 1e-15;
+    smoothed.emplace_back(
+        std::string("batch, ") + TrajectorySolverName(solver),
+        BatchSmooth(ekf.steps(), ekf.Filtered(), sensors, s.options, solve).estimates);
+  }
+  TrajectorySolveOptions solve = FixedLagSmoother::FastSolveOptions();
+  solve.max_iterations = 100;
+  FixedLagSmoother fl(sensors, s.options, 1e6, solve);
+  for (const Measurement& m : s.log) fl.Add(m);
+  fl.Finish();
+  smoothed.emplace_back("fixed-lag", fl.lagged());
+  for (const auto& [name, estimates] : smoothed) {
+    const std::set<int> on = OnTheBound(estimates, bound);
+    ASSERT_GE(on.size(), 2u) << name;
+    const Dense d = DenseSolve(s, sensors, 1e9, SIZE_MAX, on, bound);
+    ASSERT_EQ(estimates.size(), d.t.size()) << name;
+    for (size_t k = 0; k < estimates.size(); ++k)
+      ExpectState(estimates[k], d, static_cast<int>(k), 1e-6, name);
+    // Held only where the bound binds: freeing any one of them would take it below.
+    for (int k : on) {
+      std::set<int> fewer = on;
+      fewer.erase(k);
+      const Dense freed = DenseSolve(s, sensors, 1e9, SIZE_MAX, fewer, bound);
+      EXPECT_LT(freed.mean(s.options.motion.dim() * k + 2), bound + 1e-9) << name << " " << k;
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Motion, LinearGaussian,

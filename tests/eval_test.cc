@@ -196,6 +196,40 @@ TEST(PipelineOptions, VerticalNoiseRatioOfTheEstimatorsAndOfTheSteeringFilter) {
   }
 }
 
+// The height bounds: on by default, from the run's floor and wearer when the run gives the
+// receivers' height above the floor, for the estimators and the steering filter alike; off by
+// the estimator section (and not a field of the steering section).
+TEST(PipelineOptions, HeightBoundsFromTheRunsFloorAndWearer) {
+  RunConfig run;
+  run.person_height_m = 1.8;
+  for (auto& r : run.sonar.receivers) r.z() = 0.1;
+  const PipelineOptions defaults;
+  EXPECT_TRUE(defaults.estimators.estimator.bound_height);
+  EXPECT_FALSE(ForRun(defaults.estimators.estimator, run).height_bounds.active());  // no floor
+  run.sonar_height_above_floor_m = 0.9;
+  run.initial_position = Eigen::Vector3d(4, 0.5, -0.1);
+  const EstimatorOptions e = ForRun(defaults.estimators.estimator, run);
+  EXPECT_EQ(e.initial_position, run.initial_position);
+  EXPECT_NEAR(e.height_bounds.min_z, 0.1 - 0.9 + kPodLowestFractionOfHeight * 1.8, 1e-12);
+  EXPECT_NEAR(e.height_bounds.max_z, 0.1 - 0.9 + kPodHighestFractionOfHeight * 1.8, 1e-12);
+  const EstimatorOptions s = ForRun(defaults.EffectiveSteering().ekf, run);
+  EXPECT_EQ(s.height_bounds.min_z, e.height_bounds.min_z);
+
+  testing::TempDir dir;
+  testing::WriteText(dir.File("c.yaml"), "%YAML:1.0\nestimator:\n  bound_height: 0\n");
+  const PipelineOptions off = LoadPipelineOptions(dir.File("c.yaml"));
+  EXPECT_FALSE(ForRun(off.estimators.estimator, run).height_bounds.active());
+  EXPECT_FALSE(ForRun(off.EffectiveSteering().ekf, run).height_bounds.active());
+  EXPECT_NE(PipelineOptionsYaml(off).find("bound_height: 0"), std::string::npos);
+  testing::WriteText(dir.File("printed.yaml"), PipelineOptionsYaml(off));
+  EXPECT_EQ(PipelineOptionsYaml(LoadPipelineOptions(dir.File("printed.yaml"))),
+            PipelineOptionsYaml(off));
+  testing::WriteText(dir.File("bad.yaml"), "%YAML:1.0\nsteering:\n  bound_height: 0\n");
+  EXPECT_THROW(LoadPipelineOptions(dir.File("bad.yaml")), InputError);
+  testing::WriteText(dir.File("bad.yaml"), "%YAML:1.0\nestimator:\n  bound_height: 2\n");
+  EXPECT_THROW(LoadPipelineOptions(dir.File("bad.yaml")), InputError);
+}
+
 }  // namespace
 }  // namespace camsonar
 

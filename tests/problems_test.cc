@@ -255,6 +255,55 @@ TEST(ChainSolver, ReachesTheSolutionCeresReaches) {
   }
 }
 
+// Held to height bounds that cut through the chain (the true heights rise 0.10 -> 0.15 m; the
+// floor put at 0.125), Ceres's bounded trust region and the chain solver's projected
+// Gauss-Newton reach the same states, every height within the range and some on the bound.
+TEST(ChainSolver, ReachesTheSolutionCeresReachesWithinHeightBounds) {
+  const SensorSuite sensors = SensorSuite::FromModels(TestCamera(), TestArray());
+  TrajectorySolveOptions o;
+  o.max_iterations = 100;
+  o.function_tolerance = 1e-15;
+  o.height_bounds.min_z = 0.125;
+  Chain a = MakeChain(sensors), b = a, free = a;
+  TrajectorySolveOptions unbounded = o;
+  unbounded.height_bounds = HeightBounds();
+  SolveTrajectory(&free.states, free.prior, free.motion, sensors, unbounded);
+  int below = 0;
+  for (const TrajectoryState& st : free.states) below += st.x(2) < o.height_bounds.min_z;
+  ASSERT_GE(below, 2);
+  const TrajectorySolveSummary ceres = SolveTrajectory(&a.states, a.prior, a.motion, sensors, o);
+  o.solver = TrajectorySolver::kChain;
+  const TrajectorySolveSummary chain = SolveTrajectory(&b.states, b.prior, b.motion, sensors, o);
+  EXPECT_TRUE(chain.converged);
+  EXPECT_NEAR(chain.final_cost, ceres.final_cost, 1e-9 * ceres.final_cost);
+  EXPECT_GT(ceres.final_cost, 0);
+  int on_bound = 0;
+  for (size_t k = 0; k < a.states.size(); ++k) {
+    EXPECT_LT((a.states[k].x - b.states[k].x).norm(), 1e-6) << k;
+    EXPECT_GE(b.states[k].x(2), o.height_bounds.min_z) << k;
+    EXPECT_GE(a.states[k].x(2), o.height_bounds.min_z - 1e-12) << k;
+    on_bound += b.states[k].x(2) == o.height_bounds.min_z;
+  }
+  EXPECT_GE(on_bound, 1);
+}
+
+TEST(HeightBounds, ClampOutsideAndBlocks) {
+  HeightBounds b;
+  EXPECT_FALSE(b.active());
+  EXPECT_FALSE(b.Outside(-1e9));
+  b.min_z = -0.6;
+  b.max_z = 0.9;
+  EXPECT_TRUE(b.active());
+  EXPECT_EQ(b.Clamp(-1.0), -0.6);
+  EXPECT_EQ(b.Clamp(1.3), 0.9);
+  EXPECT_EQ(b.Clamp(0.1), 0.1);
+  EXPECT_TRUE(b.Outside(-0.7) && b.Outside(1.0) && !b.Outside(0.0));
+  EXPECT_TRUE(b.Blocks(-0.6, 1.0));    // on the floor, the step would go down
+  EXPECT_FALSE(b.Blocks(-0.6, -1.0));  // on the floor, the step goes up
+  EXPECT_TRUE(b.Blocks(0.9, -1.0));
+  EXPECT_FALSE(b.Blocks(0.1, 1.0));
+}
+
 // Started far off (1 m in depth for the camera's nonlinear model), the backtracking step still
 // lowers the cost every iteration and ends where Ceres does.
 TEST(ChainSolver, ConvergesFromAFarStart) {

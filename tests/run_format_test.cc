@@ -157,6 +157,24 @@ TEST_F(BadRun, ReceiversNotCollinear) {
   ExpectBad(D(), "run.yaml", 0, "one line parallel");
 }
 
+TEST_F(BadRun, HeightAboveFloorIsOptionalAndChecked) {
+  EXPECT_TRUE(std::isnan(LoadRun(D()).config.sonar_height_above_floor_m));
+  RunConfig c = SmallConfig();
+  c.sonar_height_above_floor_m = 0.75;
+  WriteRunConfig(c, F("run.yaml"));
+  EXPECT_DOUBLE_EQ(LoadRun(D()).config.sonar_height_above_floor_m, 0.75);
+  for (const char* bad : {"-0.2", "12.0"}) {
+    WriteRunConfig(c, F("run.yaml"));
+    Replace(F("run.yaml"), "height_above_floor_m: 7.5000000000000000e-01",
+            std::string("height_above_floor_m: ") + bad);
+    ExpectBad(D(), "run.yaml", 0, "'sonar.height_above_floor_m'");
+  }
+  WriteRunConfig(c, F("run.yaml"));
+  Replace(F("run.yaml"), "height_above_floor_m: 7.5000000000000000e-01",
+          "height_above_floor_m: high");
+  ExpectBad(D(), "run.yaml", 0, "'sonar.height_above_floor_m': is not a number");
+}
+
 TEST_F(BadRun, BothOrNeitherSpeedOfSound) {
   Replace(F("run.yaml"), "speed_of_sound_mps:", "temperature_c: 20\n   speed_of_sound_mps:");
   ExpectBad(D(), "run.yaml", 0, "exactly one of");
