@@ -4,7 +4,6 @@
 
 #include "estimator/batch_smoother.h"
 #include "estimator/ekf.h"
-#include "estimator/measurement_update.h"
 #include "estimator/rts.h"
 
 namespace camsonar {
@@ -37,10 +36,7 @@ std::vector<EstimatorRun> RunEstimators(const std::vector<Measurement>& log,
   std::vector<StateEstimate> rts;
   if (want(EstimatorKind::kRts) || want(EstimatorKind::kBatch)) {
     t0 = Clock::now();
-    rts = RtsSmooth(ekf.steps(), eo.motion);
-    // The backward pass can carry a height past a bound the filter held: projected as the
-    // filter projects.
-    for (StateEstimate& e : rts) ApplyHeightBounds(eo.height_bounds, &e.x, e.P);
+    rts = RtsSmooth(ekf.steps(), eo.motion, eo.height_bounds);
     if (want(EstimatorKind::kRts)) runs.push_back({"rts", rts, ekf.counts(), Since(t0), true});
   }
   if (want(EstimatorKind::kBatch)) {

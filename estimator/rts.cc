@@ -1,9 +1,11 @@
 #include "estimator/rts.h"
 
+#include "estimator/measurement_update.h"
+
 namespace camsonar {
 
-std::vector<StateEstimate> RtsSmooth(const std::vector<Ekf::Step>& steps,
-                                     const MotionSpec& motion) {
+std::vector<StateEstimate> RtsSmooth(const std::vector<Ekf::Step>& steps, const MotionSpec& motion,
+                                     const HeightBounds& bounds) {
   std::vector<StateEstimate> out(steps.size());
   if (steps.empty()) return out;
   out.back() = {steps.back().t, steps.back().x, steps.back().P};
@@ -17,6 +19,7 @@ std::vector<StateEstimate> RtsSmooth(const std::vector<Ekf::Step>& steps,
     out[k].P = s.P + C * (out[k + 1].P - next.P_pred) * C.transpose();
     out[k].P = 0.5 * (out[k].P + out[k].P.transpose());
   }
+  for (StateEstimate& e : out) ApplyHeightBounds(bounds, &e.x, e.P);
   return out;
 }
 

@@ -6,6 +6,9 @@
 
 namespace camsonar {
 
-std::vector<StateEstimate> RtsSmooth(const std::vector<Ekf::Step>& steps, const MotionSpec& motion);
+// With height bounds, the smoothed estimates are projected onto them as the filter projects its
+// own (ApplyHeightBounds): the backward pass can carry a height past a bound the filter held.
+std::vector<StateEstimate> RtsSmooth(const std::vector<Ekf::Step>& steps, const MotionSpec& motion,
+                                     const HeightBounds& bounds = {});
 
 }  // namespace camsonar

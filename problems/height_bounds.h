@@ -2,10 +2,11 @@
 // nor above the wearer's head. The estimators hold the height to that range as an inequality
 // constraint on z (docs/estimators.md, "The pod's height bounds"): the EKF projects its estimate
 // onto it (the estimate projection of Simon and Chia: the mean conditioned on z at the bound it
-// crossed, the covariance kept), the smoothers minimise their cost subject to it (Ceres's
-// parameter bounds; the chain solver's projected Gauss-Newton). Without it a camera measurement
-// that passes the gate while the height is uncertain (after the camera was blind: the sonar sees
-// no height) can take the estimate metres below the floor, where nothing brings it back.
+// crossed, the covariance kept), the smoothers minimise their cost subject to it (Ceres in an
+// active-set loop, the chain solver by projected Gauss-Newton; problems/trajectory_problem.cc).
+// Without it a camera measurement that passes the gate while the height is uncertain (after the
+// camera was blind: the sonar sees no height) can take the estimate metres below the floor, where
+// nothing brings it back.
 #pragma once
 
 #include <algorithm>

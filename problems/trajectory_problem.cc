@@ -207,12 +207,15 @@ TrajectorySolveSummary SolveTrajectory(std::vector<TrajectoryState>* states,
       }
     }
     if (!changed) {
-      const ChainInformation info = LineariseTrajectory(s, prior, motion, sensors, options);
+      ChainInformation info = LineariseTrajectory(s, prior, motion, sensors, options);
       for (size_t k = 0; k < s.size(); ++k) {
         if (held[k] && !bounds.Blocks(s[k].x(2), info.gradient[k](2))) held[k] = 0, changed = true;
       }
+      if (!changed) {  // settled: this linearisation is the one at the solution
+        if (at_solution) *at_solution = std::move(info);
+        return out;
+      }
     }
-    if (!changed) break;
     out.converged = false;
   }
   if (at_solution) *at_solution = LineariseTrajectory(s, prior, motion, sensors, options);
