@@ -78,7 +78,7 @@ DEFINE_string(motion, camsonar::MotionName(camsonar::EstimatorOptions().motion.m
               "Motion model: random_walk or constant_velocity.");
 DEFINE_double(q, 0,
               "Process noise per axis: m^2/s (random walk) or m^2/s^3 (constant velocity); 0: the "
-              "motion model's default (0.25 or 0.05).");
+              "motion model's default (0.25 or 1).");
 DEFINE_double(
     vertical_q_ratio, 0,
     "The estimators' height (z) process noise as a fraction of q: a person's pod changes height "

@@ -17,10 +17,13 @@ using StateMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 
 
 enum class MotionModel { kRandomWalk, kConstantVelocity };
 
-// The default process noise of each model, per axis: 0.25 m^2/s (random walk), 0.05 m^2/s^3
-// (constant velocity).
+// The default process noise of each model, per axis: 0.25 m^2/s (random walk), 1 m^2/s^3
+// (constant velocity). A walker's velocity changes by about 1 m/s within a second (turning a
+// corner, stopping, starting at walking pace), so the white-noise acceleration's density is of
+// the order (1 m/s)^2 / 1 s. A tenth of that cannot follow the rendered walkers' turns: the
+// track outruns the gate and never returns (docs/estimators.md, "Constant velocity").
 inline double DefaultProcessNoise(MotionModel m) {
-  return m == MotionModel::kRandomWalk ? 0.25 : 0.05;
+  return m == MotionModel::kRandomWalk ? 0.25 : 1.0;
 }
 
 // The range every reader (options file, flag, study) accepts for MotionSpec::vertical_q_ratio.

@@ -340,7 +340,7 @@ TEST(Cli, FlagsAndConfigFile) {
   EXPECT_NE(metrics.find("\"motion\": \"constant_velocity\""), std::string::npos) << metrics;
   EXPECT_EQ(JsonNumberAfter(metrics, "options", "gate_probability"), 0.99) << metrics;
   EXPECT_EQ(JsonNumberAfter(metrics, "fixed_lag", "lag_s"), 1.5) << metrics;  // the flag wins
-  EXPECT_EQ(JsonNumberAfter(metrics, "estimator", "q"), 0.05) << metrics;     // CV's default q
+  EXPECT_EQ(JsonNumberAfter(metrics, "estimator", "q"), 1) << metrics;        // CV's default q
   EXPECT_EQ(JsonNumberAfter(metrics, "options", "history_s"), 2) << metrics;
   EXPECT_NE(metrics.find("\"loss\": \"huber\""), std::string::npos) << metrics;
   EXPECT_EQ(JsonNumberAfter(metrics, "options", "vertical_q_ratio"), 1) << metrics;
