@@ -45,6 +45,9 @@ if cmp -s "$OUT/table1/table1.md" "$OUT/table1-plan/table1.md" &&
   cmp -s "$OUT/table1/ekf_vs_smoothers.md" "$OUT/table1-plan/ekf_vs_smoothers.md"; then
   identical="yes"
 fi
+# The same cells on the truth's clock: every truth sample with each estimator's latest estimate.
+HELD=$(/usr/bin/python3 "$ROOT/scripts/study-held-errors.py" "$OUT/table1" 2>&1) ||
+  HELD="(not re-scored: $HELD)"
 
 echo "make-results: benchmarks (one core)" >&2
 bench() {  # program filter -> table rows: the median time, and per-step counters where given
@@ -112,6 +115,14 @@ CPU=$(awk -F': ' '/model name/ { print $2; exit }' /proc/cpuinfo 2>/dev/null || 
   echo
   sed -e '1d' -e 's/^## /#### /' "$OUT/table1/ekf_vs_smoothers.md"
   echo
+  echo "### Scored on the truth's clock"
+  echo
+  echo "The tables above score each cell over the estimates it emitted, so sonar alone is scored"
+  echo "only at its fresh fixes. \`scripts/study-held-errors.py\` re-scores the same cells at every"
+  echo "truth sample with the estimator's latest estimate (docs/scenes.md, \"Scored on the truth's"
+  echo "clock\"): mean absolute error x / y / z (m), mean over seeds."
+  printf '%s\n' "$HELD" | sed 's/^## /#### /'
+  echo
   echo "## Calibration (\`sh scripts/calibration-study.sh 20\`, docs/calibration.md)"
   echo
   printf '%s\n' "$CALIB"
@@ -164,11 +175,9 @@ CPU=$(awk -F': ' '/model name/ { print $2; exit }' /proc/cpuinfo 2>/dev/null || 
   echo "* The fixed-lag smoother's default chain solver is poor with sonar alone (SI(U), SO(U)):"
   echo "  the window's cost has mirror minima in the pod's height; \`fixed_lag: solver: ceres\`"
   echo "  lands in a better one on the run examined (x 0.086 m against 0.524 m)."
-  echo "* Sonar alone is scored above only at its fresh fixes, where it is at its best, and there"
-  echo "  it is far below the paper's SO(U) (0.141 / 0.136 / 0.437) on x and y. Scored at every"
-  echo "  truth sample with its latest estimate (\`scripts/study-held-errors.py\`) it is close to"
-  echo "  the paper's (outdoor EKF 0.176 / 0.177 / 0.264 on this study's runs), and the pattern holds"
-  echo "  in 7 of the 8 cells (docs/scenes.md, Threshold detection)."
+  echo "* Sonar alone is scored in Table 1 only at its fresh fixes, where it is at its best, and"
+  echo "  there it is far below the paper's SO(U) (0.141 / 0.136 / 0.437) on x and y; on the truth's"
+  echo "  clock (above) it is nearer the paper's (docs/scenes.md, Threshold detection)."
   echo "* On the hard scenes (\`data/studies/hard.yaml\`) fused loses to camera-only on z outdoors"
   echo "  with every estimator (0.098-0.099 m against 0.079-0.085; docs/scenes.md)."
   echo "* With \`motion: constant_velocity\` the EKF, which has no restart, loses the track for good"
