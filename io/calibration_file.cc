@@ -19,9 +19,8 @@ std::vector<double> Numbers(const cv::FileNode& n, const std::string& path, cons
     throw InputError(
         path, 0, "field '" + name + "': expected a list of " + std::to_string(count) + " numbers");
   std::vector<double> out;
-  for (size_t i = 0; i < count; ++i)
-    out.push_back(
-        YamlNumber(n[static_cast<int>(i)], path, name + "[" + std::to_string(i) + "]", lo, hi));
+  for (const cv::FileNode item : n)
+    out.push_back(YamlNumber(item, path, name + "[" + std::to_string(out.size()) + "]", lo, hi));
   return out;
 }
 

@@ -51,10 +51,8 @@ class YamlReader {
       throw Error(name, "expected a list of " + std::to_string(count) + " numbers");
     }
     std::vector<double> out;
-    for (size_t i = 0; i < count; ++i) {
-      const std::string item = name + "[" + std::to_string(i) + "]";
-      out.push_back(YamlNumber(n[static_cast<int>(i)], path_, item, lo, hi));
-    }
+    for (const cv::FileNode item : n)
+      out.push_back(YamlNumber(item, path_, name + "[" + std::to_string(out.size()) + "]", lo, hi));
     return out;
   }
 

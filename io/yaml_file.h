@@ -133,9 +133,10 @@ inline void RejectDuplicateKeys(const cv::FileNode& n, const std::string& path,
     for (const std::string& k : seen)
       RejectDuplicateKeys(n[k], path, name.empty() ? k : name + "." + k, depth + 1);
   } else if (n.isSeq()) {
-    for (size_t i = 0; i < n.size(); ++i)
-      RejectDuplicateKeys(n[static_cast<int>(i)], path, name + "[" + std::to_string(i) + "]",
-                          depth + 1);
+    // In order: OpenCV's n[i] walks from the start, which makes a long list quadratic.
+    size_t i = 0;
+    for (const cv::FileNode item : n)
+      RejectDuplicateKeys(item, path, name + "[" + std::to_string(i++) + "]", depth + 1);
   }
 }
 

@@ -37,7 +37,8 @@ class SceneReader {
     if (n.empty()) return;
     if (!n.isSeq() || n.size() != N)
       Fail(section, key, "expected " + std::to_string(N) + " numbers");
-    for (size_t i = 0; i < N; ++i) (*out)[i] = Check(section, key, n[static_cast<int>(i)], lo, hi);
+    size_t i = 0;
+    for (const cv::FileNode item : n) (*out)[i++] = Check(section, key, item, lo, hi);
   }
   // A flat list of numbers taken N at a time, at most `max_groups` groups.
   template <size_t N>
@@ -50,8 +51,11 @@ class SceneReader {
            "expected a list of numbers, " + std::to_string(N) + " per entry, at most " +
                std::to_string(max_groups) + " entries");
     out->assign(n.size() / N, {});
-    for (size_t i = 0; i < n.size(); ++i)
-      (*out)[i / N][i % N] = Check(section, key, n[static_cast<int>(i)], lo, hi);
+    size_t i = 0;
+    for (const cv::FileNode item : n) {
+      (*out)[i / N][i % N] = Check(section, key, item, lo, hi);
+      ++i;
+    }
   }
   void Flag(const char* section, const char* key, bool* out) {
     const cv::FileNode n = Node(section, key);

@@ -285,8 +285,8 @@ double SonarGprModel::NoiseVariance(int i, const Eigen::Vector2d& p) const {
   if (!heteroscedastic_) return gps_[i].hyperparameters().noise_var;
   const Eigen::Vector2d c(std::clamp(p.x(), region_.x_min, region_.x_max),
                           std::clamp(p.y(), region_.y_min, region_.y_max));
-  double mu, unused;
-  noise_gps_[i].Predict(c, &mu, &unused);
+  double mu;
+  noise_gps_[i].Predict(c, &mu, nullptr);  // the latent mean only: its variance is not used
   return std::exp(log_noise_mean_[i] + mu);
 }
 
@@ -421,10 +421,14 @@ GaussianProcess ReadGp(const cv::FileNode& r, const std::string& f, const std::s
   const int n = static_cast<int>(out.size());
   Eigen::MatrixX2d x(n, 2);
   Eigen::VectorXd y(n);
-  for (int k = 0; k < n; ++k) {
-    x(k, 0) = YamlNumber(in[2 * k], path, f + "inputs", -100, 100);
-    x(k, 1) = YamlNumber(in[2 * k + 1], path, f + "inputs", -100, 100);
-    y(k) = YamlNumber(out[k], path, f + "targets", lo, hi);
+  // In order (in[i] walks from the start of the list each time).
+  cv::FileNodeIterator input = in.begin(), target = out.begin();
+  for (int k = 0; k < n; ++k, ++target) {
+    x(k, 0) = YamlNumber(*input, path, f + "inputs", -100, 100);
+    ++input;
+    x(k, 1) = YamlNumber(*input, path, f + "inputs", -100, 100);
+    ++input;
+    y(k) = YamlNumber(*target, path, f + "targets", lo, hi);
   }
   try {
     return GaussianProcess(x, y, h);
@@ -491,8 +495,8 @@ SonarGprModel SonarGprModel::Load(const std::string& path) {
       if (!h.isSeq() || h.size() != cells)
         throw fail(f, "expected " + std::to_string(cells) + " numbers (the region's 0.2 m grid)");
       m.heard_map_[i].resize(cells);
-      for (size_t g = 0; g < cells; ++g)
-        m.heard_map_[i][g] = number(h[static_cast<int>(g)], f, kMinHeard, 1);
+      size_t g = 0;
+      for (const cv::FileNode cell : h) m.heard_map_[i][g++] = number(cell, f, kMinHeard, 1);
     }
   }
   return m;

@@ -1,6 +1,9 @@
 // Localisations per second (target: >= 5,000 on one core), GPR beside the trilateration
-// baseline, on readings of the indoor scene's walk with its delay, dropouts and multipath.
+// baseline, on readings of the indoor scene's walk with its delay, dropouts and multipath; and
+// the model's load time beside OpenCV's parse of the same file.
 #include <benchmark/benchmark.h>
+
+#include <opencv2/core.hpp>
 
 #include "sim/sonar_sim.h"
 #include "sim/world.h"
@@ -51,8 +54,26 @@ void BM_TrilaterationLocalise(benchmark::State& state) {
   Run(state, straight);
 }
 
+// Loading the shipped model (every command that localises does it once), beside its peer,
+// OpenCV's parse of the same file alone: what is above the peer is our checking and the
+// prediction maps.
+const std::string kModelPath = std::string(CAMSONAR_DATA_DIR) + "/sonar/default_model.yaml";
+
+void BM_SonarModelLoad(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(SonarGprModel::Load(kModelPath));
+}
+
+void BM_OpenCvParseModelOnly(benchmark::State& state) {
+  for (auto _ : state) {
+    cv::FileStorage fs(kModelPath, cv::FileStorage::READ);
+    benchmark::DoNotOptimize(fs.root().size());
+  }
+}
+
 BENCHMARK(BM_GprLocalise);
 BENCHMARK(BM_TrilaterationLocalise);
+BENCHMARK(BM_SonarModelLoad)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OpenCvParseModelOnly)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace camsonar
