@@ -446,9 +446,10 @@ double Renderer::LightGain(double t) const {
 }
 
 void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
-  bgr->create(camera_.height, camera_.width, CV_8UC3);
+  const bool draw = bgr != nullptr;  // else the truth only (see render.h)
+  if (draw) bgr->create(camera_.height, camera_.width, CV_8UC3);
   const Pose2 robot = world_.Robot(t);
-  DrawBackground(robot, bgr);
+  if (draw) DrawBackground(robot, bgr);
 
   const double ground = GroundZ(scene_);
   auto to_cam = [&](const Eigen::Vector3d& w) {
@@ -605,14 +606,14 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
       add_person(me.pod_world.head<2>(), body_h, me.heading, me.gait_phase, scene_.skin,
                  scene_.shirt, scene_.trousers, striped, true, me.pod_world.z() - ground, 1000);
 
-  if (!shadow_feet.empty()) DrawShadows(robot, shadow_feet, bgr);
+  if (draw && !shadow_feet.empty()) DrawShadows(robot, shadow_feet, bgr);
 
   std::stable_sort(items.begin(), items.end(),
                    [](const Drawable& a, const Drawable& b) { return a.depth > b.depth; });
   cv::Mat label = cv::Mat::zeros(camera_.height, camera_.width, CV_8U);
   bool target_drawn = false;
   for (const Drawable& d : items) {
-    d.draw(Canvas{bgr, false, 0, {0, 0}});
+    if (draw) d.draw(Canvas{bgr, false, 0, {0, 0}});
     if (d.target) {
       d.draw(Canvas{&label, true, 255, {0, 0}});
       target_drawn = true;
@@ -642,7 +643,7 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
     // Motion blur of the walking target.
     const PersonState later = world_.Person(t + World::kLookAheadS);
     const Eigen::Vector3d pa = to_cam(me.pod_world), pb = to_cam(later.pod_world);
-    if (pa.z() > 0.3 && pb.z() > 0.3) {
+    if (draw && pa.z() > 0.3 && pb.z() > 0.3) {
       const double speed_px = std::abs(pix(pb).x - pix(pa).x) / World::kLookAheadS;
       const int len = static_cast<int>(speed_px * scene_.blur_exposure_s);
       const cv::Rect roi =
@@ -657,6 +658,10 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
   }
 
   Shake(t, bgr, box);
+  if (!draw) {
+    SensorState(t);
+    return;
+  }
 
   // Camera rotation blurs the whole frame.
   const Pose2 next = world_.Robot(t + World::kLookAheadS);
@@ -678,8 +683,16 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
   }
 }
 
-void Renderer::ApplySensor(double t, cv::Mat* bgr) {
-  const double light = scene_.base_light * LightGain(t);
+void Renderer::SensorState(double t) {
+  if (scene_.sensor_model) {
+    UpdateExposure(t, scene_.base_light * LightGain(t));
+    rng_.Integer(0, static_cast<int>(unit_noise_.size()) - 1);
+  } else if (scene_.noise_sigma > 0) {
+    rng_.Integer(0, static_cast<int>(noise_pos_.size()) - 1);
+  }
+}
+
+void Renderer::UpdateExposure(double t, double light) {
   // Auto-exposure: the gain that would restore full brightness, approached with a lag.
   const double wanted = std::clamp(1.0 / light, 1.0, scene_.max_gain);
   if (exposure_t_ >= 0 && t > exposure_t_) {
@@ -689,6 +702,11 @@ void Renderer::ApplySensor(double t, cv::Mat* bgr) {
     exposure_ += a * (wanted - exposure_);
   }
   exposure_t_ = t;
+}
+
+void Renderer::ApplySensor(double t, cv::Mat* bgr) {
+  const double light = scene_.base_light * LightGain(t);
+  UpdateExposure(t, light);
   cv::Mat signal;
   bgr->convertTo(signal, CV_32FC3, light);  // what reaches the sensor, in full-light grey levels
   // Noise before the gain: read noise and shot noise, sigma^2 = read^2 + shot^2 signal / 255.
@@ -719,7 +737,7 @@ void Renderer::Shake(double t, cv::Mat* bgr, PixelBox* box) const {
       cv::Point2f(static_cast<float>(camera_.cx), static_cast<float>(camera_.cy)),
       -roll * 180.0 / M_PI, 1.0);
   m.at<double>(1, 2) -= camera_.fy * std::tan(pitch);
-  cv::warpAffine(*bgr, *bgr, m, bgr->size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  if (bgr) cv::warpAffine(*bgr, *bgr, m, bgr->size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   if (std::isfinite(box->u)) {
     const double u = box->u, v = box->v;
     box->u = m.at<double>(0, 0) * u + m.at<double>(0, 1) * v + m.at<double>(0, 2);

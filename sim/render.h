@@ -19,7 +19,9 @@ class Renderer {
   // Draws the frame at time t into `bgr` (CV_8UC3, camera size). `box` is the target's full
   // extent (NaN fields when it cannot be projected); `visible` the fraction of its silhouette
   // that lies inside the image and in front of every other object. Called in time order (the
-  // auto-exposure keeps state).
+  // auto-exposure keeps state). With `bgr` null, the truth only: box and visible, the same as
+  // a drawn frame's, and the sensor's state (auto-exposure, noise draws) stepped as a drawn
+  // frame steps it, without the pixels (a sonar reading's instant needs no image).
   void Render(double t, cv::Mat* bgr, PixelBox* box, double* visible);
 
  private:
@@ -49,7 +51,9 @@ class Renderer {
   std::vector<Wave> shake_pitch_, shake_roll_;
   void Shake(double t, cv::Mat* bgr, PixelBox* box) const;
   double exposure_ = 1.0, exposure_t_ = -1.0;
+  void UpdateExposure(double t, double light);
   void ApplySensor(double t, cv::Mat* bgr);
+  void SensorState(double t);  // ApplySensor's, or the noise's, state change without pixels
   struct LightEvent {
     double t0, duration, gain;
   };

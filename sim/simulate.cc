@@ -209,8 +209,8 @@ SimulationSummary SimulateRendered(const Scene& scene, const SimulateOptions& o,
     TruthSample s;
     s.t = t;
     s.position = world.PodInRobot(t);
-    renderer.Render(t, &image, &s.box, &s.visible);
     const bool is_frame = next_frame < frame_t.size() && frame_t[next_frame] == t;
+    renderer.Render(t, is_frame ? &image : nullptr, &s.box, &s.visible);
     const bool is_sonar = next_sonar < sonar_t.size() && sonar_t[next_sonar] == t;
     if (is_sonar) {
       const AcousticWorld acoustics = world.AcousticsAt(t);

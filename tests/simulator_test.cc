@@ -938,6 +938,46 @@ cv::Mat RenderGrey(const Scene& scene, const World& world, const RunConfig& c, d
   return grey;
 }
 
+// A truth-only render (no image, as at a sonar reading's instant) gives the drawn frame's box
+// and visible fraction, and steps the sensor's state as a drawn frame does: the frames drawn
+// after it are the same bytes as those drawn after drawing every instant. On the hard scenes,
+// whose sensor model (auto-exposure, read and shot noise) and shake keep or draw state.
+TEST(Renderer, TruthOnlyInstantsKeepTheFramesTheSame) {
+  for (const char* name : {"indoor-hard", "outdoor-hard", "indoor"}) {
+    const Scene scene = SceneNamed(name);
+    const World world(scene, 4, 7, false);
+    const RunConfig c = RunConfigForScene(scene, world.PodInRobot(0));
+    Renderer all(scene, world, c.camera, 5), frames_only(scene, world, c.camera, 5);
+    int compared = 0, truth_only = 0;
+    for (int k = 0; k < 12; ++k) {
+      const double t = 0.5 + 0.27 * k;
+      const bool frame = k % 3 != 1;
+      cv::Mat a, b;
+      PixelBox box_a, box_b;
+      double visible_a = -1, visible_b = -2;
+      all.Render(t, &a, &box_a, &visible_a);
+      frames_only.Render(t, frame ? &b : nullptr, &box_b, &visible_b);
+      EXPECT_EQ(visible_a, visible_b) << name << " " << t;
+      for (double PixelBox::*f : {&PixelBox::u, &PixelBox::v, &PixelBox::w, &PixelBox::h}) {
+        if (std::isnan(box_a.*f))
+          EXPECT_TRUE(std::isnan(box_b.*f)) << name << " " << t;
+        else
+          EXPECT_EQ(box_a.*f, box_b.*f) << name << " " << t;
+      }
+      if (!frame) {
+        EXPECT_TRUE(b.empty());
+        ++truth_only;
+        continue;
+      }
+      ASSERT_EQ(a.size(), b.size());
+      EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0) << name << " " << t;
+      ++compared;
+    }
+    EXPECT_EQ(compared, 8);
+    EXPECT_EQ(truth_only, 4);
+  }
+}
+
 // A person's cast shadow darkens the floor on the sun's side of the feet and nowhere else; a
 // person standing in a shade patch is drawn darker, and so is the floor inside it.
 TEST(Renderer, ShadowsAndShade) {
