@@ -27,27 +27,49 @@ uint32_t Hash(int32_t a, int32_t b, uint32_t seed) {
 }
 double Hash01(int32_t a, int32_t b, uint32_t seed) { return (Hash(a, b, seed) & 0xffff) / 65535.0; }
 
-// Value noise in [0, 1]: Hash01 on the integer lattice, interpolated with a smoothstep.
-double ValueNoise(double x, double y, uint32_t seed) {
-  const double fx = std::floor(x), fy = std::floor(y);
-  const int32_t ix = static_cast<int32_t>(fx), iy = static_cast<int32_t>(fy);
-  double wx = x - fx, wy = y - fy;
-  wx = wx * wx * (3 - 2 * wx);
-  wy = wy * wy * (3 - 2 * wy);
-  const double a = Hash01(ix, iy, seed), b = Hash01(ix + 1, iy, seed);
-  const double c = Hash01(ix, iy + 1, seed), d = Hash01(ix + 1, iy + 1, seed);
-  return (a + (b - a) * wx) + ((c + (d - c) * wx) - (a + (b - a) * wx)) * wy;
-}
+// Value noise in [0, 1]: Hash01 on the integer lattice, interpolated with a smoothstep. It
+// keeps the last lattice cell's corner values, since a frame's neighbouring pixels mostly fall
+// in one cell (the values are the same either way).
+class ValueNoise {
+ public:
+  explicit ValueNoise(uint32_t seed) : seed_(seed) {}
+  double operator()(double x, double y) {
+    const double fx = std::floor(x), fy = std::floor(y);
+    const int32_t ix = static_cast<int32_t>(fx), iy = static_cast<int32_t>(fy);
+    if (!cached_ || ix != ix_ || iy != iy_) {
+      a_ = Hash01(ix, iy, seed_), b_ = Hash01(ix + 1, iy, seed_);
+      c_ = Hash01(ix, iy + 1, seed_), d_ = Hash01(ix + 1, iy + 1, seed_);
+      ix_ = ix, iy_ = iy, cached_ = true;
+    }
+    double wx = x - fx, wy = y - fy;
+    wx = wx * wx * (3 - 2 * wx);
+    wy = wy * wy * (3 - 2 * wy);
+    return (a_ + (b_ - a_) * wx) + ((c_ + (d_ - c_) * wx) - (a_ + (b_ - a_) * wx)) * wy;
+  }
+
+ private:
+  uint32_t seed_;
+  bool cached_ = false;
+  int32_t ix_ = 0, iy_ = 0;
+  double a_ = 0, b_ = 0, c_ = 0, d_ = 0;
+};
 
 // The factor on the light of a texture of amplitude `amp` whose noise is n in [0, 1]: mean 1,
 // within 1 +- amp.
 double Modulation(double n, double amp) { return 1 + amp * 2 * (n - 0.5); }
 
 // The clothes' and walls' texture at (x, y) (lattice units): two octaves of value noise.
-double TextureGain(double x, double y, double amp, uint32_t seed) {
-  return Modulation(0.65 * ValueNoise(x, y, seed) + 0.35 * ValueNoise(2.03 * x, 2.03 * y, seed + 1),
-                    amp);
-}
+class Texture {
+ public:
+  Texture(double amp, uint32_t seed) : amp_(amp), coarse_(seed), fine_(seed + 1) {}
+  double Gain(double x, double y) {
+    return Modulation(0.65 * coarse_(x, y) + 0.35 * fine_(2.03 * x, 2.03 * y), amp_);
+  }
+
+ private:
+  double amp_;
+  ValueNoise coarse_, fine_;
+};
 
 // Where drawing goes: colour into the frame, or one value into a mask (the target's silhouette
 // is 255, anything drawn in front of it clears it to 0).
@@ -281,12 +303,12 @@ void Renderer::BuildPanorama(Rng& rng) {
   }
   if (scene_.texture_background > 0) {  // the far layer's surfaces, as grained as the floor
     const double m_per_col = 2 * M_PI * scene_.far_distance_m / cols;
+    Texture texture(scene_.texture_background, 29);
     for (int r = 0; r < rows; ++r) {
       cv::Vec3b* px = panorama_.ptr<cv::Vec3b>(r);
       for (int c = 0; c < cols; ++c) {
-        const double g =
-            TextureGain(c * m_per_col / scene_.texture_scale_m,
-                        r * m_per_row / scene_.texture_scale_m, scene_.texture_background, 29);
+        const double g = texture.Gain(c * m_per_col / scene_.texture_scale_m,
+                                      r * m_per_row / scene_.texture_scale_m);
         for (int ch = 0; ch < 3; ++ch) px[c][ch] = cv::saturate_cast<uchar>(px[c][ch] * g);
       }
     }
@@ -300,6 +322,8 @@ void Renderer::BuildRayTables() {
   floor_dist_.create(H, W, CV_32F);
   far_bearing_.create(H, W, CV_32F);
   far_row_.create(H, W, CV_32F);
+  fog_keep_.create(H, W, CV_64F);
+  fog_add_.create(H, W, CV_64F);
   const Eigen::Matrix3d Rrc = camera_.R_cam_robot.transpose();
   const Eigen::Vector3d c = camera_.CentreInRobot();
   const double ground = GroundZ(scene_);
@@ -317,6 +341,11 @@ void Renderer::BuildRayTables() {
         floor_y_.at<float>(v, u) = static_cast<float>(c.y() + lambda * d.y());
       }
       floor_dist_.at<float>(v, u) = fd;
+      // The haze towards the far layer: each floor pixel keeps fog_keep of its light and gains
+      // fog_add of grey.
+      const double fog = std::min(1.0, fd / (scene_.far_distance_m * 1.2));
+      fog_keep_.at<double>(v, u) = 1 - 0.4 * fog;
+      fog_add_.at<double>(v, u) = 60 * fog;
       far_bearing_.at<float>(v, u) = static_cast<float>(std::atan2(d.y(), d.x()));
       const double h = c.z() - ground + scene_.far_distance_m * d.z() / horiz;
       far_row_.at<float>(v, u) = static_cast<float>(rows - 1 - h / panorama_top_m_ * rows);
@@ -332,12 +361,19 @@ void Renderer::DrawBackground(const Pose2& robot, cv::Mat* bgr) const {
   const double col_per_rad = pcols / (2 * M_PI);
   const bool outdoor = scene_.outdoor;
   const cv::Vec3b top = outdoor ? cv::Vec3b(235, 200, 170) : cv::Vec3b(215, 220, 222);
+  ValueNoise grain(23);
+  // The last floor tile's (or asphalt cell's) hash: neighbouring pixels mostly share one.
+  const uint32_t tile_seed = outdoor ? 11 : 7;
+  int tile_x = 0, tile_y = 0;
+  double tile_hash = Hash01(0, 0, tile_seed);
   for (int v = 0; v < H; ++v) {
     const float* fx = floor_x_.ptr<float>(v);
     const float* fy = floor_y_.ptr<float>(v);
     const float* fd = floor_dist_.ptr<float>(v);
     const float* fb = far_bearing_.ptr<float>(v);
     const float* fr = far_row_.ptr<float>(v);
+    const double* keep = fog_keep_.ptr<double>(v);
+    const double* add = fog_add_.ptr<double>(v);
     cv::Vec3b* out = bgr->ptr<cv::Vec3b>(v);
     for (int u = 0; u < W; ++u) {
       if (fd[u] < far) {
@@ -348,12 +384,16 @@ void Renderer::DrawBackground(const Pose2& robot, cv::Mat* bgr) const {
           const double tx = X / 0.6, ty = Y / 0.6;
           const int ix = static_cast<int>(std::floor(tx)), iy = static_cast<int>(std::floor(ty));
           const bool grout = tx - ix < 0.04 || ty - iy < 0.04;
-          const double shade = grout ? 0.55 : 0.85 + 0.25 * Hash01(ix, iy, 7);
+          if (ix != tile_x || iy != tile_y)
+            tile_hash = Hash01(ix, iy, tile_seed), tile_x = ix, tile_y = iy;
+          const double shade = grout ? 0.55 : 0.85 + 0.25 * tile_hash;
           b = 150 * shade, g = 160 * shade, r = 175 * shade;
         } else {  // asphalt with a kerb and lane marks
           const int ix = static_cast<int>(std::floor(X / 0.15)),
                     iy = static_cast<int>(std::floor(Y / 0.15));
-          const double n = 0.8 + 0.35 * Hash01(ix, iy, 11);
+          if (ix != tile_x || iy != tile_y)
+            tile_hash = Hash01(ix, iy, tile_seed), tile_x = ix, tile_y = iy;
+          const double n = 0.8 + 0.35 * tile_hash;
           b = 95 * n, g = 95 * n, r = 98 * n;
           const double lane = std::fmod(std::abs(Y + 100.0), 3.5);
           if (lane < 0.12 && std::fmod(X + 1000.0, 4.0) < 2.0) b = g = r = 210;
@@ -363,22 +403,23 @@ void Renderer::DrawBackground(const Pose2& robot, cv::Mat* bgr) const {
           b *= shade, g *= shade, r *= shade;
         }
         if (scene_.texture_background > 0) {  // wear, stains and grain, fixed to the floor
-          const double n =
-              Modulation(ValueNoise(X / scene_.texture_scale_m, Y / scene_.texture_scale_m, 23),
-                         scene_.texture_background);
+          const double n = Modulation(grain(X / scene_.texture_scale_m, Y / scene_.texture_scale_m),
+                                      scene_.texture_background);
           b = std::min(255.0, b * n), g = std::min(255.0, g * n), r = std::min(255.0, r * n);
         }
-        const double fog = std::min(1.0, fd[u] / (far * 1.2));
-        out[u] = cv::Vec3b(static_cast<uchar>(b * (1 - 0.4 * fog) + 60 * fog),
-                           static_cast<uchar>(g * (1 - 0.4 * fog) + 60 * fog),
-                           static_cast<uchar>(r * (1 - 0.4 * fog) + 60 * fog));
+        out[u] = cv::Vec3b(static_cast<uchar>(b * keep[u] + add[u]),
+                           static_cast<uchar>(g * keep[u] + add[u]),
+                           static_cast<uchar>(r * keep[u] + add[u]));
       } else {
         const int row = static_cast<int>(fr[u]);
         if (row < 0) {
           out[u] = top;
         } else {
-          int col = static_cast<int>((fb[u] + robot.yaw) * col_per_rad) % pcols;
-          if (col < 0) col += pcols;
+          int col = static_cast<int>((fb[u] + robot.yaw) * col_per_rad);
+          if (col < 0 || col >= pcols) {  // the division only where needed: it is slow
+            col %= pcols;
+            if (col < 0) col += pcols;
+          }
           out[u] = panorama_.at<cv::Vec3b>(std::min(row, prows - 1), col);
         }
       }
@@ -575,6 +616,7 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
         dark.copyTo(part, silhouette);
         return;
       }
+      Texture texture(amp, texture_seed);
       for (int y = 0; y < roi.height; ++y) {
         const uchar* m = silhouette.ptr<uchar>(y);
         cv::Vec3b* px = c.image->ptr<cv::Vec3b>(roi.y + y) + roi.x;
@@ -582,7 +624,7 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
         for (int x = 0; x < roi.width; ++x) {
           if (!m[x]) continue;
           const double lateral = (roi.x + x + 0.5 - f.feet.x) / f.k;
-          const double g = gain * TextureGain(lateral / cell, up / cell, amp, texture_seed);
+          const double g = gain * texture.Gain(lateral / cell, up / cell);
           for (int ch = 0; ch < 3; ++ch) px[x][ch] = cv::saturate_cast<uchar>(px[x][ch] * g);
         }
       }

@@ -42,6 +42,7 @@ class Renderer {
   // Per pixel, fixed for the camera on the robot: floor hit point (robot frame) or far-layer
   // bearing and height.
   cv::Mat floor_x_, floor_y_, floor_dist_, far_bearing_, far_row_;
+  cv::Mat fog_keep_, fog_add_;  // the floor's haze: light kept and grey added (CV_64F)
   std::vector<cv::Mat> noise_pos_, noise_neg_;
   std::vector<cv::Mat> unit_noise_;  // the sensor model's N(0, 1) patterns
   // Camera shake: pitch and roll (radians) at time t, each a sum of sinusoids.
