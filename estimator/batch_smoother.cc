@@ -6,23 +6,39 @@ BatchResult BatchSmooth(const std::vector<Ekf::Step>& steps,
                         const std::vector<StateEstimate>& initial, const SensorSuite& sensors,
                         const EstimatorOptions& options, const TrajectorySolveOptions& solve) {
   BatchResult out;
-  std::vector<TrajectoryState> states(steps.size());
-  for (size_t k = 0; k < steps.size(); ++k) {
-    states[k].t = steps[k].t;
-    states[k].x = initial[k].x;
-    for (size_t i = 0; i < steps[k].measurements.size(); ++i) {
-      if (steps[k].fused[i]) states[k].measurements.push_back(steps[k].measurements[i]);
-    }
-  }
-  const GaussianPrior prior =
-      GaussianPrior::FromCovariance(InitialState(options), InitialCovariance(options));
+  out.estimates.resize(steps.size());
+  out.summary.converged = true;
   TrajectorySolveOptions bounded = solve;
   bounded.height_bounds = options.height_bounds;
-  out.summary = SolveTrajectory(&states, prior, options.motion, sensors, bounded);
-  const std::vector<StateMatrix> cov =
-      MarginalCovariances(LineariseTrajectory(states, prior, options.motion, sensors, bounded));
-  out.estimates.resize(states.size());
-  for (size_t k = 0; k < states.size(); ++k) out.estimates[k] = {states[k].t, states[k].x, cov[k]};
+  // One problem per chain: the run's, and one from each restart of the EKF after a lost track
+  // (its prior the restart's), as RTS does.
+  for (size_t begin = 0; begin < steps.size();) {
+    size_t end = begin + 1;
+    while (end < steps.size() && !steps[end].restarted) ++end;
+    std::vector<TrajectoryState> states(end - begin);
+    for (size_t k = begin; k < end; ++k) {
+      TrajectoryState& s = states[k - begin];
+      s.t = steps[k].t;
+      s.x = initial[k].x;
+      for (size_t i = 0; i < steps[k].measurements.size(); ++i) {
+        if (steps[k].fused[i]) s.measurements.push_back(steps[k].measurements[i]);
+      }
+    }
+    const GaussianPrior prior =
+        steps[begin].restarted
+            ? GaussianPrior::FromCovariance(steps[begin].x_restart, steps[begin].P_restart)
+            : GaussianPrior::FromCovariance(InitialState(options), InitialCovariance(options));
+    const TrajectorySolveSummary summary =
+        SolveTrajectory(&states, prior, options.motion, sensors, bounded);
+    out.summary.iterations += summary.iterations;
+    out.summary.converged = out.summary.converged && summary.converged;
+    out.summary.final_cost += summary.final_cost;
+    const std::vector<StateMatrix> cov =
+        MarginalCovariances(LineariseTrajectory(states, prior, options.motion, sensors, bounded));
+    for (size_t k = begin; k < end; ++k)
+      out.estimates[k] = {states[k - begin].t, states[k - begin].x, cov[k - begin]};
+    begin = end;
+  }
   return out;
 }
 

@@ -31,7 +31,10 @@ bool Ekf::Update(const Measurement& m, StateVector* x, StateMatrix* P) const {
 void Ekf::Apply(Step* step, const StateVector& x0, const StateMatrix& P0, double t0) {
   // eq. (prediction): x_k = F x_{k-1}, P_k = F P F^T + R (t_k - t_{k-1}).
   const double dt = step->t - t0;
-  if (dt > 0) {
+  if (step->restarted) {
+    step->x_pred = step->x_restart;
+    step->P_pred = step->P_restart;
+  } else if (dt > 0) {
     const StateMatrix F = options_.motion.Transition(dt);
     step->x_pred = F * x0;
     step->P_pred = F * P0 * F.transpose() + options_.motion.ProcessNoise(dt);
@@ -70,7 +73,24 @@ void Ekf::Add(const Measurement& m) {
       Apply(&steps_[j], steps_[j - 1].x, steps_[j - 1].P, steps_[j - 1].t);
     }
   }
+  // Only the newest step restarts (a late measurement's successors were fused after it).
+  if (*k + 1 == steps_.size() && watch_.Observe(m, steps_[*k].fused.back()))
+    Restart(&steps_[*k], m);
   if (on_final) ReleaseFinalSteps(steps_.back().t - options_.history_s);
+}
+
+void Ekf::Restart(Step* step, const Measurement& refused) {
+  const EstimatorOptions restart =
+      LocatedRestartOptions(options_, sensors_.For(refused.sensor), refused, step->x.head<3>());
+  // As the fixed-lag smoother's restart, from the fix alone: what else was fused at that time
+  // was fused against the parted estimate, and is dropped (counted as gated).
+  counts_.gated += static_cast<long>(step->measurements.size()) - 1;
+  step->measurements.assign(1, refused);
+  step->restarted = true;
+  step->x_restart = InitialState(restart);
+  step->P_restart = InitialCovariance(restart);
+  Apply(step, step->x_restart, step->P_restart, step->t);
+  ++counts_.restarts;
 }
 
 void Ekf::ReleaseFinalSteps(double horizon) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "estimator/estimate.h"
+#include "estimator/measurement_update.h"
 #include "problems/sensor_models.h"
 
 namespace camsonar {
@@ -28,6 +29,16 @@ class Ekf {
   std::function<void(const StateEstimate&)> on_final;
   void Finish();
 
+  // Lost track (LostTrackWatch): when the gate has refused every sonar fix for this long (at
+  // least two, each agreeing with the one before), the filter restarts at the position the last
+  // one gives (LocatedRestartOptions) and fuses it alone; that step's prediction is the restart
+  // prior, so RTS and the batch smoother, given these steps, begin a new chain there. 0 (the
+  // default): never.
+  void set_reset_after_s(double seconds) {
+    watch_ = LostTrackWatch(Sensor::kSonar, seconds, gate_);
+  }
+  static constexpr double kDefaultResetAfterS = 0.5;  // what `track` and `study` use
+
   // One entry per distinct measurement time: the filtered estimate after all measurements at
   // that time, and the prediction before them (what RTS needs).
   struct Step {
@@ -37,6 +48,11 @@ class Ekf {
     std::vector<Measurement> measurements;  // fused or gated here, in the order applied
     std::vector<char> fused;                // per measurement: passed the gate and was fused
     int gated = 0;
+    // A restart after a lost track: the step's prediction is this prior, not the motion from the
+    // step before.
+    bool restarted = false;
+    StateVector x_restart;
+    StateMatrix P_restart;
   };
   const std::vector<Step>& steps() const { return steps_; }
   std::vector<StateEstimate> Filtered() const;
@@ -46,10 +62,12 @@ class Ekf {
  private:
   void Apply(Step* step, const StateVector& x0, const StateMatrix& P0, double t0);
   bool Update(const Measurement& m, StateVector* x, StateMatrix* P) const;
+  void Restart(Step* step, const Measurement& refused);
 
   const SensorSuite& sensors_;
   EstimatorOptions options_;
   double gate_;
+  LostTrackWatch watch_{Sensor::kSonar, 0, gate_};
   std::vector<Step> steps_;
   void ReleaseFinalSteps(double horizon);  // passes on every step before it
 

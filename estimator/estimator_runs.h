@@ -1,12 +1,14 @@
-// Every estimator on one measurement log: the paper's EKF, RTS over its steps, the batch
-// smoother started from RTS, and the fixed-lag smoother (its lagged and real-time outputs),
-// each with its counts and wall time, for comparison against each other and the truth.
+// Every estimator on one measurement log: the paper's EKF (with the lost-track restart), RTS over
+// its steps (those of the EKF without the restart, where it restarted), the batch smoother
+// started from RTS, and the fixed-lag smoother (its lagged and real-time outputs), each with its
+// counts and wall time, for comparison against each other and the truth.
 #pragma once
 
 #include <set>
 #include <string>
 #include <vector>
 
+#include "estimator/ekf.h"
 #include "estimator/estimate.h"
 #include "estimator/fixed_lag_smoother.h"
 #include "io/enum_names.h"
@@ -24,6 +26,7 @@ struct EstimatorRunOptions {
   EstimatorOptions estimator;
   double lag_s = 2.0;  // the fixed-lag smoother's window
   double fixed_lag_reset_after_s = FixedLagSmoother::kDefaultResetAfterS;  // 0: never
+  double ekf_reset_after_s = Ekf::kDefaultResetAfterS;  // 0: never (RTS and batch: never)
   TrajectorySolveOptions batch_solve;
   TrajectorySolveOptions fixed_lag_solve = FixedLagSmoother::FastSolveOptions();
 };

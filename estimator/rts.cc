@@ -11,6 +11,10 @@ std::vector<StateEstimate> RtsSmooth(const std::vector<Ekf::Step>& steps, const 
   out.back() = {steps.back().t, steps.back().x, steps.back().P};
   for (size_t k = steps.size() - 1; k-- > 0;) {
     const Ekf::Step &s = steps[k], &next = steps[k + 1];
+    if (next.restarted) {  // a new chain begins at next: nothing after it reaches back
+      out[k] = {s.t, s.x, s.P};
+      continue;
+    }
     const StateMatrix F = motion.Transition(next.t - s.t);
     // C = P_k F^T P_pred(k+1)^-1
     const StateMatrix C = s.P * F.transpose() * next.P_pred.inverse();

@@ -63,6 +63,11 @@ std::vector<OptionsRecorder::Entry> Entries(const PipelineOptions& o) {
   add(Record("estimator", o.estimators.estimator,
              EstimatorFields<OptionsRecorder, EstimatorOptions>));
   {
+    OptionsRecorder r("ekf");
+    r.Number("reset_after_s", 0, 0, &o.estimators.ekf_reset_after_s);
+    add(r.entries());
+  }
+  {
     OptionsRecorder r("fixed_lag");
     r.Number("lag_s", 0, 0, &o.estimators.lag_s);
     r.Number("reset_after_s", 0, 0, &o.estimators.fixed_lag_reset_after_s);
@@ -130,6 +135,11 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
     EstimatorOptions& e = o.estimators.estimator;
     EstimatorFields(&e, &f);
     if (f.Has("motion") && !f.Has("q")) e.motion.q = DefaultProcessNoise(e.motion.model);
+    f.RejectUnknown();
+  }
+  {
+    YamlFields f(top.Child("ekf"), path, "ekf");
+    f.Number("reset_after_s", 0, 1e6, &o.estimators.ekf_reset_after_s);
     f.RejectUnknown();
   }
   {

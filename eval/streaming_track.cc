@@ -140,6 +140,7 @@ StreamingTrackResult StreamTrack(const StreamingTrackOptions& o, const SensorSui
   double ekf_seconds = 0, fl_seconds = 0;
   if (want_ekf) {
     ekf = std::make_unique<Ekf>(sensors, eo);
+    ekf->set_reset_after_s(ro.ekf_reset_after_s);
     ekf->on_final = [&](const StateEstimate& e) { emit(ekf_out, e); };
   }
   std::unique_ptr<FixedLagSmoother> fl;

@@ -16,6 +16,7 @@
 #include "estimator/crlb.h"
 #include "estimator/ekf.h"
 #include "estimator/ekf_steering_filter.h"
+#include "estimator/estimator_runs.h"
 #include "estimator/fixed_lag_smoother.h"
 #include "estimator/measurement_update.h"
 #include "estimator/rts.h"
@@ -590,6 +591,87 @@ TEST(FixedLagSmoother, RestartsOnTheSonarAfterItDisagreesForLong) {
     for (const Measurement& m : log) scattered.Add(m);
   EXPECT_EQ(scattered.counts().restarts, 0);
   EXPECT_EQ(scattered.counts().gated, 6);
+}
+
+// The paper's EKF with the same safeguard: on the distractor without it; with it, restarted on
+// the sonar. RTS and the batch smoother given its steps begin a new chain at the restart: before
+// it they are the smoothers of the steps before it alone, after it they follow the sonar. The
+// estimators' runner builds them on the EKF without the restart instead. Scattered refused
+// fixes restart nothing.
+TEST(Ekf, RestartsOnTheSonarAndTheSmoothersBeginANewChainThere) {
+  const DistractorCase c;
+  const EstimatorOptions o = c.Options();
+  for (double reset : {0.0, 0.5}) {
+    Ekf ekf(c.sensors, o);
+    ekf.set_reset_after_s(reset);
+    for (const auto& log : {c.Agreement(), c.Disagreement()})
+      for (const Measurement& m : log) ekf.Add(m);
+    const std::vector<Ekf::Step>& steps = ekf.steps();
+    std::vector<size_t> restarted;
+    for (size_t k = 0; k < steps.size(); ++k)
+      if (steps[k].restarted) restarted.push_back(k);
+    if (reset == 0) {
+      EXPECT_EQ(ekf.counts().restarts, 0);
+      EXPECT_TRUE(restarted.empty());
+      EXPECT_GT(c.SonarMiss(steps.back().x.head<3>()), 0.5);
+      continue;
+    }
+    EXPECT_EQ(ekf.counts().restarts, 1);
+    ASSERT_EQ(restarted.size(), 1u);
+    const size_t r = restarted[0];
+    ASSERT_GT(r, 1u);
+    // Restarted at the 5th refused fix, taking that fix alone: the first only starts the
+    // agreement, and 0.5 s must pass from the second.
+    EXPECT_NEAR(steps[r].t, 2.04 + 0.02 * 49, 1e-12);
+    ASSERT_EQ(steps[r].measurements.size(), 1u);
+    EXPECT_EQ(steps[r].measurements[0].sensor, Sensor::kSonar);
+    EXPECT_LT(c.SonarMiss(steps[r].x.head<3>()), 0.1);
+    EXPECT_LT(c.SonarMiss(steps.back().x.head<3>()), 0.1);
+
+    const std::vector<Ekf::Step> before(steps.begin(), steps.begin() + static_cast<long>(r));
+    const std::vector<StateEstimate> rts = RtsSmooth(steps, o.motion, o.height_bounds);
+    const std::vector<StateEstimate> rts_before = RtsSmooth(before, o.motion, o.height_bounds);
+    const BatchResult batch = BatchSmooth(steps, rts, c.sensors, o);
+    const BatchResult batch_before = BatchSmooth(before, rts_before, c.sensors, o);
+    ASSERT_EQ(rts.size(), steps.size());
+    ASSERT_EQ(batch.estimates.size(), steps.size());
+    for (size_t k = 0; k < r; ++k) {
+      EXPECT_LT((rts[k].x - rts_before[k].x).norm(), 1e-12) << k;
+      EXPECT_LT((batch.estimates[k].x - batch_before.estimates[k].x).norm(), 1e-9) << k;
+    }
+    // The last state before the restart is the filter's own: nothing after reaches back.
+    EXPECT_LT((rts[r - 1].x - steps[r - 1].x).norm(), 1e-12);
+    EXPECT_GT(c.SonarMiss(rts[r - 1].x.head<3>()), 0.5);
+    EXPECT_LT(c.SonarMiss(rts.back().x.head<3>()), 0.1);
+    EXPECT_LT(c.SonarMiss(batch.estimates.back().x.head<3>()), 0.1);
+    EXPECT_LT(c.SonarMiss(batch.estimates[r].x.head<3>()), 0.1);
+  }
+  // RunEstimators: the EKF restarts; RTS and batch are built on the EKF without the restart.
+  std::vector<Measurement> log = c.Agreement();
+  for (const Measurement& m : c.Disagreement()) log.push_back(m);
+  EstimatorRunOptions ro;
+  ro.estimator = o;
+  ro.which = {EstimatorKind::kEkf, EstimatorKind::kRts, EstimatorKind::kBatch};
+  const std::vector<EstimatorRun> runs = RunEstimators(log, c.sensors, ro);
+  Ekf unrestarted(c.sensors, o);
+  for (const Measurement& m : log) unrestarted.Add(m);
+  const std::vector<StateEstimate> rts = RtsSmooth(unrestarted.steps(), o.motion, o.height_bounds);
+  ASSERT_EQ(runs.size(), 3u);
+  EXPECT_EQ(runs[0].name, "ekf");
+  EXPECT_EQ(runs[0].counts.restarts, 1);
+  EXPECT_LT(c.SonarMiss(runs[0].track.back().x.head<3>()), 0.1);
+  EXPECT_EQ(runs[1].name, "rts");
+  EXPECT_EQ(runs[1].counts.restarts, 0);
+  ASSERT_EQ(runs[1].track.size(), rts.size());
+  for (size_t k = 0; k < rts.size(); ++k) EXPECT_EQ(runs[1].track[k].x, rts[k].x) << k;
+  EXPECT_EQ(runs[2].name, "batch");
+  EXPECT_EQ(runs[2].counts.restarts, 0);
+
+  Ekf scattered(c.sensors, o);
+  scattered.set_reset_after_s(0.5);
+  for (const auto& log : {c.Agreement(), c.Disagreement(true)})
+    for (const Measurement& m : log) scattered.Add(m);
+  EXPECT_EQ(scattered.counts().restarts, 0);
 }
 
 TEST(Estimators, CramerRaoBoundsOfALinearModelAreTheKalmanCovariances) {

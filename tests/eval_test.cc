@@ -148,7 +148,8 @@ TEST(PipelineOptions, PrintedOptionsReadBack) {
   testing::WriteText(
       dir.File("c.yaml"),
       "%YAML:1.0\nestimator:\n  motion: constant_velocity\ntracker:\n  cell: 2\n"
-      "steering:\n  motion: random_walk\n  reset_after_s: 0\nfixed_lag:\n  reset_after_s: 0\n");
+      "steering:\n  motion: random_walk\n  reset_after_s: 0\nfixed_lag:\n  reset_after_s: 0\n"
+      "ekf:\n  reset_after_s: 0\n");
   const PipelineOptions o = LoadPipelineOptions(dir.File("c.yaml"));
   EXPECT_EQ(o.estimators.estimator.motion.model, MotionModel::kConstantVelocity);
   EXPECT_DOUBLE_EQ(o.estimators.estimator.motion.q,
@@ -159,11 +160,16 @@ TEST(PipelineOptions, PrintedOptionsReadBack) {
   EXPECT_DOUBLE_EQ(s.ekf.motion.q, 0.25);
   EXPECT_EQ(s.reset_after_s, 0);
   EXPECT_EQ(o.estimators.fixed_lag_reset_after_s, 0);
+  EXPECT_EQ(o.estimators.ekf_reset_after_s, 0);
+  EXPECT_EQ(PipelineOptions().estimators.ekf_reset_after_s, 0.5);
   testing::WriteText(dir.File("printed.yaml"), PipelineOptionsYaml(o));
   EXPECT_EQ(PipelineOptionsYaml(LoadPipelineOptions(dir.File("printed.yaml"))),
             PipelineOptionsYaml(o));
-  testing::WriteText(dir.File("bad.yaml"), "%YAML:1.0\nfixed_lag: 3\n");
-  EXPECT_THROW(LoadPipelineOptions(dir.File("bad.yaml")), InputError);
+  for (const char* bad : {"fixed_lag: 3\n", "ekf:\n  reset_after_s: -1\n",
+                          "ekf:\n  reset_after_s: nan\n", "ekf:\n  reset_after: 1\n"}) {
+    testing::WriteText(dir.File("bad.yaml"), std::string("%YAML:1.0\n") + bad);
+    EXPECT_THROW(LoadPipelineOptions(dir.File("bad.yaml")), InputError) << bad;
+  }
 }
 
 // The height's process noise: the estimators' default is the paper's (alike on every axis), the
