@@ -49,7 +49,7 @@ struct EstimatorCounts {
   long late_dropped = 0;  // arrived later than the history allows
   long rejected = 0;      // NaN or infinite values, or a model undefined at the state
   long disabled = 0;      // from a sensor switched off (--sensors)
-  long restarts = 0;      // after a lost track (the fixed-lag smoother's LostTrackWatch)
+  long restarts = 0;      // after a lost track (the EKF's and fixed-lag smoother's LostTrackWatch)
 };
 
 // The prior every estimator starts from (at the first measurement's time).
