@@ -26,7 +26,7 @@ BatchResult BatchSmooth(const std::vector<Ekf::Step>& steps,
     }
     const GaussianPrior prior =
         steps[begin].restarted
-            ? GaussianPrior::FromCovariance(steps[begin].x_restart, steps[begin].P_restart)
+            ? GaussianPrior::FromCovariance(steps[begin].x_pred, steps[begin].P_pred)
             : GaussianPrior::FromCovariance(InitialState(options), InitialCovariance(options));
     const TrajectorySolveSummary summary =
         SolveTrajectory(&states, prior, options.motion, sensors, bounded);

@@ -31,16 +31,15 @@ bool Ekf::Update(const Measurement& m, StateVector* x, StateMatrix* P) const {
 void Ekf::Apply(Step* step, const StateVector& x0, const StateMatrix& P0, double t0) {
   // eq. (prediction): x_k = F x_{k-1}, P_k = F P F^T + R (t_k - t_{k-1}).
   const double dt = step->t - t0;
-  if (step->restarted) {
-    step->x_pred = step->x_restart;
-    step->P_pred = step->P_restart;
-  } else if (dt > 0) {
-    const StateMatrix F = options_.motion.Transition(dt);
-    step->x_pred = F * x0;
-    step->P_pred = F * P0 * F.transpose() + options_.motion.ProcessNoise(dt);
-  } else {
-    step->x_pred = x0;
-    step->P_pred = P0;
+  if (!step->restarted) {  // a restarted step keeps the restart's prior (Restart)
+    if (dt > 0) {
+      const StateMatrix F = options_.motion.Transition(dt);
+      step->x_pred = F * x0;
+      step->P_pred = F * P0 * F.transpose() + options_.motion.ProcessNoise(dt);
+    } else {
+      step->x_pred = x0;
+      step->P_pred = P0;
+    }
   }
   step->x = step->x_pred;
   step->P = step->P_pred;
@@ -87,9 +86,9 @@ void Ekf::Restart(Step* step, const Measurement& refused) {
   counts_.gated += static_cast<long>(step->measurements.size()) - 1;
   step->measurements.assign(1, refused);
   step->restarted = true;
-  step->x_restart = InitialState(restart);
-  step->P_restart = InitialCovariance(restart);
-  Apply(step, step->x_restart, step->P_restart, step->t);
+  step->x_pred = InitialState(restart);
+  step->P_pred = InitialCovariance(restart);
+  Apply(step, step->x_pred, step->P_pred, step->t);
   ++counts_.restarts;
 }
 

@@ -48,11 +48,9 @@ class Ekf {
     std::vector<Measurement> measurements;  // fused or gated here, in the order applied
     std::vector<char> fused;                // per measurement: passed the gate and was fused
     int gated = 0;
-    // A restart after a lost track: the step's prediction is this prior, not the motion from the
-    // step before.
+    // A restart after a lost track: x_pred and P_pred are the restart's prior, not the motion
+    // from the step before, and stay so when the step is re-applied.
     bool restarted = false;
-    StateVector x_restart;
-    StateMatrix P_restart;
   };
   const std::vector<Step>& steps() const { return steps_; }
   std::vector<StateEstimate> Filtered() const;

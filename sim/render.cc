@@ -700,41 +700,32 @@ void Renderer::Render(double t, cv::Mat* bgr, PixelBox* box, double* visible) {
   }
 
   Shake(t, bgr, box);
-  if (!draw) {
-    SensorState(t);
-    return;
-  }
 
-  // Camera rotation blurs the whole frame.
-  const Pose2 next = world_.Robot(t + World::kLookAheadS);
-  const double yaw_rate =
-      std::atan2(std::sin(next.yaw - robot.yaw), std::cos(next.yaw - robot.yaw)) /
-      World::kLookAheadS;
-  const int len = static_cast<int>(std::abs(yaw_rate) * camera_.fx * scene_.blur_exposure_s);
-  if (len >= 2) cv::blur(*bgr, *bgr, cv::Size(len, 1));
+  if (draw) {  // camera rotation blurs the whole frame
+    const Pose2 next = world_.Robot(t + World::kLookAheadS);
+    const double yaw_rate =
+        std::atan2(std::sin(next.yaw - robot.yaw), std::cos(next.yaw - robot.yaw)) /
+        World::kLookAheadS;
+    const int len = static_cast<int>(std::abs(yaw_rate) * camera_.fx * scene_.blur_exposure_s);
+    if (len >= 2) cv::blur(*bgr, *bgr, cv::Size(len, 1));
+  }
 
   if (scene_.sensor_model) {
     ApplySensor(t, bgr);
     return;
   }
-  bgr->convertTo(*bgr, -1, LightGain(t), 0);
+  if (draw) bgr->convertTo(*bgr, -1, LightGain(t), 0);
   if (scene_.noise_sigma > 0) {
     const int i = rng_.Integer(0, static_cast<int>(noise_pos_.size()) - 1);
-    cv::add(*bgr, noise_pos_[i], *bgr);
-    cv::subtract(*bgr, noise_neg_[i], *bgr);
+    if (draw) {
+      cv::add(*bgr, noise_pos_[i], *bgr);
+      cv::subtract(*bgr, noise_neg_[i], *bgr);
+    }
   }
 }
 
-void Renderer::SensorState(double t) {
-  if (scene_.sensor_model) {
-    UpdateExposure(t, scene_.base_light * LightGain(t));
-    rng_.Integer(0, static_cast<int>(unit_noise_.size()) - 1);
-  } else if (scene_.noise_sigma > 0) {
-    rng_.Integer(0, static_cast<int>(noise_pos_.size()) - 1);
-  }
-}
-
-void Renderer::UpdateExposure(double t, double light) {
+void Renderer::ApplySensor(double t, cv::Mat* bgr) {
+  const double light = scene_.base_light * LightGain(t);
   // Auto-exposure: the gain that would restore full brightness, approached with a lag.
   const double wanted = std::clamp(1.0 / light, 1.0, scene_.max_gain);
   if (exposure_t_ >= 0 && t > exposure_t_) {
@@ -744,11 +735,8 @@ void Renderer::UpdateExposure(double t, double light) {
     exposure_ += a * (wanted - exposure_);
   }
   exposure_t_ = t;
-}
-
-void Renderer::ApplySensor(double t, cv::Mat* bgr) {
-  const double light = scene_.base_light * LightGain(t);
-  UpdateExposure(t, light);
+  const int i = rng_.Integer(0, static_cast<int>(unit_noise_.size()) - 1);
+  if (!bgr) return;  // the truth only: the state has stepped
   cv::Mat signal;
   bgr->convertTo(signal, CV_32FC3, light);  // what reaches the sensor, in full-light grey levels
   // Noise before the gain: read noise and shot noise, sigma^2 = read^2 + shot^2 signal / 255.
@@ -760,7 +748,6 @@ void Renderer::ApplySensor(double t, cv::Mat* bgr) {
                   scene_.read_noise * scene_.read_noise);
   cv::sqrt(sigma, sigma);
   sigma = sigma.reshape(3);
-  const int i = rng_.Integer(0, static_cast<int>(unit_noise_.size()) - 1);
   cv::Mat noisy = signal + sigma.mul(unit_noise_[i]);
   noisy.convertTo(*bgr, CV_8UC3, exposure_);
 }

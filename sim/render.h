@@ -50,11 +50,9 @@ class Renderer {
     double amplitude, hz, phase;
   };
   std::vector<Wave> shake_pitch_, shake_roll_;
-  void Shake(double t, cv::Mat* bgr, PixelBox* box) const;
+  void Shake(double t, cv::Mat* bgr, PixelBox* box) const;  // bgr null: the box only
   double exposure_ = 1.0, exposure_t_ = -1.0;
-  void UpdateExposure(double t, double light);
-  void ApplySensor(double t, cv::Mat* bgr);
-  void SensorState(double t);  // ApplySensor's, or the noise's, state change without pixels
+  void ApplySensor(double t, cv::Mat* bgr);  // bgr null: the state only
   struct LightEvent {
     double t0, duration, gain;
   };
