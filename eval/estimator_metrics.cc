@@ -32,6 +32,38 @@ AxisStats TrajectoryScore::Result() const {
   return s;
 }
 
+bool TruthClockScore::Pending() {
+  if (!have_sample_ && !at_end_) {
+    have_sample_ = next_(&sample_);
+    at_end_ = !have_sample_;
+  }
+  return have_sample_;
+}
+
+void TruthClockScore::Score(const Eigen::Vector3d& held) {
+  if (sample_.position.allFinite()) {
+    abs_ += (held - sample_.position).cwiseAbs();
+    ++n_;
+  }
+  have_sample_ = false;
+}
+
+void TruthClockScore::AddEstimate(double t, const Eigen::Vector3d& position) {
+  // Samples before this estimate's time hold the previous one (this one, before the first).
+  while (Pending() && sample_.t < t) Score(have_held_ ? held_ : position);
+  held_ = position;
+  have_held_ = true;
+}
+
+void TruthClockScore::Finish() {
+  if (!have_held_) return;
+  while (Pending()) Score(held_);
+}
+
+Eigen::Vector3d TruthClockScore::mae() const {
+  return n_ > 0 ? Eigen::Vector3d(abs_ / n_) : Eigen::Vector3d::Constant(std::nan(""));
+}
+
 AxisStats EvaluateTrajectory(const EstimatorRun& r, const TruthTrack& truth,
                              const CramerRaoBounds* bounds) {
   if (truth.empty()) return AxisStats();
@@ -39,7 +71,14 @@ AxisStats EvaluateTrajectory(const EstimatorRun& r, const TruthTrack& truth,
   if (bounds)
     for (size_t i = 0; i < bounds->t.size(); ++i) bound_index[bounds->t[i]] = i;
   TrajectoryScore score;
+  size_t next_sample = 0;
+  TruthClockScore clock([&](TruthSample* s) {
+    if (next_sample == truth.samples().size()) return false;
+    *s = truth.samples()[next_sample++];
+    return true;
+  });
   for (const StateEstimate& e : r.track) {
+    clock.AddEstimate(e.t, e.x.head<3>());
     const Eigen::Vector3d t = truth.At(e.t);
     if (!t.allFinite()) continue;
     score.Add(e, t);
@@ -52,7 +91,11 @@ AxisStats EvaluateTrajectory(const EstimatorRun& r, const TruthTrack& truth,
       }
     }
   }
-  return score.Result();
+  clock.Finish();
+  AxisStats stats = score.Result();
+  stats.clock_mae = clock.mae();
+  stats.clock_n = clock.n();
+  return stats;
 }
 
 CramerRaoBounds BoundsAlongTruth(const std::vector<Measurement>& log, const TruthTrack& truth,

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <vector>
 
 #include "estimator/crlb.h"
@@ -16,6 +17,38 @@ struct AxisStats {
   Eigen::Vector3d mae = Eigen::Vector3d::Constant(std::nan("")), rmse = mae, crlb_ratio = mae;
   double nees = std::nan("");
   long n = 0;  // estimates with truth at their time
+  // On the truth's clock (TruthClockScore): per-axis mean absolute error over truth samples.
+  Eigen::Vector3d clock_mae = Eigen::Vector3d::Constant(std::nan(""));
+  long clock_n = 0;  // truth samples scored
+};
+
+// The truth's clock: every truth sample scored against the estimate the estimator holds at its
+// time (its latest at or before it; its first, before it starts), i.e. what the robot believes
+// at every instant. The estimators of one run share its truth samples, so their figures compare
+// like with like whatever instants each emits at: a camera-only track falls silent while the
+// tracker has lost the person and a sonar-only one between fixes, and scored as emitted those
+// stretches count for nothing (docs/estimators.md).
+class TruthClockScore {
+ public:
+  // The truth's samples in time order, one per call; false at the end.
+  using TruthSource = std::function<bool(TruthSample*)>;
+  explicit TruthClockScore(TruthSource next_truth) : next_(std::move(next_truth)) {}
+  // Estimates in time order.
+  void AddEstimate(double t, const Eigen::Vector3d& position);
+  // Scores the samples left against the last estimate (none without an estimate).
+  void Finish();
+  Eigen::Vector3d mae() const;  // NaN when nothing was scored
+  long n() const { return n_; }
+
+ private:
+  bool Pending();  // a truth sample waits in sample_
+  void Score(const Eigen::Vector3d& held);
+
+  TruthSource next_;
+  TruthSample sample_;
+  bool have_sample_ = false, at_end_ = false, have_held_ = false;
+  Eigen::Vector3d held_ = Eigen::Vector3d::Zero(), abs_ = held_;
+  long n_ = 0;
 };
 
 // AxisStats accumulated one estimate at a time (EvaluateTrajectory and the streaming track).

@@ -51,6 +51,14 @@ struct Output {
   double last_t = -std::numeric_limits<double>::infinity();  // outputs come in time order
   std::deque<double> awaiting_bound;  // times of scored estimates whose bound is not out yet
   Thinned<std::pair<StateEstimate, Eigen::Vector3d>> plot;
+  // The truth's clock reads truth.csv on its own, in step with this output's estimates.
+  std::unique_ptr<TruthCsvReader> clock_truth;
+  std::unique_ptr<TruthClockScore> clock;
+  void ScoreOnTruthClock(const std::string& truth_path) {
+    clock_truth = std::make_unique<TruthCsvReader>(truth_path);
+    clock =
+        std::make_unique<TruthClockScore>([this](TruthSample* s) { return clock_truth->Next(s); });
+  }
 };
 
 StepTimes Summarise(std::vector<double> seconds) {
@@ -103,11 +111,14 @@ StreamingTrackResult StreamTrack(const StreamingTrackOptions& o, const SensorSui
     outputs.push_back(std::make_unique<Output>(o.out_dir, "fixed_lag_head", false, o.plot_points));
     head_out = outputs.back().get();
   }
+  if (!truth.empty())
+    for (auto& out : outputs) out->ScoreOnTruthClock(o.truth);
   auto emit = [&](Output* out, const StateEstimate& e) {
     out->writer.Add(e);
     ++out->estimates;
     out->last_t = e.t;
     if (truth.empty()) return;
+    out->clock->AddEstimate(e.t, e.x.head<3>());
     const Eigen::Vector3d p = truth.At(e.t);
     out->score.Add(e, p);
     if (p.allFinite()) out->awaiting_bound.push_back(e.t);
@@ -211,7 +222,14 @@ StreamingTrackResult StreamTrack(const StreamingTrackOptions& o, const SensorSui
       s.seconds = fl_seconds;
     }
     result.estimators.push_back(s);
-    result.stats.push_back(truth.empty() ? AxisStats() : out->score.Result());
+    AxisStats stats;
+    if (!truth.empty()) {
+      stats = out->score.Result();
+      out->clock->Finish();
+      stats.clock_mae = out->clock->mae();
+      stats.clock_n = out->clock->n();
+    }
+    result.stats.push_back(stats);
   }
   if (fl) {
     result.fixed_lag_first_10min = Summarise(first_steps);

@@ -403,7 +403,7 @@ std::string ShellQuote(const std::string& w) {
 namespace {
 
 struct EstimatorErrors {
-  std::array<double, 3> mae{}, rmse{};
+  std::array<double, 3> mae{}, rmse{}, clock_mae{};  // clock_mae: on the truth's clock
   double nees = 0, time_s = 0;
   long evaluated = 0;
 };
@@ -425,6 +425,7 @@ CellErrors ReadCellErrors(const std::string& dir) {
       }
       e.nees = ParseCsvNumber(path, row, 8, h, true);
       e.time_s = ParseCsvNumber(path, row, 12, h, true);
+      for (int k = 0; k < 3; ++k) e.clock_mae[k] = ParseCsvNumber(path, row, 14 + k, h, true);
       out[row.fields[0]] = e;
     }
   } catch (const InputError&) {
@@ -606,10 +607,15 @@ StudyAggregate AggregateStudy(const StudySpec& spec, const std::string& study_di
     });
     return cols;
   };
-  auto values = [](const Group& g, const std::string& est, int axis) {
+  // Per run, one estimator's error on one axis, as emitted or on the truth's clock.
+  auto values = [](const Group& g, const std::string& est, int axis, bool clock = false) {
     std::vector<double> v;
-    for (const CellErrors& e : g.errors) v.push_back(e.at(est).mae[axis]);
+    for (const CellErrors& e : g.errors)
+      v.push_back(clock ? e.at(est).clock_mae[axis] : e.at(est).mae[axis]);
     return v;
+  };
+  auto mean_of = [&](const Group& g, const std::string& est, int axis, bool clock) {
+    return MeanSd(values(g, est, axis, clock)).mean;
   };
 
   // table1.md
@@ -628,6 +634,12 @@ StudyAggregate AggregateStudy(const StudySpec& spec, const std::string& study_di
     for (const std::string& m : a.missing) t << " " << m;
     t << "\n";
   }
+  t << "\nEach cell is scored twice: over the estimates it emitted (the paper's Table 1 beside "
+       "it), "
+       "and on the truth's clock, every truth sample against the estimate held at its time "
+       "(docs/estimators.md). The sensor sets of one run share its truth samples, so the second "
+       "compares them like with like; the first scores a sonar-only track only at its fixes and "
+       "a camera-only one only while the tracker holds the person.\n";
   for (const std::string& variant : variants) {
     const std::vector<const Group*> cols = columns_of(variant);
     for (const std::string& est : estimators) {
@@ -644,6 +656,12 @@ StudyAggregate AggregateStudy(const StudySpec& spec, const std::string& study_di
             t << " (" << Format("%.3f", p->mae_m[k]) << ")";
           t << " |";
         }
+        t << "\n";
+      }
+      for (int k = 0; k < 3; ++k) {
+        t << "| " << kAxes[k] << ", truth's clock (m) |";
+        for (const Group* g : cols)
+          t << " " << MeanSdText(MeanSd(values(*g, est, k, true))) << " |";
         t << "\n";
       }
       t << "| seeds |";
@@ -664,16 +682,40 @@ StudyAggregate AggregateStudy(const StudySpec& spec, const std::string& study_di
       for (const std::string& est : estimators) {
         std::string line = "* " + fused->scene + ", " + est + ": ";
         if (camera && sonar) {
-          std::string worse;
-          for (int k = 0; k < 3; ++k) {
-            const double f = MeanSd(values(*fused, est, k)).mean;
-            if (!(f < MeanSd(values(*camera, est, k)).mean))
-              worse += std::string(" ") + kAxes[k] + " (camera)";
-            if (!(f < MeanSd(values(*sonar, est, k)).mean))
-              worse += std::string(" ") + kAxes[k] + " (sonar)";
-          }
-          line += worse.empty() ? "fused beats camera-only and sonar-only on every axis"
-                                : "fused does **not** beat on" + worse;
+          // Where fused does not beat a single sensor; on the truth's clock with the margin and
+          // how many runs fused wins, runs paired by their source (they share the truth).
+          auto shortfalls = [&](bool clock) {
+            std::string worse;
+            for (int k = 0; k < 3; ++k)
+              for (const Group* single : {camera, sonar}) {
+                const double f = mean_of(*fused, est, k, clock);
+                const double o = mean_of(*single, est, k, clock);
+                if (f < o) continue;
+                const char* name = single == camera ? "camera" : "sonar";
+                if (!clock) {
+                  worse += std::string(" ") + kAxes[k] + " (" + name + ")";
+                  continue;
+                }
+                int wins = 0, paired = 0;
+                for (size_t i = 0; i < fused->errors.size(); ++i)
+                  for (size_t j = 0; j < single->errors.size(); ++j) {
+                    if (single->sample_keys[j] != fused->sample_keys[i]) continue;
+                    const double a = fused->errors[i].at(est).clock_mae[k];
+                    const double b = single->errors[j].at(est).clock_mae[k];
+                    if (!std::isfinite(a) || !std::isfinite(b)) continue;
+                    ++paired;
+                    wins += a < b;
+                  }
+                worse += std::string(" ") + kAxes[k] + " (" + name + ": " + Format("%.3f", f) +
+                         " against " + Format("%.3f", o) + ", fused lower in " +
+                         std::to_string(wins) + " of " + std::to_string(paired) + " runs)";
+              }
+            return worse.empty()
+                       ? std::string("fused beats camera-only and sonar-only on every axis")
+                       : "fused does **not** beat on" + worse;
+          };
+          line +=
+              "as emitted, " + shortfalls(false) + "; on the truth's clock, " + shortfalls(true);
           // Where each single sensor fails: its largest error (the paper: camera-only's x,
           // the range it cannot see; sonar-only's z, the height the receiver line cannot).
           auto failing = [&](const Group* g) {
@@ -767,6 +809,11 @@ StudyAggregate AggregateStudy(const StudySpec& spec, const std::string& study_di
           .Number("z", e.mae[2])
           .End();
       j.Begin("rmse_m").Number("x", e.rmse[0]).Number("y", e.rmse[1]).Number("z", e.rmse[2]).End();
+      j.Begin("truth_clock_mean_abs_error_m")
+          .Number("x", e.clock_mae[0])
+          .Number("y", e.clock_mae[1])
+          .Number("z", e.clock_mae[2])
+          .End();
       j.Number("nees_mean", e.nees).Number("evaluated", e.evaluated).Number("time_s", e.time_s);
       j.End();
     }

@@ -64,8 +64,9 @@ std::string EstimatorTableRow(const EstimatorSummary& r, const AxisStats& s) {
 
 const std::vector<std::string>& ErrorsCsvHeader() {
   static const std::vector<std::string> header = {
-      "estimator", "evaluated", "mae_x",        "mae_y",        "mae_z",        "rmse_x", "rmse_y",
-      "rmse_z",    "nees",      "crlb_ratio_x", "crlb_ratio_y", "crlb_ratio_z", "time_s"};
+      "estimator", "evaluated",     "mae_x",       "mae_y",        "mae_z",        "rmse_x",
+      "rmse_y",    "rmse_z",        "nees",        "crlb_ratio_x", "crlb_ratio_y", "crlb_ratio_z",
+      "time_s",    "clock_samples", "clock_mae_x", "clock_mae_y",  "clock_mae_z"};
   return header;
 }
 
@@ -81,6 +82,8 @@ void WriteErrorsCsv(const std::vector<EstimatorSummary>& runs, const std::vector
     csv.Field(s.nees, 4);
     for (int k = 0; k < 3; ++k) csv.Field(s.crlb_ratio[k], 4);
     csv.Field(runs[i].seconds, 6);
+    csv.Field(s.clock_n);
+    for (int k = 0; k < 3; ++k) csv.Field(s.clock_mae[k], 6);
     csv.EndRow();
   }
   csv.Close();
@@ -92,11 +95,13 @@ void AddEstimatorMetrics(JsonWriter* json, const EstimatorSummary& r, const Axis
   };
   json->Begin(r.name);
   axes("mean_abs_error_m", s.mae);
+  axes("truth_clock_mean_abs_error_m", s.clock_mae);
   axes("rmse_m", s.rmse);
   json->Number("nees_mean", s.nees);
   axes("crlb_ratio", s.crlb_ratio);
   json->String("crlb", r.smoothing ? "smoothing" : "filtering");
   json->Number("estimates", r.estimates).Number("evaluated", s.n);
+  json->Number("truth_clock_samples", s.clock_n);
   json->Number("fused", r.counts.fused)
       .Number("gated", r.counts.gated)
       .Number("late_dropped", r.counts.late_dropped);

@@ -16,6 +16,7 @@ class TruthTrack {
  public:
   explicit TruthTrack(const std::vector<TruthSample>& samples) : s_(samples) {}
   bool empty() const { return s_.empty(); }
+  const std::vector<TruthSample>& samples() const { return s_; }
   Eigen::Vector3d At(double t) const;
   // Central difference over +-20 ms.
   Eigen::Vector3d Velocity(double t) const;

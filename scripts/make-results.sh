@@ -45,9 +45,6 @@ if cmp -s "$OUT/table1/table1.md" "$OUT/table1-plan/table1.md" &&
   cmp -s "$OUT/table1/ekf_vs_smoothers.md" "$OUT/table1-plan/ekf_vs_smoothers.md"; then
   identical="yes"
 fi
-# The same cells on the truth's clock: every truth sample with each estimator's latest estimate.
-HELD=$(/usr/bin/python3 "$ROOT/scripts/study-held-errors.py" "$OUT/table1" 2>&1) ||
-  HELD="(not re-scored: $HELD)"
 
 echo "make-results: benchmarks (one core)" >&2
 bench() {  # program filter -> table rows: the median time, and per-step counters where given
@@ -114,14 +111,6 @@ CPU=$(awk -F': ' '/model name/ { print $2; exit }' /proc/cpuinfo 2>/dev/null || 
   echo "### EKF against the smoothers"
   echo
   sed -e '1d' -e 's/^## /#### /' "$OUT/table1/ekf_vs_smoothers.md"
-  echo
-  echo "### Scored on the truth's clock"
-  echo
-  echo "The tables above score each cell over the estimates it emitted, so sonar alone is scored"
-  echo "only at its fresh fixes. \`scripts/study-held-errors.py\` re-scores the same cells at every"
-  echo "truth sample with the estimator's latest estimate (docs/scenes.md, \"Scored on the truth's"
-  echo "clock\"): mean absolute error x / y / z (m), mean over seeds."
-  printf '%s\n' "$HELD" | sed 's/^## /#### /'
   echo
   echo "## Calibration (\`sh scripts/calibration-study.sh 20\`, docs/calibration.md)"
   echo

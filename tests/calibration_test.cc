@@ -470,8 +470,9 @@ TEST(CalibrationFile, RoundTripAndApply) {
 // The EKF's mean absolute error summed over axes, from a track output's errors.csv.
 double EkfError(const std::string& dir) {
   const std::vector<std::string> h = {
-      "estimator", "evaluated", "mae_x",        "mae_y",        "mae_z",        "rmse_x", "rmse_y",
-      "rmse_z",    "nees",      "crlb_ratio_x", "crlb_ratio_y", "crlb_ratio_z", "time_s"};
+      "estimator", "evaluated",     "mae_x",       "mae_y",        "mae_z",        "rmse_x",
+      "rmse_y",    "rmse_z",        "nees",        "crlb_ratio_x", "crlb_ratio_y", "crlb_ratio_z",
+      "time_s",    "clock_samples", "clock_mae_x", "clock_mae_y",  "clock_mae_z"};
   for (const CsvRow& row : ReadCsv(dir + "/errors.csv", h))
     if (row.fields[0] == "ekf")
       return ParseCsvNumber(dir, row, 2, h) + ParseCsvNumber(dir, row, 3, h) +

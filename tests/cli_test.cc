@@ -234,6 +234,15 @@ TEST(Cli, TrackStreamsALogAsItWouldHoldItInMemory) {
     const double a = JsonNumberAfter(ss, "crlb_ratio", "x");
     const double b = JsonNumberAfter(sh, "crlb_ratio", "x");
     EXPECT_NEAR(a, b, 1e-6 * b) << est;
+    // The truth's clock: the streamed track reads truth.csv beside its estimates.
+    for (const char* axis : {"x", "y", "z"}) {
+      const double c = JsonNumberAfter(ss, "truth_clock_mean_abs_error_m", axis);
+      EXPECT_TRUE(std::isfinite(c)) << est << " " << axis;
+      EXPECT_DOUBLE_EQ(c, JsonNumberAfter(sh, "truth_clock_mean_abs_error_m", axis)) << est;
+    }
+    EXPECT_EQ(JsonNumberAfter(ss, "truth_clock_samples", "truth_clock_samples"),
+              JsonNumberAfter(sh, "truth_clock_samples", "truth_clock_samples"));
+    EXPECT_GT(JsonNumberAfter(ss, "truth_clock_samples", "truth_clock_samples"), 0) << est;
   }
   // A bad row at the end: found when the stream gets there; nothing left behind.
   std::string log = testing::ReadText(dir.File("m/measurements.csv"));

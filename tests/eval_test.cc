@@ -60,6 +60,46 @@ TEST(EstimatorMetrics, ErrorsAndNeesByHand) {
   EXPECT_TRUE(std::isnan(s.crlb_ratio.x()));
 }
 
+// The truth's clock: each truth sample against the estimate held at its time (the first one
+// before the track starts, the last one after it ends); a sample without a position is skipped.
+TEST(EstimatorMetrics, TruthClockByHand) {
+  std::vector<TruthSample> samples;
+  for (double t : {0.0, 1.0, 2.0, 3.0, 4.0}) samples.push_back(Sample(t, {t, 0, 0}));
+  samples.insert(samples.begin() + 4, Sample(3.5, Eigen::Vector3d::Constant(std::nan(""))));
+  EstimatorRun run;
+  for (const auto& [t, x] : {std::pair{1.5, 1.0}, std::pair{3.0, 5.0}}) {
+    StateEstimate e;
+    e.t = t;
+    e.x = StateVector(Eigen::Vector3d(x, 0.5, 0));
+    e.P = StateMatrix(Eigen::Matrix3d::Identity());
+    run.track.push_back(e);
+  }
+  const AxisStats s = EvaluateTrajectory(run, TruthTrack(samples), nullptr);
+  // As emitted: |1 - 1.5| and |5 - 3|. On the truth's clock, t = 0..4 hold the estimates
+  // 1, 1, 1, 5, 5: errors 1, 0, 1, 2, 1.
+  EXPECT_NEAR(s.mae.x(), 1.25, 1e-12);
+  EXPECT_EQ(s.clock_n, 5);
+  EXPECT_NEAR(s.clock_mae.x(), 1.0, 1e-12);
+  EXPECT_NEAR(s.clock_mae.y(), 0.5, 1e-12);
+  EXPECT_NEAR(s.clock_mae.z(), 0.0, 1e-12);
+  // An estimate exactly at a sample's time is the one held there.
+  std::vector<TruthSample> fed = {Sample(1.0, {0, 0, 0}), Sample(2.0, {0, 0, 0})};
+  size_t i = 0;
+  TruthClockScore clock([&](TruthSample* out) {
+    if (i == fed.size()) return false;
+    *out = fed[i++];
+    return true;
+  });
+  clock.AddEstimate(0.5, {4, 0, 0});
+  clock.AddEstimate(1.0, {2, 0, 0});
+  clock.Finish();
+  EXPECT_EQ(clock.n(), 2);
+  EXPECT_NEAR(clock.mae().x(), 2.0, 1e-12);
+  TruthClockScore none([](TruthSample*) { return false; });
+  none.Finish();
+  EXPECT_TRUE(std::isnan(none.mae().x()));
+}
+
 std::vector<SequenceFrame> Frames(const std::vector<View>& views) {
   std::vector<SequenceFrame> f;
   for (size_t i = 0; i < views.size(); ++i) {

@@ -122,13 +122,13 @@ TEST(StudyAggregate, TablesFromHandWrittenCellOutputs) {
   const double ekf[3] = {0.1, 0.2, 0.3}, batch[3] = {0.05, 0.15, 0.4};
   const std::string header =
       "estimator,evaluated,mae_x,mae_y,mae_z,rmse_x,rmse_y,rmse_z,nees,crlb_ratio_x,crlb_ratio_y,"
-      "crlb_ratio_z,time_s\n";
+      "crlb_ratio_z,time_s,clock_samples,clock_mae_x,clock_mae_y,clock_mae_z\n";
   for (size_t i = 0; i < 2; ++i) {  // the third cell is left missing first
     fs::create_directories(CellOutDir(cells[i], dir.path()));
     char buf[512];
     std::snprintf(buf, sizeof buf,
-                  "%sekf,100,%.2f,0.05,0.07,0.2,0.1,0.1,3,1,1,1,0.01\n"
-                  "batch,100,%.2f,0.04,0.06,0.2,0.1,0.1,3,1,1,1,0.02\n",
+                  "%sekf,100,%.2f,0.05,0.07,0.2,0.1,0.1,3,1,1,1,0.01,900,0.5,0.6,0.7\n"
+                  "batch,100,%.2f,0.04,0.06,0.2,0.1,0.1,3,1,1,1,0.02,900,0.4,0.6,0.7\n",
                   header.c_str(), ekf[i], batch[i]);
     WriteText(CellOutDir(cells[i], dir.path()) + "/errors.csv", buf);
   }
@@ -142,8 +142,8 @@ TEST(StudyAggregate, TablesFromHandWrittenCellOutputs) {
   {
     char buf[512];
     std::snprintf(buf, sizeof buf,
-                  "%sekf,100,0.30,0.05,0.07,0.2,0.1,0.1,3,1,1,1,0.01\n"
-                  "batch,100,0.40,0.04,0.06,0.2,0.1,0.1,3,1,1,1,0.02\n",
+                  "%sekf,100,0.30,0.05,0.07,0.2,0.1,0.1,3,1,1,1,0.01,900,0.8,0.6,0.7\n"
+                  "batch,100,0.40,0.04,0.06,0.2,0.1,0.1,3,1,1,1,0.02,900,0.4,0.6,0.7\n",
                   header.c_str());
     fs::create_directories(CellOutDir(cells[2], dir.path()));
     WriteText(CellOutDir(cells[2], dir.path()) + "/errors.csv", buf);
@@ -158,6 +158,9 @@ TEST(StudyAggregate, TablesFromHandWrittenCellOutputs) {
   // batch x: mean 0.2, sd sqrt(((0.15)^2 + (0.05)^2 + (0.2)^2) / 2) = 0.1803
   EXPECT_NE(table.find("| x (m) | 0.200 ± 0.180 (0.075) |"), std::string::npos) << table;
   EXPECT_NE(table.find("above the paper's fused error on x y"), std::string::npos) << table;
+  // The truth's clock: EKF x 0.5, 0.5, 0.8 (mean 0.6, sd 0.173).
+  EXPECT_NE(table.find("| x, truth's clock (m) | 0.600 ± 0.173 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| y, truth's clock (m) | 0.600 ± 0.000 |"), std::string::npos) << table;
   const std::string cmp = ReadText(dir.File("ekf_vs_smoothers.md"));
   // The sign test: 2 better, 1 worse, two-sided p = 2 * (1 + 3) / 8 = 1.
   EXPECT_NE(cmp.find("| batch | x | 0.2000 | 0.2000 | +0.0000 |"), std::string::npos) << cmp;
@@ -171,6 +174,42 @@ TEST(StudyAggregate, TablesFromHandWrittenCellOutputs) {
   EXPECT_NE(json.find("\"" + cells[1].id + "\""), std::string::npos);
   EXPECT_NE(json.find("\"x\": 0.15"), std::string::npos) << json;
   EXPECT_TRUE(fs::exists(dir.File("boxplots.png")));
+}
+
+// The paper's pattern on both scorings, runs paired by seed: as emitted fused beats both single
+// sensors; on the truth's clock sonar-only is lower on x in the mean (0.25 against 0.3) and in
+// one of the two runs.
+TEST(StudyAggregate, PatternOnBothScoringsFromHandWrittenCellOutputs) {
+  TempDir dir;
+  WriteText(dir.File("spec.yaml"),
+            "%YAML:1.0\nname: hand\nscenes: [indoor]\nseeds: [1, 2]\nsensor_sets: "
+            "[\"camera,sonar\", camera, sonar]\nestimators: ekf\n");
+  const StudySpec spec = LoadStudySpec(dir.File("spec.yaml"));
+  const std::string header =
+      "estimator,evaluated,mae_x,mae_y,mae_z,rmse_x,rmse_y,rmse_z,nees,crlb_ratio_x,crlb_ratio_y,"
+      "crlb_ratio_z,time_s,clock_samples,clock_mae_x,clock_mae_y,clock_mae_z\n";
+  for (const StudyCell& c : StudyCells(spec)) {
+    const bool fused = c.sensors == "camera,sonar", sonar = c.sensors == "sonar";
+    const bool first = c.source.seed == 1;
+    const double emitted = fused ? 0.1 : 0.2;
+    const double clock_x = fused ? (first ? 0.2 : 0.4) : sonar ? (first ? 0.3 : 0.2) : 0.9;
+    char buf[512];
+    std::snprintf(
+        buf, sizeof buf, "%sekf,100,%.2f,%.2f,%.2f,0.2,0.1,0.1,3,1,1,1,0.01,900,%.2f,%.2f,%.2f\n",
+        header.c_str(), emitted, emitted, emitted, clock_x, fused ? 0.1 : 0.5, fused ? 0.1 : 0.5);
+    fs::create_directories(CellOutDir(c, dir.path()));
+    WriteText(CellOutDir(c, dir.path()) + "/errors.csv", buf);
+  }
+  const StudyAggregate a = AggregateStudy(spec, dir.path());
+  EXPECT_EQ(a.complete, 6);
+  const std::string table = ReadText(dir.File("table1.md"));
+  EXPECT_NE(table.find("* indoor, ekf: as emitted, fused beats camera-only and sonar-only on every "
+                       "axis; on the truth's clock, fused does **not** beat on x (sonar: 0.300 "
+                       "against 0.250, fused lower in 1 of 2 runs);"),
+            std::string::npos)
+      << table;
+  const std::string json = ReadText(dir.File("study.json"));
+  EXPECT_NE(json.find("\"truth_clock_mean_abs_error_m\""), std::string::npos) << json;
 }
 
 std::string SmallSpec(const std::string& extra) {
