@@ -1,6 +1,7 @@
 #include "eval/study.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "eval/paper_table1.h"
 #include "eval/plot.h"
 #include "eval/track_report.h"
+#include "eval/truth.h"
 #include "io/csv.h"
 #include "io/input_error.h"
 #include "io/input_file.h"
@@ -511,9 +513,75 @@ struct Group {
   std::string sensors;
   std::string variant;  // the varied options, "" when none
   std::vector<std::pair<std::string, std::string>> options;
-  std::vector<std::string> sample_keys;  // seed or run key, in cell order
-  std::vector<CellErrors> errors;        // complete cells only, aligned with sample_keys
+  std::vector<std::string> sample_keys;            // seed or run key, in cell order
+  std::vector<CellErrors> errors;                  // complete cells only, aligned with sample_keys
+  std::vector<std::string> out_dirs, truth_paths;  // aligned with sample_keys
 };
+
+// t, x, y, z of a track output's trajectory; empty when it is missing or unreadable.
+std::vector<std::array<double, 4>> ReadTrajectory(const std::string& path) {
+  std::vector<std::array<double, 4>> out;
+  if (!IsFile(path)) return out;
+  try {
+    static const std::vector<std::string> h = {"t", "x", "y", "z", "var_x", "var_y", "var_z"};
+    for (const CsvRow& row : ReadCsv(path, h))
+      out.push_back({ParseCsvNumber(path, row, 0, h), ParseCsvNumber(path, row, 1, h),
+                     ParseCsvNumber(path, row, 2, h), ParseCsvNumber(path, row, 3, h)});
+  } catch (const InputError&) {
+    return {};
+  }
+  return out;
+}
+
+// Fused against a single sensor at the single sensor's own instants: at each of its estimates,
+// its error and that of the estimate fused holds then (its latest at or before), per axis, the
+// mean over runs of the per-run means. Scored as emitted, a sonar-only track counts only its
+// fixes while a fused one counts every camera frame between them too; this asks whether
+// fusing helped at the instants the single sensor chose. NaN without runs to pair.
+struct AtInstants {
+  std::array<double, 3> fused{}, single{};
+  int runs = 0;
+};
+AtInstants AtSingleInstants(const Group& fused, const Group& single, const std::string& est) {
+  AtInstants a;
+  for (size_t i = 0; i < fused.sample_keys.size(); ++i)
+    for (size_t j = 0; j < single.sample_keys.size(); ++j) {
+      if (single.sample_keys[j] != fused.sample_keys[i] || !IsFile(fused.truth_paths[i])) continue;
+      const auto f = ReadTrajectory(fused.out_dirs[i] + "/" + est + ".csv");
+      const auto o = ReadTrajectory(single.out_dirs[j] + "/" + est + ".csv");
+      std::vector<TruthSample> samples;
+      try {
+        samples = ReadTruthCsv(fused.truth_paths[i]);
+      } catch (const InputError&) {
+        continue;
+      }
+      const TruthTrack truth(samples);
+      std::array<double, 3> ef{}, eo{};
+      long n = 0;
+      size_t held = 0;
+      for (const auto& e : o) {
+        while (held + 1 < f.size() && f[held + 1][0] <= e[0]) ++held;
+        const Eigen::Vector3d p = truth.At(e[0]);
+        if (f.empty() || f[held][0] > e[0] || !p.allFinite()) continue;
+        for (int k = 0; k < 3; ++k) {
+          ef[k] += std::abs(f[held][k + 1] - p[k]);
+          eo[k] += std::abs(e[k + 1] - p[k]);
+        }
+        ++n;
+      }
+      if (n == 0) continue;
+      for (int k = 0; k < 3; ++k) {
+        a.fused[k] += ef[k] / n;
+        a.single[k] += eo[k] / n;
+      }
+      ++a.runs;
+    }
+  for (int k = 0; k < 3; ++k) {
+    a.fused[k] = a.runs ? a.fused[k] / a.runs : std::nan("");
+    a.single[k] = a.runs ? a.single[k] / a.runs : std::nan("");
+  }
+  return a;
+}
 
 std::string VariantName(const StudyCell& c) {
   std::string v;
@@ -580,13 +648,15 @@ StudyAggregate AggregateStudy(const StudySpec& spec, const std::string& study_di
     const std::string key = VariantName(c) + "|" + SceneName(c) + "|" + c.sensors;
     if (!index.count(key)) {
       index[key] = groups.size();
-      groups.push_back({SceneName(c), c.sensors, VariantName(c), c.options, {}, {}});
+      groups.push_back({SceneName(c), c.sensors, VariantName(c), c.options, {}, {}, {}, {}});
     }
     if (ok) {
       Group& g = groups[index[key]];
       g.sample_keys.push_back(c.source.run_dir.empty() ? std::to_string(c.source.seed)
                                                        : c.source.key);
       g.errors.push_back(all[i]);
+      g.out_dirs.push_back(CellOutDir(c, study_dir));
+      g.truth_paths.push_back(CellRunDir(c, study_dir) + "/truth.csv");
     }
   }
   std::vector<std::string> variants;
@@ -693,7 +763,13 @@ StudyAggregate AggregateStudy(const StudySpec& spec, const std::string& study_di
                 if (f < o) continue;
                 const char* name = single == camera ? "camera" : "sonar";
                 if (!clock) {
-                  worse += std::string(" ") + kAxes[k] + " (" + name + ")";
+                  const AtInstants at = AtSingleInstants(*fused, *single, est);
+                  worse += std::string(" ") + kAxes[k] + " (" + name;
+                  if (at.runs > 0)
+                    worse += std::string("; at ") + name + "-only's own instants fused " +
+                             Format("%.3f", at.fused[k]) + " against " +
+                             Format("%.3f", at.single[k]);
+                  worse += ")";
                   continue;
                 }
                 int wins = 0, paired = 0;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "io/input_error.h"
+#include "io/run.h"
 #include "tests/test_util.h"
 
 namespace camsonar {
@@ -176,8 +177,9 @@ TEST(StudyAggregate, TablesFromHandWrittenCellOutputs) {
   EXPECT_TRUE(fs::exists(dir.File("boxplots.png")));
 }
 
-// The paper's pattern on both scorings, runs paired by seed: as emitted fused beats both single
-// sensors; on the truth's clock sonar-only is lower on x in the mean (0.25 against 0.3) and in
+// The paper's pattern on both scorings, runs paired by seed: as emitted fused loses x to
+// sonar-only, though at sonar-only's own instants (read from the trajectories and the truth) it
+// is lower; on the truth's clock sonar-only is lower on x in the mean (0.25 against 0.3) and in
 // one of the two runs.
 TEST(StudyAggregate, PatternOnBothScoringsFromHandWrittenCellOutputs) {
   TempDir dir;
@@ -191,20 +193,37 @@ TEST(StudyAggregate, PatternOnBothScoringsFromHandWrittenCellOutputs) {
   for (const StudyCell& c : StudyCells(spec)) {
     const bool fused = c.sensors == "camera,sonar", sonar = c.sensors == "sonar";
     const bool first = c.source.seed == 1;
-    const double emitted = fused ? 0.1 : 0.2;
+    // As emitted, fused loses x to sonar-only (0.25 against 0.2).
+    const double emitted = fused ? 0.1 : 0.2, emitted_x = fused ? 0.25 : sonar ? 0.2 : 0.9;
     const double clock_x = fused ? (first ? 0.2 : 0.4) : sonar ? (first ? 0.3 : 0.2) : 0.9;
     char buf[512];
     std::snprintf(
         buf, sizeof buf, "%sekf,100,%.2f,%.2f,%.2f,0.2,0.1,0.1,3,1,1,1,0.01,900,%.2f,%.2f,%.2f\n",
-        header.c_str(), emitted, emitted, emitted, clock_x, fused ? 0.1 : 0.5, fused ? 0.1 : 0.5);
+        header.c_str(), emitted_x, emitted, emitted, clock_x, fused ? 0.1 : 0.5, fused ? 0.1 : 0.5);
     fs::create_directories(CellOutDir(c, dir.path()));
     WriteText(CellOutDir(c, dir.path()) + "/errors.csv", buf);
+    // The trajectories: the person stands at x = 2; sonar-only's one estimate (t = 1) is 0.3
+    // off, fused's estimate held then 0.1 (first run) and 0.2 (second), its later one 1 m off.
+    const std::string traj = "t,x,y,z,var_x,var_y,var_z\n";
+    if (sonar) WriteText(CellOutDir(c, dir.path()) + "/ekf.csv", traj + "1,2.3,0,0,1,1,1\n");
+    if (fused)
+      WriteText(CellOutDir(c, dir.path()) + "/ekf.csv", traj + "0.5,2.5,0,0,1,1,1\n1," +
+                                                            (first ? "2.1" : "1.8") +
+                                                            ",0,0,1,1,1\n1.5,3,0,0,1,1,1\n");
+    fs::create_directories(CellRunDir(c, dir.path()));
+    std::vector<TruthSample> truth(3);
+    for (int i = 0; i < 3; ++i) {
+      truth[i].t = i;
+      truth[i].position = Eigen::Vector3d(2, 0, 0);
+    }
+    WriteTruthCsv(truth, CellRunDir(c, dir.path()) + "/truth.csv");
   }
   const StudyAggregate a = AggregateStudy(spec, dir.path());
   EXPECT_EQ(a.complete, 6);
   const std::string table = ReadText(dir.File("table1.md"));
-  EXPECT_NE(table.find("* indoor, ekf: as emitted, fused beats camera-only and sonar-only on every "
-                       "axis; on the truth's clock, fused does **not** beat on x (sonar: 0.300 "
+  EXPECT_NE(table.find("* indoor, ekf: as emitted, fused does **not** beat on x (sonar; at "
+                       "sonar-only's own instants fused 0.150 against 0.300); on the truth's "
+                       "clock, fused does **not** beat on x (sonar: 0.300 "
                        "against 0.250, fused lower in 1 of 2 runs);"),
             std::string::npos)
       << table;
