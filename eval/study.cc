@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "eval/estimator_metrics.h"
 #include "eval/paper_table1.h"
 #include "eval/plot.h"
 #include "eval/track_report.h"
@@ -518,6 +519,35 @@ struct Group {
   std::vector<std::string> out_dirs, truth_paths;  // aligned with sample_keys
 };
 
+// A baseline without sensors: the truth's first position held for the whole run, scored on
+// the truth's clock, per axis, the mean over the group's runs; NaN without truth.
+std::array<double, 3> HeldStartErrors(const Group& g) {
+  std::array<double, 3> sum{};
+  int runs = 0;
+  for (const std::string& path : g.truth_paths) {
+    if (!IsFile(path)) continue;
+    std::vector<TruthSample> samples;
+    try {
+      samples = ReadTruthCsv(path);
+    } catch (const InputError&) {
+      continue;
+    }
+    const Eigen::Vector3d start = samples.empty() ? Eigen::Vector3d() : samples[0].position;
+    TruthClockScore clock([&, i = size_t{0}](TruthSample* s) mutable {
+      if (i == samples.size()) return false;
+      *s = samples[i++];
+      return true;
+    });
+    if (samples.empty() || !start.allFinite()) continue;
+    clock.AddEstimate(samples[0].t, start);
+    clock.Finish();
+    for (int k = 0; k < 3; ++k) sum[k] += clock.mae()[k];
+    ++runs;
+  }
+  for (double& v : sum) v = runs ? v / runs : std::nan("");
+  return sum;
+}
+
 // t, x, y, z of a track output's trajectory; empty when it is missing or unreadable.
 std::vector<std::array<double, 4>> ReadTrajectory(const std::string& path) {
   std::vector<std::array<double, 4>> out;
@@ -816,6 +846,12 @@ StudyAggregate AggregateStudy(const StudySpec& spec, const std::string& study_di
         t << line << "\n";
         any = true;
       }
+      const std::array<double, 3> still = HeldStartErrors(*fused);
+      if (std::isfinite(still[0]))
+        t << "* " << fused->scene << ", no sensor (the truth's first position held throughout), on "
+          << "the truth's clock: " << Format("%.3f", still[0]) << " / " << Format("%.3f", still[1])
+          << " / " << Format("%.3f", still[2])
+          << " m (an estimator not below it on an axis does no better there than not measuring)\n";
     }
     if (!any) t << "No scene has a complete fused cell.\n";
   }

@@ -216,6 +216,7 @@ TEST(StudyAggregate, PatternOnBothScoringsFromHandWrittenCellOutputs) {
       truth[i].t = i;
       truth[i].position = Eigen::Vector3d(2, 0, 0);
     }
+    truth[2].position = Eigen::Vector3d(2.6, 0, 0.3);  // after sonar-only's estimate
     WriteTruthCsv(truth, CellRunDir(c, dir.path()) + "/truth.csv");
   }
   const StudyAggregate a = AggregateStudy(spec, dir.path());
@@ -225,6 +226,11 @@ TEST(StudyAggregate, PatternOnBothScoringsFromHandWrittenCellOutputs) {
                        "sonar-only's own instants fused 0.150 against 0.300); on the truth's "
                        "clock, fused does **not** beat on x (sonar: 0.300 "
                        "against 0.250, fused lower in 1 of 2 runs);"),
+            std::string::npos)
+      << table;
+  // Holding the truth's first position: x errors 0, 0, 0.6; z 0, 0, 0.3.
+  EXPECT_NE(table.find("* indoor, no sensor (the truth's first position held throughout), on the "
+                       "truth's clock: 0.200 / 0.000 / 0.100 m"),
             std::string::npos)
       << table;
   const std::string json = ReadText(dir.File("study.json"));
