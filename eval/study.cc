@@ -784,6 +784,7 @@ StudyAggregate AggregateStudy(const StudySpec& spec, const std::string& study_di
         if (camera && sonar) {
           // Where fused does not beat a single sensor; on the truth's clock with the margin and
           // how many runs fused wins, runs paired by their source (they share the truth).
+          std::map<const Group*, AtInstants> at_instants;  // read once per single sensor
           auto shortfalls = [&](bool clock) {
             std::string worse;
             for (int k = 0; k < 3; ++k)
@@ -793,7 +794,9 @@ StudyAggregate AggregateStudy(const StudySpec& spec, const std::string& study_di
                 if (f < o) continue;
                 const char* name = single == camera ? "camera" : "sonar";
                 if (!clock) {
-                  const AtInstants at = AtSingleInstants(*fused, *single, est);
+                  if (!at_instants.count(single))
+                    at_instants[single] = AtSingleInstants(*fused, *single, est);
+                  const AtInstants& at = at_instants[single];
                   worse += std::string(" ") + kAxes[k] + " (" + name;
                   if (at.runs > 0)
                     worse += std::string("; at ") + name + "-only's own instants fused " +
