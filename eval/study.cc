@@ -532,14 +532,13 @@ std::array<double, 3> HeldStartErrors(const Group& g) {
     } catch (const InputError&) {
       continue;
     }
-    const Eigen::Vector3d start = samples.empty() ? Eigen::Vector3d() : samples[0].position;
+    if (samples.empty() || !samples[0].position.allFinite()) continue;
     TruthClockScore clock([&, i = size_t{0}](TruthSample* s) mutable {
       if (i == samples.size()) return false;
       *s = samples[i++];
       return true;
     });
-    if (samples.empty() || !start.allFinite()) continue;
-    clock.AddEstimate(samples[0].t, start);
+    clock.AddEstimate(samples[0].t, samples[0].position);
     clock.Finish();
     for (int k = 0; k < 3; ++k) sum[k] += clock.mae()[k];
     ++runs;
@@ -735,8 +734,7 @@ StudyAggregate AggregateStudy(const StudySpec& spec, const std::string& study_di
     t << "\n";
   }
   t << "\nEach cell is scored twice: over the estimates it emitted (the paper's Table 1 beside "
-       "it), "
-       "and on the truth's clock, every truth sample against the estimate held at its time "
+       "it), and on the truth's clock, every truth sample against the estimate held at its time "
        "(docs/estimators.md). The sensor sets of one run share its truth samples, so the second "
        "compares them like with like; the first scores a sonar-only track only at its fixes and "
        "a camera-only one only while the tracker holds the person.\n";
