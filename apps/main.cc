@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <opencv2/core.hpp>
 #include <set>
 #include <sstream>
 #include <string>
@@ -916,6 +917,11 @@ void CheckOutput(const std::string& command, const Command& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // OpenCV picks its SIMD code (AVX2, AVX-512, ...) by the CPU it runs on, and those paths round
+  // differently: the same run simulated or tracked on another machine gave other bytes, and the
+  // closed loop (the robot drives on its estimate) turned last bits into other runs. Its
+  // baseline code is the same on every x86-64 machine (docs/scenes.md, "Determinism").
+  cv::setUseOptimized(false);
   FLAGS_logtostderr = true;
   google::InitGoogleLogging(argv[0]);
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||

@@ -255,6 +255,29 @@ TEST(Cli, TrackStreamsALogAsItWouldHoldItInMemory) {
   EXPECT_FALSE(std::filesystem::exists(dir.File("b")));
 }
 
+// The same bytes whatever SIMD code the CPU offers OpenCV: a following run (frames rendered and
+// encoded, the tracker and the steering filter in the loop) and its track, once with OpenCV's
+// dispatch to AVX, AVX2 and FMA turned off. On a CPU without them both runs take the same code
+// and the test shows nothing; on one with them (the development machine) it failed before
+// camsonar kept OpenCV to its baseline code.
+TEST(Cli, OutputsDoNotDependOnTheSimdCodeOpenCvDispatchesTo) {
+  TempDir dir;
+  const std::string sim = " simulate --scene=outdoor-hard --seed=3 --duration_s=2 --robot=follow ";
+  const std::string no_simd = "OPENCV_CPU_DISABLE=AVX,AVX2,FMA3,AVX512_SKX ";
+  ASSERT_EQ(RunCli(sim + "--out=" + dir.File("a")).status, 0);
+  ASSERT_EQ(testing::RunShell(no_simd + CAMSONAR_BINARY + sim + "--out=" + dir.File("b")).status,
+            0);
+  for (const char* f : {"frames.avi", "truth.csv", "sonar.csv", "frames.csv"})
+    EXPECT_TRUE(testing::ReadText(dir.File("a/") + f) == testing::ReadText(dir.File("b/") + f))
+        << f;
+  const std::string track = " track --run=" + dir.File("a") + " --estimators=ekf --out=";
+  ASSERT_EQ(RunCli(track + dir.File("ta")).status, 0);
+  ASSERT_EQ(testing::RunShell(no_simd + CAMSONAR_BINARY + track + dir.File("tb")).status, 0);
+  for (const char* f : {"ekf.csv", "measurements.csv", "tracker.csv"})
+    EXPECT_TRUE(testing::ReadText(dir.File("ta/") + f) == testing::ReadText(dir.File("tb/") + f))
+        << f;
+}
+
 // Flags: another command's, an unknown one and a bad value are exit 2 with a message (gflags
 // alone exits 1); --config sets every component, flags given override it, a bad or unknown field
 // names the file and field, and the effective options land in metrics.json.
