@@ -104,6 +104,36 @@ void GaussianProcess::PredictBatch(const Eigen::MatrixX2d& points, Eigen::Vector
   }
 }
 
+void GaussianProcess::PredictGrid(const Eigen::VectorXd& xs, const Eigen::VectorXd& ys,
+                                  Eigen::VectorXd* mean, Eigen::VectorXd* variance) const {
+  const long n = x_.rows(), nx = xs.size(), ny = ys.size();
+  // kx(i, a) kx's factor of k(x_i, (xs[a], ys[b])), ky(i, b) ky's; the signal variance in kx.
+  Eigen::MatrixXd kx(n, nx), ky(n, ny);
+  for (long i = 0; i < n; ++i) {
+    for (long a = 0; a < nx; ++a) {
+      const double d = (xs[a] - x_(i, 0)) / h_.length_x;
+      kx(i, a) = h_.signal_var * std::exp(-0.5 * d * d);
+    }
+    for (long b = 0; b < ny; ++b) {
+      const double d = (ys[b] - x_(i, 1)) / h_.length_y;
+      ky(i, b) = std::exp(-0.5 * d * d);
+    }
+  }
+  if (mean) {
+    // mean(a, b) = sum_i alpha_i kx(i, a) ky(i, b), stored row by row in a.
+    const Eigen::MatrixXd m = (kx.array().colwise() * alpha_.array()).matrix().transpose() * ky;
+    mean->resize(nx * ny);
+    for (long a = 0; a < nx; ++a) mean->segment(a * ny, ny) = m.row(a).transpose();
+  }
+  if (variance) {
+    Eigen::MatrixXd ks(n, nx * ny);
+    for (long a = 0; a < nx; ++a)
+      ks.middleCols(a * ny, ny) = ky.array().colwise() * kx.col(a).array();
+    llt_.matrixL().solveInPlace(ks);
+    *variance = (h_.signal_var - ks.colwise().squaredNorm().array()).max(0.0).matrix().transpose();
+  }
+}
+
 double GaussianProcess::LogMarginalLikelihood(const Eigen::MatrixX2d& x, const Eigen::VectorXd& y,
                                               const GpHyperparameters& h,
                                               Eigen::Vector4d* gradient) {

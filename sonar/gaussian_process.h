@@ -34,6 +34,11 @@ class GaussianProcess {
   // variances (either output may be null).
   void PredictBatch(const Eigen::MatrixX2d& points, Eigen::VectorXd* mean,
                     Eigen::VectorXd* variance) const;
+  // The same on the grid xs x ys, point (xs[a], ys[b]) at a * ys.size() + b. The kernel is a
+  // product over the two inputs, so its exponentials are taken per grid line, not per point,
+  // and the means are one matrix product.
+  void PredictGrid(const Eigen::VectorXd& xs, const Eigen::VectorXd& ys, Eigen::VectorXd* mean,
+                   Eigen::VectorXd* variance) const;
 
   const GpHyperparameters& hyperparameters() const { return h_; }
   const Eigen::MatrixX2d& inputs() const { return x_; }

@@ -261,20 +261,29 @@ void SonarGprModel::BuildMaps() {
   mean_ny_ = static_cast<int>(std::ceil((region_.y_max - region_.y_min) / kMeanStep)) + 1;
   var_nx_ = static_cast<int>(std::ceil((region_.x_max - region_.x_min) / kVarStep)) + 1;
   var_ny_ = static_cast<int>(std::ceil((region_.y_max - region_.y_min) / kVarStep)) + 1;
-  auto grid = [&](int nx, int ny, double step) {
-    Eigen::MatrixX2d g(nx * ny, 2);
-    for (int gx = 0; gx < nx; ++gx)
-      for (int gy = 0; gy < ny; ++gy)
-        g.row(gx * ny + gy) << region_.x_min + gx * step, region_.y_min + gy * step;
-    return g;
+  // Grid lines; point (gx, gy) is stored at gx * ny + gy.
+  auto line = [](int n, double from, double step) {
+    Eigen::VectorXd v(n);
+    for (int k = 0; k < n; ++k) v[k] = from + k * step;
+    return v;
   };
-  const Eigen::MatrixX2d mean_grid = grid(mean_nx_, mean_ny_, kMeanStep);
-  const Eigen::MatrixX2d var_grid = grid(var_nx_, var_ny_, kVarStep);
+  const Eigen::VectorXd mean_xs = line(mean_nx_, region_.x_min, kMeanStep);
+  const Eigen::VectorXd mean_ys = line(mean_ny_, region_.y_min, kMeanStep);
+  const Eigen::VectorXd var_xs = line(var_nx_, region_.x_min, kVarStep);
+  const Eigen::VectorXd var_ys = line(var_ny_, region_.y_min, kVarStep);
   for (int i = 0; i < kNumReceivers; ++i) {
     Eigen::VectorXd mean, var;
-    gps_[i].PredictBatch(mean_grid, &mean, nullptr);
-    gps_[i].PredictBatch(var_grid, nullptr, &var);
-    for (int g = 0; g < var.size(); ++g) var(g) += NoiseVariance(i, var_grid.row(g).transpose());
+    gps_[i].PredictGrid(mean_xs, mean_ys, &mean, nullptr);
+    gps_[i].PredictGrid(var_xs, var_ys, nullptr, &var);
+    if (heteroscedastic_) {
+      // NoiseVariance on the grid, clamped to the region as it clamps a point.
+      Eigen::VectorXd mu;
+      noise_gps_[i].PredictGrid(var_xs.cwiseMin(region_.x_max), var_ys.cwiseMin(region_.y_max), &mu,
+                                nullptr);
+      var.array() += (log_noise_mean_[i] + mu.array()).exp();
+    } else {
+      var.array() += gps_[i].hyperparameters().noise_var;
+    }
     mean_map_[i].assign(mean.data(), mean.data() + mean.size());
     var_map_[i].assign(var.data(), var.data() + var.size());
     var_floor_[i] = var.minCoeff();

@@ -57,6 +57,37 @@ TEST(GaussianProcess, OneDimensionalPosteriorMatchesClosedForm) {
   }
 }
 
+// The grid's factored kernel gives what the points one by one give, in the grid's order.
+TEST(GaussianProcess, GridPredictionMatchesThePointsOneByOne) {
+  const int n = 30;
+  Eigen::MatrixX2d x(n, 2);
+  Eigen::VectorXd y(n);
+  for (int i = 0; i < n; ++i) {
+    x.row(i) << 0.37 * (i % 6), -0.4 + 0.29 * (i / 6);
+    y(i) = 0.2 * std::sin(x(i, 0)) + 0.1 * x(i, 1) + 0.01 * std::cos(7.0 * i);
+  }
+  GpHyperparameters h;
+  h.length_x = 0.9;
+  h.length_y = 0.6;
+  h.signal_var = 0.05;
+  h.noise_var = 1e-3;
+  const GaussianProcess gp(x, y, h);
+  Eigen::VectorXd xs(4), ys(3);
+  xs << -0.5, 0.2, 1.1, 2.5;
+  ys << -1.0, 0.3, 1.7;
+  Eigen::VectorXd mean, var;
+  gp.PredictGrid(xs, ys, &mean, &var);
+  ASSERT_EQ(mean.size(), 12);
+  ASSERT_EQ(var.size(), 12);
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 3; ++b) {
+      double m, v;
+      gp.Predict(Eigen::Vector2d(xs[a], ys[b]), &m, &v);
+      EXPECT_NEAR(mean[a * 3 + b], m, 1e-12) << a << " " << b;
+      EXPECT_NEAR(var[a * 3 + b], v, 1e-12) << a << " " << b;
+    }
+}
+
 TEST(GaussianProcess, LikelihoodGradientMatchesNumericDifferentiation) {
   const int n = 40;
   Eigen::MatrixX2d x(n, 2);
