@@ -17,7 +17,6 @@
 namespace camsonar {
 namespace {
 const char* const kEstimators[] = {"ekf", "rts", "batch", "fixed_lag", "fixed_lag_head"};
-const std::vector<std::string> kTrajectoryHeader = {"t", "x", "y", "z", "var_x", "var_y", "var_z"};
 const std::vector<std::string> kTrackerHeader = {"t",   "u",       "v",  "w",    "h",         "pce",
                                                  "s2d", "sigma2d", "sk", "lost", "redetected"};
 
@@ -52,12 +51,12 @@ ExportBagSummary ExportTrackAsBag(const ExportBagOptions& o) {
     const std::string path = o.track_dir + "/" + name + ".csv";
     if (!fs::exists(path)) continue;
     const std::string topic = std::string("/camsonar/") + name;
-    CsvReader csv(path, kTrajectoryHeader);
+    CsvReader csv(path, TrajectoryCsvHeader());
     CsvRow row;
     unsigned seq = 0;
     while (csv.Next(&row)) {
       double v[7];
-      for (int i = 0; i < 7; ++i) v[i] = ParseCsvNumber(path, row, i, kTrajectoryHeader);
+      for (int i = 0; i < 7; ++i) v[i] = ParseCsvNumber(path, row, i, TrajectoryCsvHeader());
       const ros::Time stamp = Stamp(v[0] + o.time_zero_s, path, row.line);
       geometry_msgs::PointStamped p;
       p.header.seq = seq;

@@ -32,6 +32,13 @@ AxisStats TrajectoryScore::Result() const {
   return s;
 }
 
+TruthClockScore::TruthClockScore(const std::vector<TruthSample>& samples)
+    : next_([&samples, i = size_t{0}](TruthSample* s) mutable {
+        if (i == samples.size()) return false;
+        *s = samples[i++];
+        return true;
+      }) {}
+
 bool TruthClockScore::Pending() {
   if (!have_sample_ && !at_end_) {
     have_sample_ = next_(&sample_);
@@ -71,12 +78,7 @@ AxisStats EvaluateTrajectory(const EstimatorRun& r, const TruthTrack& truth,
   if (bounds)
     for (size_t i = 0; i < bounds->t.size(); ++i) bound_index[bounds->t[i]] = i;
   TrajectoryScore score;
-  size_t next_sample = 0;
-  TruthClockScore clock([&](TruthSample* s) {
-    if (next_sample == truth.samples().size()) return false;
-    *s = truth.samples()[next_sample++];
-    return true;
-  });
+  TruthClockScore clock(truth.samples());
   for (const StateEstimate& e : r.track) {
     clock.AddEstimate(e.t, e.x.head<3>());
     const Eigen::Vector3d t = truth.At(e.t);

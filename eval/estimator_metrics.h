@@ -33,6 +33,8 @@ class TruthClockScore {
   // The truth's samples in time order, one per call; false at the end.
   using TruthSource = std::function<bool(TruthSample*)>;
   explicit TruthClockScore(TruthSource next_truth) : next_(std::move(next_truth)) {}
+  // The samples of a truth held in memory, which must outlive the score.
+  explicit TruthClockScore(const std::vector<TruthSample>& samples);
   // Estimates in time order.
   void AddEstimate(double t, const Eigen::Vector3d& position);
   // Scores the samples left against the last estimate (none without an estimate).

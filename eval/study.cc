@@ -533,11 +533,7 @@ std::array<double, 3> HeldStartErrors(const Group& g) {
       continue;
     }
     if (samples.empty() || !samples[0].position.allFinite()) continue;
-    TruthClockScore clock([&, i = size_t{0}](TruthSample* s) mutable {
-      if (i == samples.size()) return false;
-      *s = samples[i++];
-      return true;
-    });
+    TruthClockScore clock(samples);
     clock.AddEstimate(samples[0].t, samples[0].position);
     clock.Finish();
     for (int k = 0; k < 3; ++k) sum[k] += clock.mae()[k];
@@ -552,7 +548,7 @@ std::vector<std::array<double, 4>> ReadTrajectory(const std::string& path) {
   std::vector<std::array<double, 4>> out;
   if (!IsFile(path)) return out;
   try {
-    static const std::vector<std::string> h = {"t", "x", "y", "z", "var_x", "var_y", "var_z"};
+    const std::vector<std::string>& h = TrajectoryCsvHeader();
     for (const CsvRow& row : ReadCsv(path, h))
       out.push_back({ParseCsvNumber(path, row, 0, h), ParseCsvNumber(path, row, 1, h),
                      ParseCsvNumber(path, row, 2, h), ParseCsvNumber(path, row, 3, h)});

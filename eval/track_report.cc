@@ -12,8 +12,7 @@
 namespace camsonar {
 
 TrajectoryWriter::TrajectoryWriter(const std::string& dir, const std::string& name)
-    : csv_(dir + "/" + name + ".csv", {"t", "x", "y", "z", "var_x", "var_y", "var_z"}),
-      tum_path_(dir + "/" + name + ".tum") {
+    : csv_(dir + "/" + name + ".csv", TrajectoryCsvHeader()), tum_path_(dir + "/" + name + ".tum") {
   tum_ = std::fopen(tum_path_.c_str(), "w");
   if (!tum_) throw InputError(tum_path_, 0, "cannot create file");
 }

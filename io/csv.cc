@@ -123,6 +123,11 @@ bool CsvReader::Next(CsvRow* row) {
   return false;
 }
 
+const std::vector<std::string>& TrajectoryCsvHeader() {
+  static const std::vector<std::string> header = {"t", "x", "y", "z", "var_x", "var_y", "var_z"};
+  return header;
+}
+
 std::vector<CsvRow> ReadCsv(const std::string& path, const std::vector<std::string>& header) {
   CsvReader reader(path, header);
   std::vector<CsvRow> rows;

@@ -37,6 +37,9 @@ class CsvReader {
   Impl* impl_;
 };
 
+// The columns of a track output's trajectory, <estimator>.csv (docs/run-format.md).
+const std::vector<std::string>& TrajectoryCsvHeader();
+
 // Every row of `path` at once (CsvReader's checks).
 std::vector<CsvRow> ReadCsv(const std::string& path, const std::vector<std::string>& header);
 
