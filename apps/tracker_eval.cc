@@ -15,6 +15,7 @@
 #include "eval/peer_trackers.h"
 #include "eval/tracker_report.h"
 #include "io/input_error.h"
+#include "io/mjpeg_avi_writer.h"
 #include "io/run.h"
 #include "sim/random.h"
 
@@ -264,9 +265,7 @@ std::string TrackVideo(const std::string& video, const cv::Rect2d& init, const T
   tracker.Init(frame, {init.x + init.width / 2, init.y + init.height / 2, init.width, init.height});
   OutputDir out(out_dir);
   const double fps_in = cap.get(cv::CAP_PROP_FPS) > 0 ? cap.get(cv::CAP_PROP_FPS) : 25.0;
-  cv::VideoWriter writer(out.File("overlay.avi"), cv::CAP_OPENCV_MJPEG,
-                         cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps_in, frame.size());
-  if (!writer.isOpened()) throw InputError(out.File("overlay.avi"), 0, "cannot create video");
+  MjpegAviWriter writer(out.File("overlay.avi"), fps_in, frame.size(), 90);
   std::ofstream csv(out.File("frames.csv"));
   csv << "frame,u,v,w,h,pce,lost\n";
   long n = 0, lost = 0;
@@ -290,14 +289,14 @@ std::string TrackVideo(const std::string& video, const cv::Rect2d& init, const T
                   o.lost ? "LOST" : "tracking");
     cv::putText(frame, buf, {8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(0, 0, 0), 3);
     cv::putText(frame, buf, {8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7, colour, 1);
-    writer.write(frame);
+    writer.Write(frame);
     std::snprintf(buf, sizeof buf, "%ld,%.3f,%.3f,%.3f,%.3f,%.5f,%d\n", n, o.box.u, o.box.v,
                   o.box.w, o.box.h, o.pce, static_cast<int>(o.lost));
     csv << buf;
     ++n;
     if (n % 500 == 0) std::fprintf(stderr, "  eval-tracker: frame %ld\n", n);
   } while (cap.read(frame));
-  writer.release();
+  writer.Close();
   csv.close();
   out.Commit();
   std::snprintf(buf, sizeof buf, "%ld frames, %ld lost, %.1f frames/s (updates only)\n", n, lost,

@@ -22,12 +22,13 @@
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
+#include <optional>
 #include <set>
 
 #include "io/csv.h"
 #include "io/input_error.h"
 #include "io/input_file.h"
+#include "io/mjpeg_avi_writer.h"
 
 namespace camsonar {
 namespace {
@@ -462,19 +463,15 @@ class RunWriter {
   void Frame(double t, const cv::Mat& bgr) {
     if (frames_ == 0) {
       size_ = bgr.size();
-      if (format_ == BagTopics::FrameFormat::kVideo) {
-        const std::string path = dir_ + "/frames.avi";
-        video_.open(path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30,
-                    size_, {cv::VIDEOWRITER_PROP_QUALITY, 90});
-        if (!video_.isOpened()) throw InputError(path, 0, "cannot create the MJPG video");
-      }
+      if (format_ == BagTopics::FrameFormat::kVideo)
+        video_.emplace(dir_ + "/frames.avi", 30, size_, 90);
     } else if (bgr.size() != size_) {
       throw std::invalid_argument("frame of " + std::to_string(bgr.cols) + "x" +
                                   std::to_string(bgr.rows) + " px after frames of " +
                                   std::to_string(size_.width) + "x" + std::to_string(size_.height));
     }
-    if (format_ == BagTopics::FrameFormat::kVideo) {
-      video_.write(bgr);
+    if (video_) {
+      video_->Write(bgr);
     } else {
       const bool png = format_ == BagTopics::FrameFormat::kPng;
       char name[32];
@@ -494,7 +491,7 @@ class RunWriter {
     sonar_csv_.EndRow();
   }
   void Close() {
-    if (video_.isOpened()) video_.release();
+    if (video_) video_->Close();
     frames_csv_.Close();
     sonar_csv_.Close();
   }
@@ -505,7 +502,7 @@ class RunWriter {
   std::string dir_;
   BagTopics::FrameFormat format_;
   CsvWriter frames_csv_, sonar_csv_;
-  cv::VideoWriter video_;
+  std::optional<MjpegAviWriter> video_;
   cv::Size size_;
   long frames_ = 0;
 };

@@ -4,10 +4,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <opencv2/videoio.hpp>
+#include <optional>
 
 #include "io/calibration_file.h"
 #include "io/input_error.h"
+#include "io/mjpeg_avi_writer.h"
 #include "io/run.h"
 #include "sim/render.h"
 #include "sim/sonar_sim.h"
@@ -182,13 +183,10 @@ SimulationSummary SimulateRendered(const Scene& scene, const SimulateOptions& o,
       Stamps(scene.sonar_rate_hz, scene.sonar_stamp_jitter_s, 0.1, o.duration_s, stamps);
 
   Renderer renderer(scene, world, config.camera, o.seed);
-  cv::VideoWriter video;
+  std::optional<MjpegAviWriter> video;
   if (o.write_video) {
-    const std::string path = out.File(config.video_file);
-    video.open(path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-               scene.camera_rate_hz, cv::Size(config.camera.width, config.camera.height),
-               {cv::VIDEOWRITER_PROP_QUALITY, scene.jpeg_quality});
-    if (!video.isOpened()) throw InputError(path, 0, "cannot create the MJPG video");
+    video.emplace(out.File(config.video_file), scene.camera_rate_hz,
+                  cv::Size(config.camera.width, config.camera.height), scene.jpeg_quality);
   }
 
   std::vector<FrameStamp> frames;
@@ -222,7 +220,7 @@ SimulationSummary SimulateRendered(const Scene& scene, const SimulateOptions& o,
     }
     if (is_frame) {
       frames.push_back({static_cast<long>(next_frame), t});
-      if (o.write_video) video.write(image);
+      if (video) video->Write(image);
       ++next_frame;
       if (loop) loop->OnFrame(t, image);
     }
@@ -237,7 +235,7 @@ SimulationSummary SimulateRendered(const Scene& scene, const SimulateOptions& o,
       last_report = t;
     }
   }
-  if (o.write_video) video.release();
+  if (video) video->Close();
   if (!o.write_video) config.frame_source = FrameSource::kNone;
 
   WriteRunConfig(PerturbedConfig(config, scene, o, out), out.File("run.yaml"));

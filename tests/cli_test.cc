@@ -255,15 +255,15 @@ TEST(Cli, TrackStreamsALogAsItWouldHoldItInMemory) {
   EXPECT_FALSE(std::filesystem::exists(dir.File("b")));
 }
 
-// The same bytes whatever SIMD code the CPU offers OpenCV: a following run (frames rendered and
-// encoded, the tracker and the steering filter in the loop) and its track, once with OpenCV's
-// dispatch to AVX, AVX2 and FMA turned off. On a CPU without them both runs take the same code
-// and the test shows nothing; on one with them (the development machine) it failed before
-// camsonar kept OpenCV to its baseline code.
+// The same bytes whatever SIMD code the CPU offers OpenCV and libjpeg-turbo: a following run
+// (frames rendered and encoded, the tracker and the steering filter in the loop) and its track,
+// once with OpenCV's dispatch to AVX, AVX2 and FMA turned off and libjpeg-turbo kept to its C
+// code. On a CPU without them both runs take the same code and the test shows nothing; on one
+// with them (the development machine) it failed before camsonar kept OpenCV to its baseline code.
 TEST(Cli, OutputsDoNotDependOnTheSimdCodeOpenCvDispatchesTo) {
   TempDir dir;
   const std::string sim = " simulate --scene=outdoor-hard --seed=3 --duration_s=2 --robot=follow ";
-  const std::string no_simd = "OPENCV_CPU_DISABLE=AVX,AVX2,FMA3,AVX512_SKX ";
+  const std::string no_simd = "OPENCV_CPU_DISABLE=AVX,AVX2,FMA3,AVX512_SKX JSIMD_FORCENONE=1 ";
   ASSERT_EQ(RunCli(sim + "--out=" + dir.File("a")).status, 0);
   ASSERT_EQ(testing::RunShell(no_simd + CAMSONAR_BINARY + sim + "--out=" + dir.File("b")).status,
             0);
