@@ -1,7 +1,7 @@
 #!/bin/sh
 # Regenerates docs/results.md: the Table 1 study (in-process with --jobs and through the plan
 # and GNU parallel, compared byte for byte), the benchmarks, the tracker against OpenCV's, and
-# what falls short. About 15-20 minutes on 2 cores.
+# what falls short. About 30 minutes on 2 cores (28 at 2d7196d).
 #   sh scripts/make-results.sh [PETS_DIR]
 # PETS_DIR: a folder holding vtest.avi and gt-dev.txt (PETS 2009 S2L1 with MOTChallenge truth)
 # for the real-footage comparison; without it that section says it was not run.

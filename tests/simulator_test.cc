@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <optional>
@@ -178,6 +179,38 @@ TEST(Simulator, BothScenesWriteRunsTheReaderRoundTrips) {
     EXPECT_EQ(ReadText(dir.File("truth2.csv")), ReadText(dir.File("run/truth.csv")));
     EXPECT_EQ(ReadText(dir.File("frames2.csv")), ReadText(dir.File("run/frames.csv")));
   }
+}
+
+// The luminance quantisation table of the first JPEG in `bytes` (its DQT segment's 64 values).
+std::string FirstLuminanceTable(const std::string& bytes) {
+  const size_t dqt = bytes.find("\xFF\xDB");
+  if (dqt == std::string::npos || dqt + 5 + 64 > bytes.size()) return "";
+  return bytes.substr(dqt + 5, 64);
+}
+
+// The scene's jpeg_quality is the quality frames.avi is encoded at: its frames carry libjpeg's
+// quantisation tables for that quality (OpenCV 4.6's own MJPEG writer, used before, wrote its
+// quality-95 tables whatever it was asked).
+TEST(Simulator, FramesAreEncodedAtTheScenesJpegQuality) {
+  Scene scene = SceneNamed("indoor");
+  std::map<int, uintmax_t> sizes;
+  for (const int quality : {30, 90}) {
+    SCOPED_TRACE(quality);
+    scene.jpeg_quality = quality;
+    TempDir dir;
+    SimulateOptions o;
+    o.duration_s = 0.3;
+    o.seed = 2;
+    Simulate(scene, o, dir.File("run"));
+    std::vector<uchar> reference;
+    ASSERT_TRUE(cv::imencode(".jpg", cv::Mat(16, 16, CV_8UC3, cv::Scalar(90, 120, 150)), reference,
+                             {cv::IMWRITE_JPEG_QUALITY, quality}));
+    const std::string table = FirstLuminanceTable(ReadText(dir.File("run/frames.avi")));
+    ASSERT_EQ(table.size(), 64u);
+    EXPECT_EQ(table, FirstLuminanceTable(std::string(reference.begin(), reference.end())));
+    sizes[quality] = std::filesystem::file_size(dir.File("run/frames.avi"));
+  }
+  EXPECT_LT(sizes[30], sizes[90]);
 }
 
 TEST(Simulator, PersonWalksWithinTheSpecifiedEnvelope) {
