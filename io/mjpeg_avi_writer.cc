@@ -18,6 +18,9 @@ constexpr size_t kAvihData = 32, kStrhData = 108, kStrfData = 172, kMoviList = 2
                  kHeaderBytes = 224;
 constexpr size_t kMoviType = kMoviList + 8;  // idx1 offsets count from here
 constexpr uint32_t kAvifHasIndex = 0x10, kAviifKeyframe = 0x10;
+// The stream's time base: rate / kScale is the frame rate; a millisecond's resolution keeps 25
+// and 29.97 exact.
+constexpr uint32_t kScale = 1000;
 
 void Put32(unsigned char* p, uint32_t v) {
   for (int i = 0; i < 4; ++i) p[i] = static_cast<unsigned char>(v >> (8 * i));
@@ -39,9 +42,7 @@ MjpegAviWriter::MjpegAviWriter(const std::string& path, double fps, cv::Size siz
   if (quality < 1 || quality > 100) throw std::invalid_argument("MJPG video: quality not 1..100");
   if (max_file_bytes > kMaxFileBytes || max_file_bytes < kHeaderBytes + 8)
     throw std::invalid_argument("MJPG video: size limit out of range");
-  // Rate over scale is the frame rate; a millisecond's resolution keeps 25 and 29.97 exact.
-  scale_ = 1000;
-  rate_ = static_cast<uint32_t>(std::max(1.0, std::round(fps * scale_)));
+  rate_ = static_cast<uint32_t>(std::max(1.0, std::round(fps * kScale)));
   file_ = std::fopen(path.c_str(), "wb");
   if (!file_) throw InputError(path, 0, std::string("cannot create: ") + std::strerror(errno));
   WriteHeader(0, 0, 0, 4);
@@ -75,7 +76,7 @@ void MjpegAviWriter::WriteHeader(uint32_t total_frames, uint32_t largest_frame, 
   PutTag(h + 24, "avih");
   Put32(h + 28, 56);
   unsigned char* a = h + kAvihData;
-  Put32(a + 0, static_cast<uint32_t>(std::round(1e6 * scale_ / rate_)));  // µs per frame
+  Put32(a + 0, static_cast<uint32_t>(std::round(1e6 * kScale / rate_)));  // µs per frame
   Put32(a + 12, kAvifHasIndex);
   Put32(a + 16, total_frames);
   Put32(a + 24, 1);  // streams
@@ -90,7 +91,7 @@ void MjpegAviWriter::WriteHeader(uint32_t total_frames, uint32_t largest_frame, 
   unsigned char* s = h + kStrhData;
   PutTag(s + 0, "vids");
   PutTag(s + 4, "MJPG");
-  Put32(s + 20, scale_);
+  Put32(s + 20, kScale);
   Put32(s + 24, rate_);
   Put32(s + 32, total_frames);  // the stream's length, in frames
   Put32(s + 36, largest_frame);

@@ -39,7 +39,6 @@ class MjpegAviWriter {
   void Close();
 
   long frames() const { return static_cast<long>(index_.size()); }
-  const std::string& path() const { return path_; }
 
  private:
   struct IndexEntry {
@@ -55,7 +54,7 @@ class MjpegAviWriter {
   std::FILE* file_ = nullptr;
   cv::Size size_;
   int quality_;
-  uint32_t rate_ = 0, scale_ = 0;
+  uint32_t rate_ = 0;  // frames per kScale seconds (the .cc's time base)
   uint64_t max_bytes_;
   uint64_t bytes_ = 0;  // written so far
   uint32_t largest_ = 0;
