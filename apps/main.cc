@@ -92,6 +92,10 @@ DEFINE_string(sigma_3d, camsonar::ScaleSigmaName(camsonar::FrontEndOptions().sig
               "track on runs with frames: the prior's scale uncertainty, propagated (P through "
               "s_3D(x)) or paper "
               "(sqrt(P(3,3))).");
+DEFINE_bool(posture_scale, camsonar::FrontEndOptions().posture_scale,
+            "track on runs with frames and a floor (run.yaml sonar.height_above_floor_m): the "
+            "prior's scale from the height the pod's height implies (a seated wearer is a "
+            "shorter box) instead of the person's standing height (docs/vision.md).");
 DEFINE_string(loss, camsonar::RobustLossName(camsonar::TrajectorySolveOptions().loss),
               "Robust loss on the smoothers' measurement residuals: none, huber or cauchy.");
 DEFINE_double(gate, camsonar::EstimatorOptions().gate_probability,
@@ -465,6 +469,7 @@ camsonar::PipelineOptions PipelineOptionsFromFlags() {
   if (Given("sigma_3d"))
     p.front_end.sigma_3d =
         camsonar::ParseName(camsonar::ScaleSigmaNames(), FLAGS_sigma_3d, "--sigma_3d");
+  if (Given("posture_scale")) p.front_end.posture_scale = FLAGS_posture_scale;
   if (Given("sensors")) {
     const auto sensors = SplitList(FLAGS_sensors, {"camera", "sonar"}, "sensors");
     p.front_end.camera = sensors.count("camera");
@@ -709,9 +714,10 @@ const std::map<std::string, Command> kCommands = {
       "A measurement log tracked by ekf and fixed_lag alone streams (memory independent of its\n"
       "length, progress on the terminal; --stream=false holds it in memory); rts and batch need\n"
       "the whole run in memory.",
-      {"run", "measurements", "truth", "run_yaml", "config", "out", "estimators", "sensors",
-       "motion", "q", "vertical_q_ratio", "tracker_options", "lag_s", "gate", "loss", "sigma_3d",
-       "sonar_model", "stream", "calibration"},
+      {"run",        "measurements", "truth",  "run_yaml", "config",           "out",
+       "estimators", "sensors",      "motion", "q",        "vertical_q_ratio", "tracker_options",
+       "lag_s",      "gate",         "loss",   "sigma_3d", "posture_scale",    "sonar_model",
+       "stream",     "calibration"},
       CmdTrack}},
     {"calibrate",
      {"estimate the camera's extrinsics, the camera-sonar time offset and the noise levels",

@@ -13,7 +13,7 @@ EstimatorOptions ForRun(const EstimatorOptions& options, const RunConfig& run) {
   o.initial_position = run.initial_position;
   o.height_bounds = HeightBounds();
   if (o.bound_height && std::isfinite(run.sonar_height_above_floor_m)) {
-    const double floor_z = run.sonar.Origin().z() - run.sonar_height_above_floor_m;
+    const double floor_z = FloorZ(run);
     o.height_bounds.min_z = floor_z + kPodLowestFractionOfHeight * run.person_height_m;
     o.height_bounds.max_z = floor_z + kPodHighestFractionOfHeight * run.person_height_m;
   }

@@ -11,6 +11,7 @@ void FrontEndFields(O* o, V* f) {
   f->Bool("camera", &o->camera);
   f->Bool("sonar", &o->sonar);
   f->Choice("sigma_3d", ScaleSigmaNames(), &o->sigma_3d);
+  f->Bool("posture_scale", &o->posture_scale);
 }
 template <typename V, typename O>
 void LocaliserFields(O* o, V* f) {

@@ -21,6 +21,12 @@ class SonarGprModel;
 struct FrontEndOptions {
   bool camera = true, sonar = true;  // which front ends run
   ScaleSigma sigma_3d = ScaleSigma::kPropagated;
+  // The prior's scale from the person's height as the pod's height implies it (feet on the
+  // floor, the pod at the box's centre: a seated wearer is a shorter box), where run.yaml gives
+  // sonar.height_above_floor_m; off, or without the floor, the standing height (eq. scale_3d).
+  // Off by default: on the Table 1 study it lowered fused z but lost the person in more runs
+  // (docs/vision.md, "A seated wearer's box").
+  bool posture_scale = false;
   TrackerOptions tracker;
   SonarLocaliserOptions localiser;
 };
@@ -71,6 +77,7 @@ class FrontEnds {
   std::unique_ptr<SonarGprModel> model_;
   std::unique_ptr<KcfTracker> tracker_;
   PixelBox init_box_;
+  double floor_z_;  // NaN: the prior's scale keeps the standing height (posture_scale off)
   bool started_ = false;
   std::vector<Measurement> log_;
 };

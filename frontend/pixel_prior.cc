@@ -11,11 +11,12 @@ namespace camsonar {
 namespace {
 
 // eq. (scale_3d): the person's projected height at x over the initial height, and its standard
-// deviation with P propagated through it (numerically).
+// deviation with P propagated through it (numerically). With the floor known the height is the
+// one the pod's height implies (VisibleHeight), so z's uncertainty enters sigma too.
 void PredictScale(const CameraModel& cam, const Eigen::Vector3d& x, const Eigen::Matrix3d& P,
-                  double height, double initial_h, double* s, double* sigma) {
+                  double height, double floor_z, double initial_h, double* s, double* sigma) {
   auto scale_at = [&](const Eigen::Vector3d& p) {
-    const auto box = BoxFromPodPosition(cam, p, height);
+    const auto box = BoxFromPodPosition(cam, p, VisibleHeight(p.z(), floor_z, height));
     return box ? box->h / initial_h : std::nan("");
   };
   *s = scale_at(x);
@@ -38,7 +39,7 @@ const EnumNames<ScaleSigma>& ScaleSigmaNames() {
 
 TrackerPrior PixelPriorFromPosition(const CameraModel& camera, const Eigen::Vector3d& x,
                                     const Eigen::Matrix3d& P, double person_height_m,
-                                    double initial_box_h, ScaleSigma sigma_3d) {
+                                    double floor_z, double initial_box_h, ScaleSigma sigma_3d) {
   TrackerPrior prior;
   Eigen::Vector2d uv;
   Eigen::Matrix<double, 2, 3> H;
@@ -46,7 +47,8 @@ TrackerPrior PixelPriorFromPosition(const CameraModel& camera, const Eigen::Vect
   prior.valid = true;
   prior.uv = uv;
   prior.covariance = H * P * H.transpose();
-  PredictScale(camera, x, P, person_height_m, initial_box_h, &prior.scale, &prior.scale_sigma);
+  PredictScale(camera, x, P, person_height_m, floor_z, initial_box_h, &prior.scale,
+               &prior.scale_sigma);
   if (sigma_3d == ScaleSigma::kPaper) prior.scale_sigma = std::sqrt(P(2, 2));
   // A scale that would make the box implausible (the estimate collapsed towards the camera, or
   // ran far off) is not fused into the tracker's.

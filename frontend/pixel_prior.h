@@ -23,10 +23,12 @@ inline const char* ScaleSigmaName(ScaleSigma s) { return NameOf(ScaleSigmaNames(
 
 // The prior for a frame from the position x and covariance P predicted at its time: the pod's
 // pixel h_C(x), its covariance H P H^T, and the scale s_3D(x) (eq. scale_3d) relative to the
-// initial box height with its spread. Invalid where x does not project.
+// initial box height with its spread. Invalid where x does not project. `floor_z` (robot frame;
+// NaN: not known or not used) makes the predicted height the one the pod's height implies
+// (VisibleHeight: a seated wearer is a shorter box) instead of the standing person_height_m.
 TrackerPrior PixelPriorFromPosition(const CameraModel& camera, const Eigen::Vector3d& x,
                                     const Eigen::Matrix3d& P, double person_height_m,
-                                    double initial_box_h, ScaleSigma sigma_3d);
+                                    double floor_z, double initial_box_h, ScaleSigma sigma_3d);
 
 // Whether a tracked box may be fused: its centre inside the image, its height between 8 px and
 // 1.5 image heights and, when the prior predicts the person's height (scale s_3D), within a

@@ -42,6 +42,12 @@ struct RunConfig {
   double time_zero_s = 0;
 };
 
+// The floor's z in the robot frame (the receiver line's height above it below the array's
+// origin); NaN when the run does not give sonar.height_above_floor_m.
+inline double FloorZ(const RunConfig& c) {
+  return c.sonar.Origin().z() - c.sonar_height_above_floor_m;  // NaN propagates
+}
+
 struct FrameStamp {
   long index = 0;
   double t = 0;

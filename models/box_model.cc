@@ -1,5 +1,8 @@
 #include "models/box_model.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace camsonar {
 
 std::optional<PixelBox> BoxFromPodPosition(const CameraModel& cam, const Eigen::Vector3d& pod_robot,
@@ -23,6 +26,11 @@ std::optional<PixelBox> BoxFromPodPosition(const CameraModel& cam, const Eigen::
   // Close to the image plane the corners can fold over; such a box means nothing.
   if (!(box.w > 0 && box.h > 0)) return std::nullopt;
   return box;
+}
+
+double VisibleHeight(double pod_z, double floor_z, double person_height_m) {
+  if (!std::isfinite(floor_z)) return person_height_m;
+  return std::clamp((pod_z - floor_z) / kPodHeightFraction, 0.5 * person_height_m, person_height_m);
 }
 
 }  // namespace camsonar

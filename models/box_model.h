@@ -24,4 +24,11 @@ struct PixelBox {
 std::optional<PixelBox> BoxFromPodPosition(const CameraModel& cam, const Eigen::Vector3d& pod_robot,
                                            double person_height_m);
 
+// How tall the person stands in the image when the pod is at pod_z and the floor at floor_z
+// (robot frame): the feet are on the floor and the pod at kPodHeightFraction of the visible
+// height (eq. initial_def), so a seated or crouching wearer, whose pod has come down, is a
+// shorter box. Never taller than the person nor shorter than half of them (seated about 0.7,
+// crouching about 0.6 of the standing height). A floor_z that is not finite: the person's height.
+double VisibleHeight(double pod_z, double floor_z, double person_height_m);
+
 }  // namespace camsonar

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 // clang-format off
 #include "models/box_model.h"
 #include "models/camera_model.h"
@@ -138,6 +140,21 @@ TEST(CameraModel, InitialBoxHandWorkedExample) {
   EXPECT_NEAR(moved->u, 195.0, 1e-9);
   EXPECT_NEAR(moved->v, 215.0, 1e-9);
   EXPECT_FALSE(BoxFromPodPosition(cam, Eigen::Vector3d(-2, 0, 0), 1.8).has_value());
+}
+
+// The feet on the floor, the pod at the box's centre: the height the pod's height implies.
+TEST(BoxModel, VisibleHeightFollowsThePodsHeightAboveTheFloor) {
+  const double floor_z = -0.85, height = 1.8;
+  // Standing: the pod 0.9 m above the floor, the whole person.
+  EXPECT_NEAR(VisibleHeight(floor_z + 0.9, floor_z, height), 1.8, 1e-12);
+  // Seated: the pod 0.6 m above the floor, a 1.2 m box.
+  EXPECT_NEAR(VisibleHeight(floor_z + 0.6, floor_z, height), 1.2, 1e-12);
+  // Never taller than the person, never below half of them (a pod at or under the floor).
+  EXPECT_NEAR(VisibleHeight(floor_z + 1.3, floor_z, height), 1.8, 1e-12);
+  EXPECT_NEAR(VisibleHeight(floor_z + 0.2, floor_z, height), 0.9, 1e-12);
+  EXPECT_NEAR(VisibleHeight(floor_z - 1.0, floor_z, height), 0.9, 1e-12);
+  // No floor: the person's height, wherever the pod is.
+  EXPECT_EQ(VisibleHeight(-0.3, std::nan(""), height), height);
 }
 
 }  // namespace

@@ -189,8 +189,10 @@ TEST(PipelineOptions, PrintedOptionsReadBack) {
       dir.File("c.yaml"),
       "%YAML:1.0\nestimator:\n  motion: constant_velocity\ntracker:\n  cell: 2\n"
       "steering:\n  motion: random_walk\n  reset_after_s: 0\nfixed_lag:\n  reset_after_s: 0\n"
-      "ekf:\n  reset_after_s: 0\n");
+      "ekf:\n  reset_after_s: 0\nfront_end:\n  posture_scale: 1\n");
   const PipelineOptions o = LoadPipelineOptions(dir.File("c.yaml"));
+  EXPECT_TRUE(o.front_end.posture_scale);
+  EXPECT_FALSE(PipelineOptions().front_end.posture_scale);
   EXPECT_EQ(o.estimators.estimator.motion.model, MotionModel::kConstantVelocity);
   EXPECT_DOUBLE_EQ(o.estimators.estimator.motion.q,
                    DefaultProcessNoise(MotionModel::kConstantVelocity));
@@ -392,6 +394,41 @@ TEST(FrontEnd, ImplausibleBoxesAreNotMeasurements) {
   EXPECT_TRUE(PlausibleBox({320, 240, 40, 150}, cam, prior, 100));
   EXPECT_FALSE(PlausibleBox({320, 240, 100, 430}, cam, prior, 100));
   EXPECT_FALSE(PlausibleBox({320, 240, 10, 50}, cam, prior, 100));
+}
+
+// eq. (scale_3d) with the floor known: a seated wearer (the pod come down) is predicted a shorter
+// box, the pod's pixel is where it was, and the height's uncertainty widens the scale's spread.
+TEST(FrontEnd, PriorScaleFollowsThePodsHeightWhenTheFloorIsKnown) {
+  CameraModel cam;
+  cam.fx = cam.fy = 500;
+  cam.cx = 320;
+  cam.cy = 240;
+  SetForwardLookingExtrinsics(Eigen::Vector3d(0, 0, 0.1), 0, 0, &cam);
+  const double height = 1.75, floor_z = -0.85, initial_h = 200;
+  Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+  P(2, 2) = 0.05 * 0.05;
+  const Eigen::Vector3d standing(3, 0.2, floor_z + 0.875), seated(3, 0.2, floor_z + 0.45);
+  const double nan = std::nan("");
+  const TrackerPrior stand =
+      PixelPriorFromPosition(cam, standing, P, height, floor_z, initial_h, ScaleSigma::kPropagated);
+  const TrackerPrior stand_paper =
+      PixelPriorFromPosition(cam, standing, P, height, nan, initial_h, ScaleSigma::kPropagated);
+  const TrackerPrior sit =
+      PixelPriorFromPosition(cam, seated, P, height, floor_z, initial_h, ScaleSigma::kPropagated);
+  const TrackerPrior sit_paper =
+      PixelPriorFromPosition(cam, seated, P, height, nan, initial_h, ScaleSigma::kPropagated);
+  ASSERT_TRUE(stand.valid && sit.valid && sit_paper.valid);
+  EXPECT_NEAR(stand.scale, stand_paper.scale, 1e-12);  // standing: the person's height
+  // Seated: the box of a 0.9 m tall person at the same place, in both the scale and its centre.
+  const auto seated_box = BoxFromPodPosition(cam, seated, 0.9);
+  ASSERT_TRUE(seated_box.has_value());
+  EXPECT_NEAR(sit.scale * initial_h, seated_box->h, 1e-9);
+  EXPECT_NEAR(sit.scale / sit_paper.scale, 0.9 / height, 0.01);
+  EXPECT_NEAR(sit.uv.y(), sit_paper.uv.y(), 1e-12);
+  // z's 5 cm moves the visible height by 10 cm: about 6% of the scale, against next to nothing
+  // with the standing height.
+  EXPECT_NEAR(sit.scale_sigma / sit.scale, 0.1 / 0.9, 0.01);
+  EXPECT_LT(sit_paper.scale_sigma / sit_paper.scale, 0.01);
 }
 
 }  // namespace

@@ -163,6 +163,9 @@ TEST_F(BadRun, HeightAboveFloorIsOptionalAndChecked) {
   c.sonar_height_above_floor_m = 0.75;
   WriteRunConfig(c, F("run.yaml"));
   EXPECT_DOUBLE_EQ(LoadRun(D()).config.sonar_height_above_floor_m, 0.75);
+  // The floor in the robot frame: that far below the receiver line's origin; NaN without it.
+  EXPECT_DOUBLE_EQ(FloorZ(LoadRun(D()).config), c.sonar.Origin().z() - 0.75);
+  EXPECT_TRUE(std::isnan(FloorZ(SmallConfig())));
   for (const char* bad : {"-0.2", "12.0"}) {
     WriteRunConfig(c, F("run.yaml"));
     Replace(F("run.yaml"), "height_above_floor_m: 7.5000000000000000e-01",
