@@ -92,6 +92,9 @@ DEFINE_string(sigma_3d, camsonar::ScaleSigmaName(camsonar::FrontEndOptions().sig
               "track on runs with frames: the prior's scale uncertainty, propagated (P through "
               "s_3D(x)) or paper "
               "(sqrt(P(3,3))).");
+DEFINE_bool(feet_on_floor, camsonar::FrontEndOptions().feet_on_floor,
+            "track on runs with frames and a floor: refuse a tracked box whose bottom edge is "
+            "not on the floor below the predicted position (docs/vision.md).");
 DEFINE_bool(posture_scale, camsonar::FrontEndOptions().posture_scale,
             "track on runs with frames and a floor (run.yaml sonar.height_above_floor_m): the "
             "prior's scale from the height the pod's height implies (a seated wearer is a "
@@ -470,6 +473,7 @@ camsonar::PipelineOptions PipelineOptionsFromFlags() {
     p.front_end.sigma_3d =
         camsonar::ParseName(camsonar::ScaleSigmaNames(), FLAGS_sigma_3d, "--sigma_3d");
   if (Given("posture_scale")) p.front_end.posture_scale = FLAGS_posture_scale;
+  if (Given("feet_on_floor")) p.front_end.feet_on_floor = FLAGS_feet_on_floor;
   if (Given("sensors")) {
     const auto sensors = SplitList(FLAGS_sensors, {"camera", "sonar"}, "sensors");
     p.front_end.camera = sensors.count("camera");
@@ -714,10 +718,27 @@ const std::map<std::string, Command> kCommands = {
       "A measurement log tracked by ekf and fixed_lag alone streams (memory independent of its\n"
       "length, progress on the terminal; --stream=false holds it in memory); rts and batch need\n"
       "the whole run in memory.",
-      {"run",        "measurements", "truth",  "run_yaml", "config",           "out",
-       "estimators", "sensors",      "motion", "q",        "vertical_q_ratio", "tracker_options",
-       "lag_s",      "gate",         "loss",   "sigma_3d", "posture_scale",    "sonar_model",
-       "stream",     "calibration"},
+      {"run",
+       "measurements",
+       "truth",
+       "run_yaml",
+       "config",
+       "out",
+       "estimators",
+       "sensors",
+       "motion",
+       "q",
+       "vertical_q_ratio",
+       "tracker_options",
+       "lag_s",
+       "gate",
+       "loss",
+       "sigma_3d",
+       "posture_scale",
+       "feet_on_floor",
+       "sonar_model",
+       "stream",
+       "calibration"},
       CmdTrack}},
     {"calibrate",
      {"estimate the camera's extrinsics, the camera-sonar time offset and the noise levels",

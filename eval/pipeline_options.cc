@@ -12,6 +12,7 @@ void FrontEndFields(O* o, V* f) {
   f->Bool("sonar", &o->sonar);
   f->Choice("sigma_3d", ScaleSigmaNames(), &o->sigma_3d);
   f->Bool("posture_scale", &o->posture_scale);
+  f->Bool("feet_on_floor", &o->feet_on_floor);
 }
 template <typename V, typename O>
 void LocaliserFields(O* o, V* f) {

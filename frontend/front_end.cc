@@ -27,11 +27,7 @@ void WriteTrackerFrames(const std::vector<FrontEndStats::Frame>& frames, const s
 FrontEnds::FrontEnds(const RunConfig& c, const std::string& config_file,
                      const std::string& sonar_model, const FrontEndOptions& o,
                      SteeringFilter* steering, FrontEndStats* stats)
-    : config_(c),
-      o_(o),
-      steering_(steering),
-      stats_(stats),
-      floor_z_(o.posture_scale ? FloorZ(c) : std::nan("")) {
+    : config_(c), o_(o), steering_(steering), stats_(stats), floor_z_(FloorZ(c)) {
   if (o.sonar) {
     model_ = std::make_unique<SonarGprModel>(SonarGprModel::Load(sonar_model));
     model_->CheckGeometry(c.sonar, config_file);
@@ -77,11 +73,15 @@ void FrontEnds::OnFrame(double t, const cv::Mat& frame) {
   TrackerPrior prior;
   Eigen::Vector3d x;
   Eigen::Matrix3d P;
-  if (steering_->Predict(t, &x, &P))
-    prior = PixelPriorFromPosition(c.camera, x, P, c.person_height_m, floor_z_, init_box_.h,
+  const bool predicted = steering_->Predict(t, &x, &P);
+  if (predicted)
+    prior = PixelPriorFromPosition(c.camera, x, P, c.person_height_m,
+                                   o_.posture_scale ? floor_z_ : std::nan(""), init_box_.h,
                                    o_.sigma_3d);
   TrackerOutput out = tracker_->Update(frame, prior.valid ? &prior : nullptr);
-  if (!out.lost && !PlausibleBox(out.box, c.camera, prior, init_box_.h)) {
+  if (!out.lost && (!PlausibleBox(out.box, c.camera, prior, init_box_.h) ||
+                    (o_.feet_on_floor && predicted &&
+                     !FeetOnTheFloor(out.box, c.camera, x, floor_z_, c.person_height_m)))) {
     out.lost = true;
     ++stats_->implausible;
   }

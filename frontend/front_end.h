@@ -27,6 +27,11 @@ struct FrontEndOptions {
   // Off by default: on the Table 1 study it lowered fused z but lost the person in more runs
   // (docs/vision.md, "A seated wearer's box").
   bool posture_scale = false;
+  // Refuse a tracked box whose bottom edge is not on the floor below the predicted position
+  // (FeetOnTheFloor), where run.yaml gives sonar.height_above_floor_m. Off by default: on the
+  // hard study it mended the fused height of the runs it acted on, and lost x and y in others
+  // (docs/vision.md, "A box that does not stand on the floor").
+  bool feet_on_floor = false;
   TrackerOptions tracker;
   SonarLocaliserOptions localiser;
 };
@@ -77,7 +82,7 @@ class FrontEnds {
   std::unique_ptr<SonarGprModel> model_;
   std::unique_ptr<KcfTracker> tracker_;
   PixelBox init_box_;
-  double floor_z_;  // NaN: the prior's scale keeps the standing height (posture_scale off)
+  double floor_z_;  // NaN: the floor is not known
   bool started_ = false;
   std::vector<Measurement> log_;
 };

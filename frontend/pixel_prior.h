@@ -37,6 +37,14 @@ TrackerPrior PixelPriorFromPosition(const CameraModel& camera, const Eigen::Vect
 bool PlausibleBox(const PixelBox& box, const CameraModel& camera, const TrackerPrior& prior,
                   double initial_box_h);
 
+// Whether a tracked box stands on the floor: people's feet are on it, so the box's bottom edge
+// lies within half a standing person's projected height of the floor's row below the position
+// x (robot frame; only x and y are used, so a height the box itself has pulled astray does not
+// excuse it). A box floating above the person or slid down onto the floor's pattern fails. True
+// where the floor (floor_z, robot frame) is not known or the floor point does not project.
+bool FeetOnTheFloor(const PixelBox& box, const CameraModel& camera, const Eigen::Vector3d& x,
+                    double floor_z, double person_height_m);
+
 // The camera measurement of a tracked frame taken at t: the box centre with Q_C (eq. Q-Ck).
 Measurement CameraMeasurement(double t, const TrackerOutput& out);
 

@@ -189,10 +189,12 @@ TEST(PipelineOptions, PrintedOptionsReadBack) {
       dir.File("c.yaml"),
       "%YAML:1.0\nestimator:\n  motion: constant_velocity\ntracker:\n  cell: 2\n"
       "steering:\n  motion: random_walk\n  reset_after_s: 0\nfixed_lag:\n  reset_after_s: 0\n"
-      "ekf:\n  reset_after_s: 0\nfront_end:\n  posture_scale: 1\n");
+      "ekf:\n  reset_after_s: 0\nfront_end:\n  posture_scale: 1\n  feet_on_floor: 1\n");
   const PipelineOptions o = LoadPipelineOptions(dir.File("c.yaml"));
   EXPECT_TRUE(o.front_end.posture_scale);
+  EXPECT_TRUE(o.front_end.feet_on_floor);
   EXPECT_FALSE(PipelineOptions().front_end.posture_scale);
+  EXPECT_FALSE(PipelineOptions().front_end.feet_on_floor);
   EXPECT_EQ(o.estimators.estimator.motion.model, MotionModel::kConstantVelocity);
   EXPECT_DOUBLE_EQ(o.estimators.estimator.motion.q,
                    DefaultProcessNoise(MotionModel::kConstantVelocity));
@@ -394,6 +396,40 @@ TEST(FrontEnd, ImplausibleBoxesAreNotMeasurements) {
   EXPECT_TRUE(PlausibleBox({320, 240, 40, 150}, cam, prior, 100));
   EXPECT_FALSE(PlausibleBox({320, 240, 100, 430}, cam, prior, 100));
   EXPECT_FALSE(PlausibleBox({320, 240, 10, 50}, cam, prior, 100));
+}
+
+// A box floating above the person, or slid down the floor, does not stand on the floor below
+// the predicted position; one on the person does, wherever the predicted height has gone.
+TEST(FrontEnd, BoxesMustStandOnTheFloor) {
+  CameraModel cam;
+  cam.fx = cam.fy = 500;
+  cam.cx = 320;
+  cam.cy = 240;
+  SetForwardLookingExtrinsics(Eigen::Vector3d(0, 0, 0.1), 0.07, 0, &cam);
+  const double height = 1.75, floor_z = -0.85;
+  const Eigen::Vector3d pod(3.5, 0.3, floor_z + 0.875);
+  const auto standing = BoxFromPodPosition(cam, pod, height);
+  ASSERT_TRUE(standing.has_value());
+  EXPECT_TRUE(FeetOnTheFloor(*standing, cam, pod, floor_z, height));
+  // The estimate's height pulled up by the box does not change the verdict.
+  EXPECT_TRUE(FeetOnTheFloor(*standing, cam, pod + Eigen::Vector3d(0, 0, 0.8), floor_z, height));
+  for (double shift : {-0.6, 0.6}) {  // in box heights: floating, slid down
+    PixelBox moved = *standing;
+    moved.v += shift * standing->h;
+    EXPECT_FALSE(FeetOnTheFloor(moved, cam, pod, floor_z, height)) << shift;
+    moved.v = standing->v + 0.4 * shift * standing->h;
+    EXPECT_TRUE(FeetOnTheFloor(moved, cam, pod, floor_z, height)) << shift;
+  }
+  // A seated person's box, half as tall with the feet on the floor, stands on it.
+  PixelBox seated = *standing;
+  seated.h /= 2;
+  seated.v += seated.h / 2;
+  EXPECT_TRUE(FeetOnTheFloor(seated, cam, pod, floor_z, height));
+  // Without the floor there is nothing to check.
+  PixelBox far_off = *standing;
+  far_off.v -= 300;
+  EXPECT_TRUE(FeetOnTheFloor(far_off, cam, pod, std::nan(""), height));
+  EXPECT_FALSE(FeetOnTheFloor(far_off, cam, pod, floor_z, height));
 }
 
 // eq. (scale_3d) with the floor known: a seated wearer (the pod come down) is predicted a shorter
