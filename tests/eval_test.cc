@@ -398,14 +398,20 @@ TEST(FrontEnd, ImplausibleBoxesAreNotMeasurements) {
   EXPECT_FALSE(PlausibleBox({320, 240, 10, 50}, cam, prior, 100));
 }
 
-// A box floating above the person, or slid down the floor, does not stand on the floor below
-// the predicted position; one on the person does, wherever the predicted height has gone.
-TEST(FrontEnd, BoxesMustStandOnTheFloor) {
+// f = 500 px, 0.1 m above the receiver line, pitched down by `pitch` radians.
+CameraModel CameraAboveTheSonar(double pitch) {
   CameraModel cam;
   cam.fx = cam.fy = 500;
   cam.cx = 320;
   cam.cy = 240;
-  SetForwardLookingExtrinsics(Eigen::Vector3d(0, 0, 0.1), 0.07, 0, &cam);
+  SetForwardLookingExtrinsics(Eigen::Vector3d(0, 0, 0.1), pitch, 0, &cam);
+  return cam;
+}
+
+// A box floating above the person, or slid down the floor, does not stand on the floor below
+// the predicted position; one on the person does, wherever the predicted height has gone.
+TEST(FrontEnd, BoxesMustStandOnTheFloor) {
+  const CameraModel cam = CameraAboveTheSonar(0.07);
   const double height = 1.75, floor_z = -0.85;
   const Eigen::Vector3d pod(3.5, 0.3, floor_z + 0.875);
   const auto standing = BoxFromPodPosition(cam, pod, height);
@@ -435,11 +441,7 @@ TEST(FrontEnd, BoxesMustStandOnTheFloor) {
 // eq. (scale_3d) with the floor known: a seated wearer (the pod come down) is predicted a shorter
 // box, the pod's pixel is where it was, and the height's uncertainty widens the scale's spread.
 TEST(FrontEnd, PriorScaleFollowsThePodsHeightWhenTheFloorIsKnown) {
-  CameraModel cam;
-  cam.fx = cam.fy = 500;
-  cam.cx = 320;
-  cam.cy = 240;
-  SetForwardLookingExtrinsics(Eigen::Vector3d(0, 0, 0.1), 0, 0, &cam);
+  const CameraModel cam = CameraAboveTheSonar(0);
   const double height = 1.75, floor_z = -0.85, initial_h = 200;
   Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
   P(2, 2) = 0.05 * 0.05;
