@@ -71,13 +71,13 @@ bool PlausibleBox(const PixelBox& box, const CameraModel& camera, const TrackerP
 bool FeetOnTheFloor(const PixelBox& box, const CameraModel& camera, const Eigen::Vector3d& x,
                     double floor_z, double person_height_m) {
   if (!std::isfinite(floor_z)) return true;
-  Eigen::Vector2d feet, head;
-  if (!ProjectToPixel(camera, Eigen::Vector3d(x.x(), x.y(), floor_z), &feet) ||
-      !ProjectToPixel(camera, Eigen::Vector3d(x.x(), x.y(), floor_z + person_height_m), &head))
-    return true;
-  const double standing_h = feet.y() - head.y();
-  if (!(standing_h > 0)) return true;
-  return std::abs(box.v + box.h / 2 - feet.y()) <= 0.5 * standing_h;
+  // The person standing at (x, y): the box eq. (initial) gives, its bottom edge on the floor.
+  const auto standing = BoxFromPodPosition(
+      camera, Eigen::Vector3d(x.x(), x.y(), floor_z + kPodHeightFraction * person_height_m),
+      person_height_m);
+  if (!standing) return true;
+  const double floor_row = standing->v + standing->h / 2;
+  return std::abs(box.v + box.h / 2 - floor_row) <= 0.5 * standing->h;
 }
 
 Measurement CameraMeasurement(double t, const TrackerOutput& out) {
