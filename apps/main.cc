@@ -95,6 +95,10 @@ DEFINE_string(sigma_3d, camsonar::ScaleSigmaName(camsonar::FrontEndOptions().sig
 DEFINE_bool(feet_on_floor, camsonar::FrontEndOptions().feet_on_floor,
             "track on runs with frames and a floor: refuse a tracked box whose bottom edge is "
             "not on the floor below the predicted position (docs/vision.md).");
+DEFINE_double(standing_registration_s, camsonar::FrontEndOptions().standing_registration_s,
+              "track on runs with frames and a floor: take the tracked box's vertical offset "
+              "from a standing wearer's box (the median over this many seconds) off every box; "
+              "0: off (docs/vision.md).");
 DEFINE_bool(posture_scale, camsonar::FrontEndOptions().posture_scale,
             "track on runs with frames and a floor (run.yaml sonar.height_above_floor_m): the "
             "prior's scale from the height the pod's height implies (a seated wearer is a "
@@ -474,6 +478,11 @@ camsonar::PipelineOptions PipelineOptionsFromFlags() {
         camsonar::ParseName(camsonar::ScaleSigmaNames(), FLAGS_sigma_3d, "--sigma_3d");
   if (Given("posture_scale")) p.front_end.posture_scale = FLAGS_posture_scale;
   if (Given("feet_on_floor")) p.front_end.feet_on_floor = FLAGS_feet_on_floor;
+  if (Given("standing_registration_s")) {
+    if (!(FLAGS_standing_registration_s >= 0 && FLAGS_standing_registration_s <= 3600))
+      throw std::invalid_argument("--standing_registration_s must be in [0, 3600]");
+    p.front_end.standing_registration_s = FLAGS_standing_registration_s;
+  }
   if (Given("sensors")) {
     const auto sensors = SplitList(FLAGS_sensors, {"camera", "sonar"}, "sensors");
     p.front_end.camera = sensors.count("camera");
@@ -736,6 +745,7 @@ const std::map<std::string, Command> kCommands = {
        "sigma_3d",
        "posture_scale",
        "feet_on_floor",
+       "standing_registration_s",
        "sonar_model",
        "stream",
        "calibration"},

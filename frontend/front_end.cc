@@ -27,7 +27,12 @@ void WriteTrackerFrames(const std::vector<FrontEndStats::Frame>& frames, const s
 FrontEnds::FrontEnds(const RunConfig& c, const std::string& config_file,
                      const std::string& sonar_model, const FrontEndOptions& o,
                      SteeringFilter* steering, FrontEndStats* stats)
-    : config_(c), o_(o), steering_(steering), stats_(stats), floor_z_(FloorZ(c)) {
+    : config_(c),
+      o_(o),
+      steering_(steering),
+      stats_(stats),
+      floor_z_(FloorZ(c)),
+      registration_(o.standing_registration_s) {
   if (o.sonar) {
     model_ = std::make_unique<SonarGprModel>(SonarGprModel::Load(sonar_model));
     model_->CheckGeometry(c.sonar, config_file);
@@ -78,7 +83,16 @@ void FrontEnds::OnFrame(double t, const cv::Mat& frame) {
     prior = PixelPriorFromPosition(c.camera, x, P, c.person_height_m,
                                    o_.posture_scale ? floor_z_ : std::nan(""), init_box_.h,
                                    o_.sigma_3d);
+  // The estimate is of the registered box; the tracker searches for its own template.
+  const double offset = registration_.offset();
+  if (prior.valid) prior.uv.y() += offset * prior.scale * init_box_.h;
   TrackerOutput out = tracker_->Update(frame, prior.valid ? &prior : nullptr);
+  const double deviation =
+      o_.standing_registration_s > 0 && o_.sonar && predicted
+          ? StandingDeviation(out.box, c.camera, x, floor_z_, c.person_height_m)
+          : std::nan("");
+  out.box.v -= offset * out.box.h;
+  out.z.y() = out.box.v;
   if (!out.lost && (!PlausibleBox(out.box, c.camera, prior, init_box_.h) ||
                     (o_.feet_on_floor && predicted &&
                      !FeetOnTheFloor(out.box, c.camera, x, floor_z_, c.person_height_m)))) {
@@ -93,6 +107,7 @@ void FrontEnds::OnFrame(double t, const cv::Mat& frame) {
     ++stats_->lost_frames;
     return;
   }
+  registration_.Add(t, deviation);
   const Measurement m = CameraMeasurement(t, out);
   steering_->Add(m);
   log_.push_back(m);

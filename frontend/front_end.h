@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "frontend/pixel_prior.h"
+#include "frontend/standing_registration.h"
 #include "frontend/steering_filter.h"
 #include "io/run.h"
 #include "sonar/sonar_localiser.h"
@@ -32,6 +33,11 @@ struct FrontEndOptions {
   // hard study it mended the fused height of the runs it acted on, and lost x and y in others
   // (docs/vision.md, "A box that does not stand on the floor").
   bool feet_on_floor = false;
+  // Take the tracked box's vertical offset from a standing wearer's box, the median over this
+  // many seconds (StandingRegistration), off each box before it becomes a measurement, where
+  // run.yaml gives sonar.height_above_floor_m and the sonar runs: the standing box needs the
+  // range, which the camera alone gets wrong by metres. 0: off.
+  double standing_registration_s = 0;
   TrackerOptions tracker;
   SonarLocaliserOptions localiser;
 };
@@ -83,6 +89,7 @@ class FrontEnds {
   std::unique_ptr<KcfTracker> tracker_;
   PixelBox init_box_;
   double floor_z_;  // NaN: the floor is not known
+  StandingRegistration registration_;
   bool started_ = false;
   std::vector<Measurement> log_;
 };

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "io/run.h"
 #include "tests/test_util.h"
 
 namespace camsonar {
@@ -396,6 +397,57 @@ TEST(Cli, FlagsAndConfigFile) {
     EXPECT_NE(r.output.find("field '"), std::string::npos) << r.output;
     EXPECT_FALSE(std::filesystem::exists(dir.File("t5")));
   }
+}
+
+// Median over the frames from 3 s on where the person is in full view and the box on them: the
+// tracked box's centre below the true one, in the true box's heights.
+double MedianBoxOffset(const std::string& tracker_csv, const std::vector<TruthSample>& truth) {
+  std::ifstream f(tracker_csv);
+  std::string line;
+  std::getline(f, line);
+  std::vector<double> offsets;
+  size_t k = 0;
+  while (std::getline(f, line)) {
+    double t, u, v, w, h, pce, s2d, sigma2d, sk;
+    int lost;
+    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%d", &t, &u, &v, &w, &h,
+                    &pce, &s2d, &sigma2d, &sk, &lost) != 10)
+      continue;
+    while (k < truth.size() && truth[k].t < t - 1e-4) ++k;
+    if (k == truth.size()) break;
+    const PixelBox& b = truth[k].box;
+    if (t < 3 || lost || !(truth[k].visible >= 0.9) || !(std::abs(u - b.u) < 0.5 * b.w)) continue;
+    offsets.push_back((v - b.v) / b.h);
+  }
+  if (offsets.size() < 50) return std::nan("");
+  std::nth_element(offsets.begin(), offsets.begin() + offsets.size() / 2, offsets.end());
+  return offsets[offsets.size() / 2];
+}
+
+// A start position 15 cm too high sets the first box, and with it the tracker's template, a
+// twelfth of the person's height above them, and the template keeps it. Registered against a
+// standing wearer's box (the floor and the sonar's range known), the boxes come back onto them.
+TEST(Cli, StandingRegistrationTakesTheFirstBoxsOffsetOff) {
+  TempDir dir;
+  ASSERT_EQ(RunCli("simulate --scene=indoor --duration_s=8 --seed=3 --out=" + dir.File("r")).status,
+            0);
+  RunConfig c = ReadRunConfig(dir.File("r/run.yaml"));
+  c.initial_position.z() += 0.15;
+  WriteRunConfig(c, dir.File("r/run.yaml"));
+  const auto truth = ReadTruthCsv(dir.File("r/truth.csv"));
+  const std::string track = "track --run=" + dir.File("r") + " --estimators=ekf --out=";
+  const Result off = RunCli(track + dir.File("off"));
+  ASSERT_EQ(off.status, 0) << off.output;
+  const Result on = RunCli(track + dir.File("on") + " --standing_registration_s=60");
+  ASSERT_EQ(on.status, 0) << on.output;
+  const double before = MedianBoxOffset(dir.File("off/tracker.csv"), truth),
+               after = MedianBoxOffset(dir.File("on/tracker.csv"), truth);
+  EXPECT_LT(before, -0.05);
+  EXPECT_LT(std::abs(after), 0.02);
+  EXPECT_NE(testing::ReadText(dir.File("on/metrics.json")).find("\"standing_registration_s\": 60"),
+            std::string::npos);
+  EXPECT_EQ(RunCli(track + dir.File("bad") + " --standing_registration_s=-1").status, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir.File("bad")));
 }
 
 TEST(Cli, EvalTrackerOnARunAndOnAPlainVideo) {

@@ -15,6 +15,7 @@
 #include "eval/tracker_metrics.h"
 #include "eval/truth.h"
 #include "frontend/pixel_prior.h"
+#include "frontend/standing_registration.h"
 #include "io/input_error.h"
 #include "tests/test_util.h"
 
@@ -189,12 +190,14 @@ TEST(PipelineOptions, PrintedOptionsReadBack) {
       dir.File("c.yaml"),
       "%YAML:1.0\nestimator:\n  motion: constant_velocity\ntracker:\n  cell: 2\n"
       "steering:\n  motion: random_walk\n  reset_after_s: 0\nfixed_lag:\n  reset_after_s: 0\n"
-      "ekf:\n  reset_after_s: 0\nfront_end:\n  posture_scale: 1\n  feet_on_floor: 1\n");
+      "ekf:\n  reset_after_s: 0\nfront_end:\n  posture_scale: 1\n  feet_on_floor: 1\n"
+      "  standing_registration_s: 45\n");
   const PipelineOptions o = LoadPipelineOptions(dir.File("c.yaml"));
   EXPECT_TRUE(o.front_end.posture_scale);
   EXPECT_TRUE(o.front_end.feet_on_floor);
   EXPECT_FALSE(PipelineOptions().front_end.posture_scale);
   EXPECT_FALSE(PipelineOptions().front_end.feet_on_floor);
+  EXPECT_EQ(o.front_end.standing_registration_s, 45);
   EXPECT_EQ(o.estimators.estimator.motion.model, MotionModel::kConstantVelocity);
   EXPECT_DOUBLE_EQ(o.estimators.estimator.motion.q,
                    DefaultProcessNoise(MotionModel::kConstantVelocity));
@@ -209,8 +212,10 @@ TEST(PipelineOptions, PrintedOptionsReadBack) {
   testing::WriteText(dir.File("printed.yaml"), PipelineOptionsYaml(o));
   EXPECT_EQ(PipelineOptionsYaml(LoadPipelineOptions(dir.File("printed.yaml"))),
             PipelineOptionsYaml(o));
-  for (const char* bad : {"fixed_lag: 3\n", "ekf:\n  reset_after_s: -1\n",
-                          "ekf:\n  reset_after_s: nan\n", "ekf:\n  reset_after: 1\n"}) {
+  for (const char* bad :
+       {"fixed_lag: 3\n", "ekf:\n  reset_after_s: -1\n", "ekf:\n  reset_after_s: nan\n",
+        "ekf:\n  reset_after: 1\n", "front_end:\n  standing_registration_s: -1\n",
+        "front_end:\n  standing_registration_s: 4000\n"}) {
     testing::WriteText(dir.File("bad.yaml"), std::string("%YAML:1.0\n") + bad);
     EXPECT_THROW(LoadPipelineOptions(dir.File("bad.yaml")), InputError) << bad;
   }
@@ -436,6 +441,60 @@ TEST(FrontEnd, BoxesMustStandOnTheFloor) {
   far_off.v -= 300;
   EXPECT_TRUE(FeetOnTheFloor(far_off, cam, pod, std::nan(""), height));
   EXPECT_FALSE(FeetOnTheFloor(far_off, cam, pod, floor_z, height));
+}
+
+// The box's deviation from a standing wearer's is in its own heights, positive when lower; the
+// estimate's height does not enter, and without the floor there is none.
+TEST(FrontEnd, StandingDeviationIsTheBoxsOffsetFromAStandingWearersBox) {
+  const CameraModel cam = CameraAboveTheSonar(0.07);
+  const double height = 1.75, floor_z = -0.85;
+  const Eigen::Vector3d pod(3.5, 0.3, floor_z + 0.875);
+  const auto standing = BoxFromPodPosition(cam, pod, height);
+  ASSERT_TRUE(standing.has_value());
+  EXPECT_NEAR(StandingDeviation(*standing, cam, pod, floor_z, height), 0, 1e-9);
+  PixelBox low = *standing;
+  low.v += 0.1 * low.h;
+  EXPECT_NEAR(StandingDeviation(low, cam, pod, floor_z, height), 0.1, 1e-9);
+  EXPECT_NEAR(StandingDeviation(low, cam, pod + Eigen::Vector3d(0, 0, 0.6), floor_z, height), 0.1,
+              1e-9);
+  // A template twice the size, set as far too high in pixels, is half as far in its heights.
+  PixelBox big_high = *standing;
+  big_high.h *= 2;
+  big_high.v -= 0.1 * standing->h;
+  EXPECT_NEAR(StandingDeviation(big_high, cam, pod, floor_z, height), -0.05, 1e-9);
+  EXPECT_TRUE(std::isnan(StandingDeviation(*standing, cam, pod, std::nan(""), height)));
+  // A position behind the camera has no standing box.
+  EXPECT_TRUE(std::isnan(StandingDeviation(*standing, cam, -pod, floor_z, height)));
+}
+
+// The offset is the median over the window: nothing until enough frames are in, a sit shorter
+// than half the window does not move it, a longer one does, and the memory is bounded.
+TEST(FrontEnd, StandingRegistrationIsTheMedianOverItsWindow) {
+  StandingRegistration r(60, 25);
+  const double dt = 0.04;  // 25 Hz
+  double t = 0;
+  for (int i = 0; i < 24; ++i, t += dt) r.Add(t, -0.08);
+  EXPECT_EQ(r.offset(), 0);
+  r.Add(t, std::nan(""));  // a frame without a standing box counts for nothing
+  EXPECT_EQ(r.offset(), 0);
+  r.Add(t, -0.08);
+  t += dt;
+  EXPECT_DOUBLE_EQ(r.offset(), -0.08);
+  // 40 s standing, alternately 1 cm either side; then a 20 s sit, the box 0.25 heights lower.
+  for (int i = 0; i < 1000; ++i, t += dt) r.Add(t, -0.08 + (i % 2 ? 0.01 : -0.01));
+  EXPECT_NEAR(r.offset(), -0.08, 0.0100001);
+  for (int i = 0; i < 500; ++i, t += dt) {
+    r.Add(t, 0.17);
+    ASSERT_NEAR(r.offset(), -0.08, 0.0100001) << i;
+  }
+  // Sitting on, it takes over once it fills most of the window.
+  for (int i = 0; i < 1000; ++i, t += dt) r.Add(t, 0.17);
+  EXPECT_DOUBLE_EQ(r.offset(), 0.17);
+  // An hour's window at 100 Hz keeps only the newest samples.
+  StandingRegistration hour(3600, 25);
+  for (int i = 0; i < 6000; ++i) hour.Add(i * 0.01, 0.0);
+  for (int i = 6000; i < 10500; ++i) hour.Add(i * 0.01, 1.0);
+  EXPECT_DOUBLE_EQ(hour.offset(), 1.0);
 }
 
 // eq. (scale_3d) with the floor known: a seated wearer (the pod come down) is predicted a shorter
