@@ -36,8 +36,11 @@ struct FrontEndOptions {
   // Take the tracked box's vertical offset from a standing wearer's box, the median over this
   // many seconds (StandingRegistration), off each box before it becomes a measurement, where
   // run.yaml gives sonar.height_above_floor_m and the sonar runs: the standing box needs the
-  // range, which the camera alone gets wrong by metres. 0: off.
-  double standing_registration_s = 0;
+  // range, which the camera alone gets wrong by metres. 30 s, chosen on the hard study's seeds
+  // 1-10 and checked on 11-20 (docs/vision.md, "The box's vertical registration"): shorter
+  // windows hold a seated wearer at standing height, longer ones follow the box's drift less.
+  // 0: off.
+  double standing_registration_s = 30;
   TrackerOptions tracker;
   SonarLocaliserOptions localiser;
 };

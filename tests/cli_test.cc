@@ -436,15 +436,15 @@ TEST(Cli, StandingRegistrationTakesTheFirstBoxsOffsetOff) {
   WriteRunConfig(c, dir.File("r/run.yaml"));
   const auto truth = ReadTruthCsv(dir.File("r/truth.csv"));
   const std::string track = "track --run=" + dir.File("r") + " --estimators=ekf --out=";
-  const Result off = RunCli(track + dir.File("off"));
+  const Result off = RunCli(track + dir.File("off") + " --standing_registration_s=0");
   ASSERT_EQ(off.status, 0) << off.output;
-  const Result on = RunCli(track + dir.File("on") + " --standing_registration_s=60");
+  const Result on = RunCli(track + dir.File("on"));  // on by default
   ASSERT_EQ(on.status, 0) << on.output;
   const double before = MedianBoxOffset(dir.File("off/tracker.csv"), truth),
                after = MedianBoxOffset(dir.File("on/tracker.csv"), truth);
   EXPECT_LT(before, -0.05);
   EXPECT_LT(std::abs(after), 0.02);
-  EXPECT_NE(testing::ReadText(dir.File("on/metrics.json")).find("\"standing_registration_s\": 60"),
+  EXPECT_NE(testing::ReadText(dir.File("on/metrics.json")).find("\"standing_registration_s\": 30"),
             std::string::npos);
   EXPECT_EQ(RunCli(track + dir.File("bad") + " --standing_registration_s=-1").status, 2);
   EXPECT_FALSE(std::filesystem::exists(dir.File("bad")));

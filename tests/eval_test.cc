@@ -198,6 +198,7 @@ TEST(PipelineOptions, PrintedOptionsReadBack) {
   EXPECT_FALSE(PipelineOptions().front_end.posture_scale);
   EXPECT_FALSE(PipelineOptions().front_end.feet_on_floor);
   EXPECT_EQ(o.front_end.standing_registration_s, 45);
+  EXPECT_EQ(PipelineOptions().front_end.standing_registration_s, 30);
   EXPECT_EQ(o.estimators.estimator.motion.model, MotionModel::kConstantVelocity);
   EXPECT_DOUBLE_EQ(o.estimators.estimator.motion.q,
                    DefaultProcessNoise(MotionModel::kConstantVelocity));
