@@ -96,9 +96,9 @@ DEFINE_bool(feet_on_floor, camsonar::FrontEndOptions().feet_on_floor,
             "track on runs with frames and a floor: refuse a tracked box whose bottom edge is "
             "not on the floor below the predicted position (docs/vision.md).");
 DEFINE_double(standing_registration_s, camsonar::FrontEndOptions().standing_registration_s,
-              "track on runs with frames and a floor: take the tracked box's vertical offset "
-              "from a standing wearer's box (the median over this many seconds) off every box; "
-              "0: off (docs/vision.md).");
+              "track on runs with frames, a floor and the sonar: take the tracked box's "
+              "vertical offset from a standing wearer's box (the median over this many seconds) "
+              "off every box; 0: off (docs/vision.md).");
 DEFINE_bool(posture_scale, camsonar::FrontEndOptions().posture_scale,
             "track on runs with frames and a floor (run.yaml sonar.height_above_floor_m): the "
             "prior's scale from the height the pod's height implies (a seated wearer is a "

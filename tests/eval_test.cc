@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
+#include <optional>
 
 #include "eval/estimator_metrics.h"
 #include "eval/mot.h"
@@ -414,13 +415,22 @@ CameraModel CameraAboveTheSonar(double pitch) {
   return cam;
 }
 
+// A wearer of 1.75 m standing 3.5 m ahead, the floor 0.85 m below the sonar, and their box.
+struct StandingWearer {
+  CameraModel cam = CameraAboveTheSonar(0.07);
+  double height = 1.75, floor_z = -0.85;
+  Eigen::Vector3d pod = Eigen::Vector3d(3.5, 0.3, floor_z + 0.875);
+  std::optional<PixelBox> standing = BoxFromPodPosition(cam, pod, height);
+};
+
 // A box floating above the person, or slid down the floor, does not stand on the floor below
 // the predicted position; one on the person does, wherever the predicted height has gone.
 TEST(FrontEnd, BoxesMustStandOnTheFloor) {
-  const CameraModel cam = CameraAboveTheSonar(0.07);
-  const double height = 1.75, floor_z = -0.85;
-  const Eigen::Vector3d pod(3.5, 0.3, floor_z + 0.875);
-  const auto standing = BoxFromPodPosition(cam, pod, height);
+  const StandingWearer w;
+  const CameraModel& cam = w.cam;
+  const double height = w.height, floor_z = w.floor_z;
+  const Eigen::Vector3d& pod = w.pod;
+  const auto& standing = w.standing;
   ASSERT_TRUE(standing.has_value());
   EXPECT_TRUE(FeetOnTheFloor(*standing, cam, pod, floor_z, height));
   // The estimate's height pulled up by the box does not change the verdict.
@@ -447,10 +457,11 @@ TEST(FrontEnd, BoxesMustStandOnTheFloor) {
 // The box's deviation from a standing wearer's is in its own heights, positive when lower; the
 // estimate's height does not enter, and without the floor there is none.
 TEST(FrontEnd, StandingDeviationIsTheBoxsOffsetFromAStandingWearersBox) {
-  const CameraModel cam = CameraAboveTheSonar(0.07);
-  const double height = 1.75, floor_z = -0.85;
-  const Eigen::Vector3d pod(3.5, 0.3, floor_z + 0.875);
-  const auto standing = BoxFromPodPosition(cam, pod, height);
+  const StandingWearer w;
+  const CameraModel& cam = w.cam;
+  const double height = w.height, floor_z = w.floor_z;
+  const Eigen::Vector3d& pod = w.pod;
+  const auto& standing = w.standing;
   ASSERT_TRUE(standing.has_value());
   EXPECT_NEAR(StandingDeviation(*standing, cam, pod, floor_z, height), 0, 1e-9);
   PixelBox low = *standing;
