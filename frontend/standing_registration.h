@@ -26,7 +26,9 @@ double StandingDeviation(const PixelBox& box, const CameraModel& camera, const E
                          double floor_z, double person_height_m);
 
 // The running median of the deviations seen over the last window_s seconds: the box's offset
-// (fraction of its height) to take off each tracked box's centre. 0 until min_samples are in.
+// (fraction of its height) to take off each tracked box's centre. 0 until min_samples are in;
+// after a gap longer than the window (the person lost), the last offset until they are again:
+// the template, and so its offset, is the same.
 class StandingRegistration {
  public:
   explicit StandingRegistration(double window_s, int min_samples = 25)
