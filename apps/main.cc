@@ -479,8 +479,10 @@ camsonar::PipelineOptions PipelineOptionsFromFlags() {
   if (Given("posture_scale")) p.front_end.posture_scale = FLAGS_posture_scale;
   if (Given("feet_on_floor")) p.front_end.feet_on_floor = FLAGS_feet_on_floor;
   if (Given("standing_registration_s")) {
-    if (!(FLAGS_standing_registration_s >= 0 && FLAGS_standing_registration_s <= 3600))
-      throw std::invalid_argument("--standing_registration_s must be in [0, 3600]");
+    constexpr double kMax = camsonar::FrontEndOptions::kMaxStandingRegistrationS;
+    if (!(FLAGS_standing_registration_s >= 0 && FLAGS_standing_registration_s <= kMax))
+      throw std::invalid_argument("--standing_registration_s must be in [0, " +
+                                  std::to_string(static_cast<int>(kMax)) + "]");
     p.front_end.standing_registration_s = FLAGS_standing_registration_s;
   }
   if (Given("sensors")) {

@@ -13,7 +13,8 @@ void FrontEndFields(O* o, V* f) {
   f->Choice("sigma_3d", ScaleSigmaNames(), &o->sigma_3d);
   f->Bool("posture_scale", &o->posture_scale);
   f->Bool("feet_on_floor", &o->feet_on_floor);
-  f->Number("standing_registration_s", 0, 3600, &o->standing_registration_s);
+  f->Number("standing_registration_s", 0, FrontEndOptions::kMaxStandingRegistrationS,
+            &o->standing_registration_s);
 }
 template <typename V, typename O>
 void LocaliserFields(O* o, V* f) {

@@ -41,6 +41,7 @@ struct FrontEndOptions {
   // windows hold a seated wearer at standing height, longer ones follow the box's drift less.
   // 0: off.
   double standing_registration_s = 30;
+  static constexpr double kMaxStandingRegistrationS = 3600;
   TrackerOptions tracker;
   SonarLocaliserOptions localiser;
 };

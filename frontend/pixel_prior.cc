@@ -68,13 +68,17 @@ bool PlausibleBox(const PixelBox& box, const CameraModel& camera, const TrackerP
   return true;
 }
 
-bool FeetOnTheFloor(const PixelBox& box, const CameraModel& camera, const Eigen::Vector3d& x,
-                    double floor_z, double person_height_m) {
-  if (!std::isfinite(floor_z)) return true;
-  // The person standing at (x, y): the box eq. (initial) gives, its bottom edge on the floor.
-  const auto standing = BoxFromPodPosition(
+std::optional<PixelBox> StandingBox(const CameraModel& camera, const Eigen::Vector3d& x,
+                                    double floor_z, double person_height_m) {
+  if (!std::isfinite(floor_z)) return std::nullopt;
+  return BoxFromPodPosition(
       camera, Eigen::Vector3d(x.x(), x.y(), floor_z + kPodHeightFraction * person_height_m),
       person_height_m);
+}
+
+bool FeetOnTheFloor(const PixelBox& box, const CameraModel& camera, const Eigen::Vector3d& x,
+                    double floor_z, double person_height_m) {
+  const auto standing = StandingBox(camera, x, floor_z, person_height_m);
   if (!standing) return true;
   const double floor_row = standing->v + standing->h / 2;
   return std::abs(box.v + box.h / 2 - floor_row) <= 0.5 * standing->h;

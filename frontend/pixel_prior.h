@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 
 #include "io/enum_names.h"
 #include "models/box_model.h"
@@ -36,6 +37,11 @@ TrackerPrior PixelPriorFromPosition(const CameraModel& camera, const Eigen::Vect
 // the person was out of view; such a frame is lost, not a measurement.
 bool PlausibleBox(const PixelBox& box, const CameraModel& camera, const TrackerPrior& prior,
                   double initial_box_h);
+
+// The box eq. (initial) gives a person of person_height_m standing on the floor (floor_z, robot
+// frame) at x's (x, y); nullopt where the floor is not known or the box does not project.
+std::optional<PixelBox> StandingBox(const CameraModel& camera, const Eigen::Vector3d& x,
+                                    double floor_z, double person_height_m);
 
 // Whether a tracked box stands on the floor: people's feet are on it, so the box's bottom edge
 // lies within half a standing person's projected height of the floor's row below the position

@@ -4,15 +4,14 @@
 #include <cmath>
 #include <vector>
 
+#include "frontend/pixel_prior.h"
+
 namespace camsonar {
 
 double StandingDeviation(const PixelBox& box, const CameraModel& camera, const Eigen::Vector3d& x,
                          double floor_z, double person_height_m) {
-  if (!std::isfinite(floor_z) || !(box.h > 0)) return std::nan("");
-  const auto standing = BoxFromPodPosition(
-      camera, Eigen::Vector3d(x.x(), x.y(), floor_z + kPodHeightFraction * person_height_m),
-      person_height_m);
-  if (!standing) return std::nan("");
+  const auto standing = StandingBox(camera, x, floor_z, person_height_m);
+  if (!standing || !(box.h > 0)) return std::nan("");
   return (box.v - standing->v) / box.h;
 }
 

@@ -416,22 +416,18 @@ CameraModel CameraAboveTheSonar(double pitch) {
 }
 
 // A wearer of 1.75 m standing 3.5 m ahead, the floor 0.85 m below the sonar, and their box.
-struct StandingWearer {
-  CameraModel cam = CameraAboveTheSonar(0.07);
-  double height = 1.75, floor_z = -0.85;
-  Eigen::Vector3d pod = Eigen::Vector3d(3.5, 0.3, floor_z + 0.875);
-  std::optional<PixelBox> standing = BoxFromPodPosition(cam, pod, height);
+class StandingWearer : public ::testing::Test {
+ protected:
+  void SetUp() override { ASSERT_TRUE(standing.has_value()); }
+  const CameraModel cam = CameraAboveTheSonar(0.07);
+  const double height = 1.75, floor_z = -0.85;
+  const Eigen::Vector3d pod = Eigen::Vector3d(3.5, 0.3, floor_z + 0.875);
+  const std::optional<PixelBox> standing = BoxFromPodPosition(cam, pod, height);
 };
 
 // A box floating above the person, or slid down the floor, does not stand on the floor below
 // the predicted position; one on the person does, wherever the predicted height has gone.
-TEST(FrontEnd, BoxesMustStandOnTheFloor) {
-  const StandingWearer w;
-  const CameraModel& cam = w.cam;
-  const double height = w.height, floor_z = w.floor_z;
-  const Eigen::Vector3d& pod = w.pod;
-  const auto& standing = w.standing;
-  ASSERT_TRUE(standing.has_value());
+TEST_F(StandingWearer, BoxesMustStandOnTheFloor) {
   EXPECT_TRUE(FeetOnTheFloor(*standing, cam, pod, floor_z, height));
   // The estimate's height pulled up by the box does not change the verdict.
   EXPECT_TRUE(FeetOnTheFloor(*standing, cam, pod + Eigen::Vector3d(0, 0, 0.8), floor_z, height));
@@ -456,13 +452,7 @@ TEST(FrontEnd, BoxesMustStandOnTheFloor) {
 
 // The box's deviation from a standing wearer's is in its own heights, positive when lower; the
 // estimate's height does not enter, and without the floor there is none.
-TEST(FrontEnd, StandingDeviationIsTheBoxsOffsetFromAStandingWearersBox) {
-  const StandingWearer w;
-  const CameraModel& cam = w.cam;
-  const double height = w.height, floor_z = w.floor_z;
-  const Eigen::Vector3d& pod = w.pod;
-  const auto& standing = w.standing;
-  ASSERT_TRUE(standing.has_value());
+TEST_F(StandingWearer, StandingDeviationIsTheBoxsOffsetFromAStandingWearersBox) {
   EXPECT_NEAR(StandingDeviation(*standing, cam, pod, floor_z, height), 0, 1e-9);
   PixelBox low = *standing;
   low.v += 0.1 * low.h;
