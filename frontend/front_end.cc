@@ -93,7 +93,7 @@ void FrontEnds::OnFrame(double t, const cv::Mat& frame) {
           : std::nan("");
   out.box.v -= offset * out.box.h;
   out.z.y() = out.box.v;
-  if (!out.lost && (!PlausibleBox(out.box, c.camera, prior, init_box_.h) ||
+  if (!out.lost && (!PlausibleBox(out.box, c.camera, prior, init_box_.h, o_.sonar) ||
                     (o_.feet_on_floor && predicted &&
                      !FeetOnTheFloor(out.box, c.camera, x, floor_z_, c.person_height_m)))) {
     out.lost = true;

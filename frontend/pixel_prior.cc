@@ -58,10 +58,10 @@ TrackerPrior PixelPriorFromPosition(const CameraModel& camera, const Eigen::Vect
 }
 
 bool PlausibleBox(const PixelBox& box, const CameraModel& camera, const TrackerPrior& prior,
-                  double initial_box_h) {
+                  double initial_box_h, bool range_sensor) {
   if (!(box.u >= 0 && box.u < camera.width && box.v >= 0 && box.v < camera.height)) return false;
   if (!(box.h >= 8 && box.h <= 1.5 * camera.height)) return false;
-  if (prior.valid && prior.scale_sigma > 0) {
+  if (prior.valid && std::isfinite(prior.scale) && (prior.scale_sigma > 0 || range_sensor)) {
     const double predicted = prior.scale * initial_box_h;
     if (!(box.h <= 2 * predicted && box.h >= 0.5 * predicted)) return false;
   }

@@ -35,8 +35,14 @@ TrackerPrior PixelPriorFromPosition(const CameraModel& camera, const Eigen::Vect
 // 1.5 image heights and, when the prior predicts the person's height (scale s_3D), within a
 // factor 2 of it. Rendered runs showed boxes of 100-355 x 430-1550 px reported (and fused) while
 // the person was out of view; such a frame is lost, not a measurement.
+// Where the predicted height is itself implausible (prior.scale_sigma 0: the estimate collapsed
+// towards the camera, or ran far off) the factor-2 check is made only with `range_sensor` (the
+// sonar on). Camera measurements of a static patch, while the wearer is hidden, draw the estimate
+// towards the camera centre, where every bearing is cheap; refusing them there stops the
+// collapse, and the sonar's restart brings the estimate back. Without a range sensor nothing
+// would, so a camera-only estimate keeps fusing.
 bool PlausibleBox(const PixelBox& box, const CameraModel& camera, const TrackerPrior& prior,
-                  double initial_box_h);
+                  double initial_box_h, bool range_sensor);
 
 // The box eq. (initial) gives a person of person_height_m standing on the floor (floor_z, robot
 // frame) at x's (x, y); nullopt where the floor is not known or the box does not project.

@@ -392,17 +392,46 @@ TEST(Sequences, MotReaderRejectsBadRows) {
 TEST(FrontEnd, ImplausibleBoxesAreNotMeasurements) {
   CameraModel cam;
   TrackerPrior none;
-  EXPECT_TRUE(PlausibleBox({320, 240, 40, 100}, cam, none, 100));
-  EXPECT_FALSE(PlausibleBox({-5, 240, 40, 100}, cam, none, 100));
-  EXPECT_FALSE(PlausibleBox({320, 500, 40, 100}, cam, none, 100));
-  EXPECT_FALSE(PlausibleBox({320, 240, 355, 1550}, cam, none, 100));
-  TrackerPrior prior;
-  prior.valid = true;
-  prior.scale = 1.2;
-  prior.scale_sigma = 0.05;
-  EXPECT_TRUE(PlausibleBox({320, 240, 40, 150}, cam, prior, 100));
-  EXPECT_FALSE(PlausibleBox({320, 240, 100, 430}, cam, prior, 100));
-  EXPECT_FALSE(PlausibleBox({320, 240, 10, 50}, cam, prior, 100));
+  for (bool range_sensor : {false, true}) {
+    EXPECT_TRUE(PlausibleBox({320, 240, 40, 100}, cam, none, 100, range_sensor));
+    EXPECT_FALSE(PlausibleBox({-5, 240, 40, 100}, cam, none, 100, range_sensor));
+    EXPECT_FALSE(PlausibleBox({320, 500, 40, 100}, cam, none, 100, range_sensor));
+    EXPECT_FALSE(PlausibleBox({320, 240, 355, 1550}, cam, none, 100, range_sensor));
+    TrackerPrior prior;
+    prior.valid = true;
+    prior.scale = 1.2;
+    prior.scale_sigma = 0.05;
+    EXPECT_TRUE(PlausibleBox({320, 240, 40, 150}, cam, prior, 100, range_sensor));
+    EXPECT_FALSE(PlausibleBox({320, 240, 100, 430}, cam, prior, 100, range_sensor));
+    EXPECT_FALSE(PlausibleBox({320, 240, 10, 50}, cam, prior, 100, range_sensor));
+  }
+}
+
+// An estimate collapsed towards the camera predicts a person taller than the image, and its scale
+// is not fused (scale_sigma 0). A person-sized box is then refused when the sonar can restart the
+// estimate, and fused when nothing else measures range.
+TEST(FrontEnd, ACollapsedEstimateRefusesPersonSizedBoxesOnlyWithTheSonar) {
+  CameraModel cam;
+  SetForwardLookingExtrinsics(Eigen::Vector3d(0, 0, 0.1), 0, 0, &cam);
+  const double initial_h = 260;
+  // x = 0.4 m in front of the camera: the person 1.75 m tall would be over 2000 px.
+  const TrackerPrior collapsed =
+      PixelPriorFromPosition(cam, Eigen::Vector3d(0.4, 0, 0.05), 0.01 * Eigen::Matrix3d::Identity(),
+                             1.75, std::nan(""), initial_h, ScaleSigma::kPropagated);
+  ASSERT_TRUE(collapsed.valid);
+  EXPECT_GT(collapsed.scale * initial_h, 1.5 * cam.height);
+  EXPECT_EQ(collapsed.scale_sigma, 0);
+  const PixelBox person{320, 240, 85, 370};
+  EXPECT_FALSE(PlausibleBox(person, cam, collapsed, initial_h, /*range_sensor=*/true));
+  EXPECT_TRUE(PlausibleBox(person, cam, collapsed, initial_h, /*range_sensor=*/false));
+  // A box near the predicted height passes either way (it is within the 1.5 image heights).
+  const PixelBox tall{320, 240, 160, 700};
+  const TrackerPrior near =
+      PixelPriorFromPosition(cam, Eigen::Vector3d(1.4, 0, 0.05), 0.01 * Eigen::Matrix3d::Identity(),
+                             1.75, std::nan(""), initial_h, ScaleSigma::kPropagated);
+  ASSERT_TRUE(near.valid);
+  EXPECT_TRUE(PlausibleBox(tall, cam, near, initial_h, true));
+  EXPECT_TRUE(PlausibleBox(tall, cam, near, initial_h, false));
 }
 
 // f = 500 px, 0.1 m above the receiver line, pitched down by `pitch` radians.
