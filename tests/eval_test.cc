@@ -424,7 +424,7 @@ TEST(FrontEnd, ACollapsedEstimateRefusesPersonSizedBoxesOnlyWithTheSonar) {
   const PixelBox person{320, 240, 85, 370};
   EXPECT_FALSE(PlausibleBox(person, cam, collapsed, initial_h, /*range_sensor=*/true));
   EXPECT_TRUE(PlausibleBox(person, cam, collapsed, initial_h, /*range_sensor=*/false));
-  // A box near the predicted height passes either way (it is within the 1.5 image heights).
+  // A prediction within 1.5 image heights is fused and checked either way; a box near it passes.
   const PixelBox tall{320, 240, 160, 700};
   const TrackerPrior near =
       PixelPriorFromPosition(cam, Eigen::Vector3d(1.4, 0, 0.05), 0.01 * Eigen::Matrix3d::Identity(),
