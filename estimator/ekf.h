@@ -21,6 +21,10 @@ class Ekf {
 
   // Feed measurements in arrival order.
   void Add(const Measurement& m);
+  // Whole-run use (no on_final): room for a step per measurement of a log of this size, so the
+  // store is not copied as it grows. Each copy of a long run's steps moved megabytes and, on
+  // fresh pages, faulted them in; it was most of the filter's time (BM_EkfUpdates).
+  void Reserve(size_t measurements) { steps_.reserve(measurements); }
 
   // Streaming: when set, each step is passed here once no late measurement can change it any
   // more (older than the newest step by more than the history) and is then dropped, so memory

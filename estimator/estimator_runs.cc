@@ -30,6 +30,7 @@ std::vector<EstimatorRun> RunEstimators(const std::vector<Measurement>& log,
   std::vector<EstimatorRun> runs;
   auto t0 = Clock::now();
   Ekf ekf(sensors, eo);
+  ekf.Reserve(log.size());
   ekf.set_reset_after_s(o.ekf_reset_after_s);
   for (const Measurement& m : log) ekf.Add(m);
   const double ekf_s = Since(t0);
@@ -44,6 +45,7 @@ std::vector<EstimatorRun> RunEstimators(const std::vector<Measurement>& log,
   t0 = Clock::now();
   if (smooth && ekf.counts().restarts > 0) {
     unrestarted.emplace(sensors, eo);
+    unrestarted->Reserve(log.size());
     for (const Measurement& m : log) unrestarted->Add(m);
   }
   const Ekf& chain = unrestarted ? *unrestarted : ekf;

@@ -48,11 +48,14 @@ EstimatorOptions Options(const RunConfig& config) {
   return o;
 }
 
+// Arg 0: the step store grows as it goes; 1: reserved for the log, as `track` does.
 void BM_EkfUpdates(benchmark::State& state) {
   const Problem& p = Log(10);
   const SensorSuite sensors = SensorSuite::FromModels(p.config.camera, p.config.sonar);
+  state.SetLabel(state.range(0) ? "reserved" : "growing");
   for (auto _ : state) {
     Ekf ekf(sensors, Options(p.config));
+    if (state.range(0)) ekf.Reserve(p.log.size());
     for (const Measurement& m : p.log) ekf.Add(m);
     benchmark::DoNotOptimize(ekf.steps().back().x);
   }
@@ -101,7 +104,7 @@ void BM_Batch(benchmark::State& state) {
   state.counters["ceres_iterations"] = iterations;
 }
 
-BENCHMARK(BM_EkfUpdates)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EkfUpdates)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FixedLagStep)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_Batch)->Arg(6)->Arg(30)->Arg(60)->Iterations(1)->Unit(benchmark::kSecond);
 
