@@ -6,7 +6,13 @@ namespace camsonar {
 
 EkfSteeringFilter::EkfSteeringFilter(const SensorSuite& sensors, const EkfSteeringOptions& options)
     : sensors_(sensors), o_(options), watch_(options.independent, options.reset_after_s) {
-  ekf_.emplace(sensors_, o_.ekf);
+  Start(o_.ekf);
+}
+
+void EkfSteeringFilter::Start(const EstimatorOptions& options) {
+  ekf_.emplace(sensors_, options);
+  // Only the newest step is ever read: streamed, the filter holds the history, not the run.
+  ekf_->on_final = [](const StateEstimate&) {};
 }
 
 void EkfSteeringFilter::Add(const Measurement& m) {
@@ -18,7 +24,7 @@ void EkfSteeringFilter::Add(const Measurement& m) {
   if (!watch_.Observe(m, !gated)) return;
   const EstimatorOptions restart =
       RestartOptions(o_.ekf, sensors_.For(m.sensor), m, st.x.head<3>());
-  ekf_.emplace(sensors_, restart);
+  Start(restart);
   ekf_->Add(m);
   ++resets_;
 }

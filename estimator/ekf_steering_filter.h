@@ -33,6 +33,8 @@ class EkfSteeringFilter : public SteeringFilter {
   long resets() const override { return resets_; }
 
  private:
+  void Start(const EstimatorOptions& options);
+
   const SensorSuite& sensors_;
   EkfSteeringOptions o_;
   std::optional<Ekf> ekf_;
