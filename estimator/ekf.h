@@ -36,8 +36,9 @@ class Ekf {
   // Lost track (LostTrackWatch): when the gate has refused every sonar fix for this long (at
   // least two, each agreeing with the one before), the filter restarts at the position the last
   // one gives (LocatedRestartOptions) and fuses it alone; that step's prediction is the restart
-  // prior, so RTS and the batch smoother, given these steps, begin a new chain there. 0 (the
-  // default): never.
+  // prior, so RTS and the batch smoother, given these steps, begin a new chain there. Two
+  // agreeing refused fixes that rule the estimate out (SensorModel::RulesOut) restart it at
+  // once. 0 (the default): never.
   void set_reset_after_s(double seconds) {
     watch_ = LostTrackWatch(Sensor::kSonar, seconds, gate_);
   }

@@ -6,6 +6,8 @@
 // independent sensor over `reset_after_s` (at least two) has failed the gate, the filter is
 // restarted at its estimate with an uncertainty as large as the disagreement (in that sensor's
 // units, metres for the sonar) and the measurement fused: the prior moves back to the person.
+// Two refused fixes in a row that rule the estimate out (SensorModel::RulesOut) restart it at
+// once.
 #pragma once
 
 #include <optional>

@@ -10,7 +10,8 @@
 //
 // Lost track: when the gate has refused every sonar fix for `reset_after_s` (at least two, each
 // agreeing with the one before; LostTrackWatch), every state in the window is output and the
-// window restarts where the last fix locates the person (LocatedRestartOptions).
+// window restarts where the last fix locates the person (LocatedRestartOptions); at once after
+// two agreeing refused fixes that rule the estimate out (SensorModel::RulesOut).
 #pragma once
 
 #include <functional>

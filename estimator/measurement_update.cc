@@ -29,23 +29,28 @@ bool ApplyHeightBounds(const HeightBounds& bounds, StateVector* x, const StateMa
   return true;
 }
 
-bool LostTrackWatch::Observe(const Measurement& m, bool fused) {
+bool LostTrackWatch::Observe(const Measurement& m, bool fused, bool rules_out) {
   if (m.sensor != independent_) return false;
   if (fused) {
     gated_ = 0;
     last_refused_.reset();
+    last_ruled_out_ = false;
     return false;
   }
-  const bool counts =
-      std::isinf(agreement_) || (last_refused_ && FixesAgree(*last_refused_, m, agreement_));
+  const bool agrees = last_refused_ && FixesAgree(*last_refused_, m, agreement_);
+  const bool counts = std::isinf(agreement_) || agrees;
+  const bool ruled_out_twice = rules_out && last_ruled_out_ && agrees;
   last_refused_ = m;
+  last_ruled_out_ = rules_out;
   if (!counts) {
     gated_ = 0;
     return false;
   }
   if (gated_++ == 0) since_ = m.t;
-  if (after_ <= 0 || gated_ < 2 || m.t - since_ < after_) return false;
+  if (after_ <= 0) return false;
+  if (!ruled_out_twice && (gated_ < 2 || m.t - since_ < after_)) return false;
   gated_ = 0;
+  last_ruled_out_ = false;  // the restart's fix rules out nothing after it
   return true;
 }
 

@@ -56,13 +56,16 @@ bool ApplyHeightBounds(const HeightBounds& bounds, StateVector* x, const StateMa
 // the last of them. With an `agreement` threshold (FixesAgree), a refused measurement counts only
 // if it agrees with the refused one before it: a person the estimate has lost, not the scattered
 // fixes of a blocked path or an interfering pod. Infinite: every refused one counts.
+// A refused measurement that rules the estimate out (SensorModel::RulesOut: a sonar fix nearer
+// than any reflection can make it) does not wait: two in a row that agree restart at once.
 class LostTrackWatch {
  public:
   LostTrackWatch(Sensor independent, double after_s,
                  double agreement = std::numeric_limits<double>::infinity())
       : independent_(independent), after_(after_s), agreement_(agreement) {}
-  // After each measurement: whether it was fused. True when the estimator must restart now.
-  bool Observe(const Measurement& m, bool fused);
+  // After each measurement: whether it was fused, and whether it rules out the estimate it was
+  // refused by. True when the estimator must restart now.
+  bool Observe(const Measurement& m, bool fused, bool rules_out = false);
 
  private:
   Sensor independent_;
@@ -71,6 +74,7 @@ class LostTrackWatch {
   int gated_ = 0;     // consecutive gated measurements of the independent sensor
   double since_ = 0;  // time of the first of them
   std::optional<Measurement> last_refused_;  // since the last fused one
+  bool last_ruled_out_ = false;              // last_refused_ ruled out the estimate
 };
 
 // Whether two fixes of one sensor could be of the same walking person: their difference within

@@ -28,6 +28,9 @@ class SensorModel {
   virtual bool Locate(const Measurement&, const Eigen::Vector3d&, Eigen::Vector3d*) const {
     return false;
   }
+  // Whether m rules out a person at p whatever paths its signal took: false where the sensor
+  // cannot tell (a pixel's bearing may be of anything along it).
+  virtual bool RulesOut(const Measurement&, const Eigen::Vector3d&) const { return false; }
 };
 
 // Residual functor shared by all sensors: r = U (z - h(x[0:3])), U from the covariance.
@@ -80,6 +83,13 @@ class SonarSensor : public ModelSensor<SonarProjection> {
  public:
   using ModelSensor<SonarProjection>::ModelSensor;
   bool Locate(const Measurement& m, const Eigen::Vector3d& near, Eigen::Vector3d* p) const override;
+  // True when m puts the pod nearer the array's centre than p by more than kRuleOutSigmas of
+  // m's spread along that line. An echo off a wall or a body arrives after the direct one,
+  // never before, so reflections lengthen the ranges a fix is made from and cannot bring it
+  // nearer than the person: a fix that much nearer than p says the person is not at p. (A fix
+  // farther than p may be a reflection of a person at p.)
+  bool RulesOut(const Measurement& m, const Eigen::Vector3d& p) const override;
+  static constexpr double kRuleOutSigmas = 3.0;
 };
 
 // The two sensors of a run, switchable for ablation (--sensors).

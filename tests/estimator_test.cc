@@ -674,6 +674,87 @@ TEST(Ekf, RestartsOnTheSonarAndTheSmoothersBeginANewChainThere) {
   EXPECT_EQ(scattered.counts().restarts, 0);
 }
 
+// The sonar's own model beside a camera held on a distractor at D: 2 s of agreement there, then
+// the sonar finds the person nearer the array than D, or farther. A fix nearer than the
+// estimate can be no reflection of a person at D, so two such in a row restart every estimator
+// at once; a farther one may be an echo off something behind, and waits `reset_after_s`.
+struct NearerFixCase {
+  SensorSuite sensors{
+      std::make_unique<ModelSensor<LinearProjection>>(LinearProjection{
+          (Eigen::Matrix<double, 2, 3>() << 1, 0, 0, 0, 1, 0).finished(), Eigen::Vector2d::Zero()}),
+      std::make_unique<SonarSensor>(SonarProjection{Eigen::Vector3d::Zero()})};
+  Eigen::Vector3d D{5, 0, 0};
+  Measurement Measure(Sensor s, double t, const Eigen::Vector3d& at) const {
+    Measurement m;
+    m.t = m.arrival_t = t;
+    m.sensor = s;
+    Eigen::Matrix<double, 2, 3> H;
+    sensors.For(s).Predict(at, &m.z, &H);
+    m.covariance = 0.01 * Eigen::Matrix2d::Identity();
+    return m;
+  }
+  // The person at `person` from 2.04 s, fixes every 0.2 s from 2.22 s to 3.02 s.
+  std::vector<Measurement> Log(const Eigen::Vector3d& person) const {
+    std::vector<Measurement> log;
+    for (int k = 0; k < 150; ++k) {
+      const double t = 0.02 * k + (k >= 100 ? 0.04 : 0);
+      log.push_back(Measure(Sensor::kCamera, t, D));
+      if (k % 10 == (k >= 100 ? 9 : 5))
+        log.push_back(Measure(Sensor::kSonar, t, k >= 100 ? person : D));
+    }
+    return log;
+  }
+  EstimatorOptions Options() const {
+    EstimatorOptions o;
+    o.initial_position = D;
+    o.motion.q = 0.05;
+    return o;
+  }
+};
+
+TEST(Ekf, ASonarFixNearerThanTheEstimateRestartsAtOnce) {
+  const NearerFixCase c;
+  const Eigen::Vector3d nearer(3, 0.5, 0), farther(7, 0.5, 0);
+  for (const Eigen::Vector3d& person : {nearer, farther}) {
+    SCOPED_TRACE(person.x());
+    // The 2nd refused fix, or the 5th (the steering filter, which does not ask that refused
+    // fixes agree, the 4th: 0.5 s after the first).
+    const double expected_t = person == nearer ? 2.42 : 3.02;
+    const double steer_expected_t = person == nearer ? 2.42 : 2.82;
+    Ekf ekf(c.sensors, c.Options());
+    ekf.set_reset_after_s(0.5);
+    FixedLagSmoother fl(c.sensors, c.Options(), 2.0);
+    fl.set_reset_after_s(0.5);
+    EkfSteeringOptions so;
+    so.ekf = c.Options();
+    EkfSteeringFilter steer(c.sensors, so);
+    int steer_resets_before = 0;
+    double steer_reset_t = -1;
+    for (const Measurement& m : c.Log(person)) {
+      ekf.Add(m);
+      fl.Add(m);
+      steer.Add(m);
+      if (steer.resets() > steer_resets_before && steer_reset_t < 0) steer_reset_t = m.t;
+      steer_resets_before = static_cast<int>(steer.resets());
+    }
+    fl.Finish();
+    EXPECT_EQ(ekf.counts().restarts, 1);
+    EXPECT_EQ(fl.counts().restarts, 1);
+    EXPECT_EQ(steer.resets(), 1);
+    double ekf_t = -1;
+    for (const Ekf::Step& st : ekf.steps())
+      if (st.restarted) ekf_t = st.t;
+    EXPECT_NEAR(ekf_t, expected_t, 1e-9);
+    EXPECT_NEAR(steer_reset_t, steer_expected_t, 1e-9);
+    // The smoother's head is at the person after the restart.
+    for (const StateEstimate& e : fl.head()) {
+      if (e.t <= expected_t + 1e-9) continue;
+      EXPECT_LT((e.x.head<2>() - person.head<2>()).norm(), 0.3) << e.t;
+    }
+    EXPECT_LT((ekf.steps().back().x.head<2>() - person.head<2>()).norm(), 0.3);
+  }
+}
+
 TEST(Estimators, CramerRaoBoundsOfALinearModelAreTheKalmanCovariances) {
   const Scenario s = MakeScenario(MotionModel::kRandomWalk, 40, 9);
   const SensorSuite sensors = LinearSensors();

@@ -377,5 +377,37 @@ TEST(SonarSensor, LocatesInFrontOfTheArrayAtTheHeightAsked) {
   EXPECT_FALSE(sensors.For(Sensor::kCamera).Locate(m, person, &p));
 }
 
+// A sonar fix nearer the array than a position rules that position out (no reflection brings a
+// fix nearer than the person); a farther one does not (it may be an echo of a person there),
+// nor one within three of its standard deviations; a camera's pixel rules out nothing.
+TEST(SonarSensor, RulesOutOnlyWhatNoReflectionCanExplain) {
+  const SensorSuite sensors = SensorSuite::FromModels(TestCamera(), TestArray());
+  const SensorModel& sonar = sensors.For(Sensor::kSonar);
+  const Eigen::Vector3d o = TestArray().Origin();
+  const Eigen::Vector3d person = o + Eigen::Vector3d(2.0, 0.5, 0.2);
+  Eigen::Vector2d z;
+  ASSERT_TRUE(sonar.Predict(person, &z, nullptr));
+  const Measurement fix = MeasurementOf(Sensor::kSonar, z, 0.01 * Eigen::Matrix2d::Identity());
+  const double d = (person - o).norm();  // the fix's distance from the array's centre
+  const Eigen::Vector3d away = (person - o) / d;
+  // 3 sd along the line is 0.3 m.
+  EXPECT_TRUE(sonar.RulesOut(fix, o + away * (d + 0.31)));
+  EXPECT_FALSE(sonar.RulesOut(fix, o + away * (d + 0.29)));
+  EXPECT_FALSE(sonar.RulesOut(fix, o + away * (d - 1.0)));  // farther: perhaps an echo
+  EXPECT_FALSE(sonar.RulesOut(fix, person));
+  // Elsewhere at the same distance from the array: not ruled out, however far apart.
+  EXPECT_FALSE(sonar.RulesOut(fix, o + Eigen::Vector3d(0.6, -1.8, 0.2).normalized() * d));
+  // Behind that, ruled out.
+  EXPECT_TRUE(sonar.RulesOut(fix, o + Eigen::Vector3d(0.6, -1.8, 0.2).normalized() * (d + 1)));
+  Measurement wide = fix;
+  wide.covariance = Eigen::Matrix2d::Identity();
+  EXPECT_FALSE(sonar.RulesOut(wide, o + away * (d + 2.9)));
+  EXPECT_TRUE(sonar.RulesOut(wide, o + away * (d + 3.1)));
+  Eigen::Vector2d pixel;
+  ASSERT_TRUE(sensors.For(Sensor::kCamera).Predict(person, &pixel, nullptr));
+  const Measurement seen = MeasurementOf(Sensor::kCamera, pixel, Eigen::Matrix2d::Identity());
+  EXPECT_FALSE(sensors.For(Sensor::kCamera).RulesOut(seen, o + away * (d + 3)));
+}
+
 }  // namespace
 }  // namespace camsonar
