@@ -76,8 +76,11 @@ EstimatorOptions RestartOptions(const EstimatorOptions& o, const SensorModel& mo
 
 EstimatorOptions LocatedRestartOptions(const EstimatorOptions& o, const SensorModel& model,
                                        const Measurement& m, const Eigen::Vector3d& p) {
+  // At the height the run began with, not the parted estimate's: a pod's height is what a
+  // walk changes least, and an estimate that has lost the person has lost its height with it.
+  const Eigen::Vector3d near(p.x(), p.y(), o.initial_position.z());
   Eigen::Vector3d located;
-  if (!model.Locate(m, p, &located)) return RestartOptions(o, model, m, p);
+  if (!model.Locate(m, near, &located)) return RestartOptions(o, model, m, p);
   EstimatorOptions restart = o;
   restart.initial_position = located;
   return restart;

@@ -87,8 +87,9 @@ bool FixesAgree(const Measurement& a, const Measurement& b, double threshold);
 // than the options' own. (The steering filter's.)
 EstimatorOptions RestartOptions(const EstimatorOptions& o, const SensorModel& model,
                                 const Measurement& m, const Eigen::Vector3d& p);
-// The same, centred where m locates the person nearest p (SensorModel::Locate) with the options'
-// own uncertainty: an estimate that has parted from the person may be anywhere (at the camera
+// The same, centred where m locates the person nearest p, at the height the estimators started
+// from (SensorModel::Locate at p's x and y and o.initial_position's z), with the options' own
+// uncertainty: an estimate that has parted from the person may be anywhere (at the camera
 // centre, where every bearing is cheap), and a prior there, however wide, can hold a restarted
 // smoother on the wrong branch of the sonar's circle. Falls back to RestartOptions.
 EstimatorOptions LocatedRestartOptions(const EstimatorOptions& o, const SensorModel& model,

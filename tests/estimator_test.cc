@@ -712,6 +712,20 @@ struct NearerFixCase {
   }
 };
 
+// A restart after a lost track is centred on the fix's circle at the height the run began with,
+// not at the parted estimate's, whose height went with it.
+TEST(LocatedRestartOptions, RestartsAtTheStartsHeightOnTheFixesCircle) {
+  const NearerFixCase c;
+  EstimatorOptions o = c.Options();
+  o.initial_position.z() = 0.2;
+  const Eigen::Vector3d person(3, 0.5, 0.2);
+  const Measurement fix = c.Measure(Sensor::kSonar, 1.0, person);
+  const Eigen::Vector3d parted(5, 1.5, -0.8);
+  const EstimatorOptions r = LocatedRestartOptions(o, c.sensors.For(Sensor::kSonar), fix, parted);
+  EXPECT_LT((r.initial_position - person).norm(), 1e-9);
+  EXPECT_EQ(r.initial_sigma_m, o.initial_sigma_m);
+}
+
 TEST(Ekf, ASonarFixNearerThanTheEstimateRestartsAtOnce) {
   const NearerFixCase c;
   const Eigen::Vector3d nearer(3, 0.5, 0), farther(7, 0.5, 0);
