@@ -478,6 +478,26 @@ TEST(Estimators, GatingRejectsInjectedOutliersAndNanIsNotFused) {
   }
 }
 
+// A measurement of `at` by sensor s at time t, exact, with a 0.1 m (or px) standard deviation.
+Measurement ExactMeasurement(const SensorSuite& sensors, Sensor s, double t,
+                             const Eigen::Vector3d& at) {
+  Measurement m;
+  m.t = m.arrival_t = t;
+  m.sensor = s;
+  Eigen::Matrix<double, 2, 3> H;
+  sensors.For(s).Predict(at, &m.z, &H);
+  m.covariance = 0.01 * Eigen::Matrix2d::Identity();
+  return m;
+}
+
+// The default options, started at p, with a slow random walk.
+EstimatorOptions SlowWalkFrom(const Eigen::Vector3d& p) {
+  EstimatorOptions o;
+  o.initial_position = p;
+  o.motion.q = 0.05;
+  return o;
+}
+
 // A camera latched onto a distractor at D agrees with the prior it is steered by; the sonar sees
 // the person at B: 2 s of agreement at D, one stray sonar fix at B and agreement again, then 1 s
 // of the camera at D and the sonar at B, 5 fixes a second.
@@ -485,13 +505,7 @@ struct DistractorCase {
   SensorSuite sensors = LinearSensors();
   Eigen::Vector3d D{3, 0, 0}, B{3, 2, 0}, C{3, -2, 0};
   Measurement Measure(Sensor s, double t, const Eigen::Vector3d& at) const {
-    Measurement m;
-    m.t = m.arrival_t = t;
-    m.sensor = s;
-    Eigen::Matrix<double, 2, 3> H;
-    sensors.For(s).Predict(at, &m.z, &H);
-    m.covariance = 0.01 * Eigen::Matrix2d::Identity();
-    return m;
+    return ExactMeasurement(sensors, s, t, at);
   }
   std::vector<Measurement> Agreement() const {
     std::vector<Measurement> log;
@@ -518,12 +532,7 @@ struct DistractorCase {
   double SonarMiss(const Eigen::Vector3d& x) const {
     return (Measure(Sensor::kSonar, 0, x).z - Measure(Sensor::kSonar, 0, B).z).norm();
   }
-  EstimatorOptions Options() const {
-    EstimatorOptions o;
-    o.initial_position = D;
-    o.motion.q = 0.05;
-    return o;
-  }
+  EstimatorOptions Options() const { return SlowWalkFrom(D); }
 };
 
 // Without a reset the sonar stays gated and the prior stays at D; with one, the prior follows the
@@ -685,13 +694,7 @@ struct NearerFixCase {
       std::make_unique<SonarSensor>(SonarProjection{Eigen::Vector3d::Zero()})};
   Eigen::Vector3d D{5, 0, 0};
   Measurement Measure(Sensor s, double t, const Eigen::Vector3d& at) const {
-    Measurement m;
-    m.t = m.arrival_t = t;
-    m.sensor = s;
-    Eigen::Matrix<double, 2, 3> H;
-    sensors.For(s).Predict(at, &m.z, &H);
-    m.covariance = 0.01 * Eigen::Matrix2d::Identity();
-    return m;
+    return ExactMeasurement(sensors, s, t, at);
   }
   // The person at `person` from 2.04 s, fixes every 0.2 s from 2.22 s to 3.02 s.
   std::vector<Measurement> Log(const Eigen::Vector3d& person) const {
@@ -704,12 +707,7 @@ struct NearerFixCase {
     }
     return log;
   }
-  EstimatorOptions Options() const {
-    EstimatorOptions o;
-    o.initial_position = D;
-    o.motion.q = 0.05;
-    return o;
-  }
+  EstimatorOptions Options() const { return SlowWalkFrom(D); }
 };
 
 // A restart after a lost track is centred on the fix's circle at the height the run began with,
