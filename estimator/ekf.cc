@@ -75,9 +75,8 @@ void Ekf::Add(const Measurement& m) {
   // Only the newest step restarts (a late measurement's successors were fused after it).
   if (*k + 1 == steps_.size()) {
     // m is the step's last measurement, so the step's estimate is the one m was gated against.
-    const bool fused = steps_[*k].fused.back();
-    const bool rules_out = !fused && sensors_.For(m.sensor).RulesOut(m, steps_[*k].x.head<3>());
-    if (watch_.Observe(m, fused, rules_out)) Restart(&steps_[*k], m);
+    if (watch_.Observe(m, steps_[*k].fused.back(), sensors_.For(m.sensor), steps_[*k].x.head<3>()))
+      Restart(&steps_[*k], m);
   }
   if (on_final) ReleaseFinalSteps(steps_.back().t - options_.history_s);
 }

@@ -21,8 +21,7 @@ void EkfSteeringFilter::Add(const Measurement& m) {
   const Ekf::Step& st = ekf_->steps().back();
   const bool gated = st.t == m.t && !st.measurements.empty() &&
                      st.measurements.back().sensor == m.sensor && !st.fused.back();
-  if (!watch_.Observe(m, !gated, gated && sensors_.For(m.sensor).RulesOut(m, st.x.head<3>())))
-    return;
+  if (!watch_.Observe(m, !gated, sensors_.For(m.sensor), st.x.head<3>())) return;
   const EstimatorOptions restart =
       RestartOptions(o_.ekf, sensors_.For(m.sensor), m, st.x.head<3>());
   Start(restart);

@@ -78,8 +78,7 @@ void FixedLagSmoother::Add(const Measurement& m) {
   }
   // Only the newest state restarts the window (a late measurement's successors would be lost).
   if (k + 1 == window_.size() &&
-      watch_.Observe(m, passes,
-                     !passes && sensors_.For(m.sensor).RulesOut(m, window_[k].x.head<3>())))
+      watch_.Observe(m, passes, sensors_.For(m.sensor), window_[k].x.head<3>()))
     Restart(m);
   // One linearisation at the solution gives every marginal: the newest state's for the real-time
   // output, the oldest's for the lagged output.

@@ -29,7 +29,8 @@ bool ApplyHeightBounds(const HeightBounds& bounds, StateVector* x, const StateMa
   return true;
 }
 
-bool LostTrackWatch::Observe(const Measurement& m, bool fused, bool rules_out) {
+bool LostTrackWatch::Observe(const Measurement& m, bool fused, const SensorModel& model,
+                             const Eigen::Vector3d& estimate) {
   if (m.sensor != independent_) return false;
   if (fused) {
     gated_ = 0;
@@ -37,6 +38,7 @@ bool LostTrackWatch::Observe(const Measurement& m, bool fused, bool rules_out) {
     last_ruled_out_ = false;
     return false;
   }
+  const bool rules_out = model.RulesOut(m, estimate);
   const bool agrees = last_refused_ && FixesAgree(*last_refused_, m, agreement_);
   const bool counts = std::isinf(agreement_) || agrees;
   const bool ruled_out_twice = rules_out && last_ruled_out_ && agrees;

@@ -63,9 +63,10 @@ class LostTrackWatch {
   LostTrackWatch(Sensor independent, double after_s,
                  double agreement = std::numeric_limits<double>::infinity())
       : independent_(independent), after_(after_s), agreement_(agreement) {}
-  // After each measurement: whether it was fused, and whether it rules out the estimate it was
-  // refused by. True when the estimator must restart now.
-  bool Observe(const Measurement& m, bool fused, bool rules_out = false);
+  // After each measurement: whether it was fused, the model of its sensor and the estimate it
+  // was gated against. True when the estimator must restart now.
+  bool Observe(const Measurement& m, bool fused, const SensorModel& model,
+               const Eigen::Vector3d& estimate);
 
  private:
   Sensor independent_;

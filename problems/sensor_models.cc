@@ -24,9 +24,8 @@ bool SonarSensor::Locate(const Measurement& m, const Eigen::Vector3d& near,
 bool SonarSensor::RulesOut(const Measurement& m, const Eigen::Vector3d& p) const {
   // |(range about the receiver line, lateral offset)| is the distance to the line's centre.
   Eigen::Vector2d h;
-  Eigen::Matrix<double, 2, 3> H;
   const double fix = m.z.norm();
-  if (!Predict(p, &h, &H) || !(fix > 0) || !m.covariance.allFinite()) return false;
+  if (!Predict(p, &h, nullptr) || !(fix > 0) || !m.covariance.allFinite()) return false;
   const Eigen::Vector2d along = m.z / fix;
   const double sd = std::sqrt(std::max(0.0, along.dot(m.covariance * along)));
   return fix < h.norm() - kRuleOutSigmas * sd;

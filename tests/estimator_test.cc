@@ -740,14 +740,12 @@ TEST(Ekf, ASonarFixNearerThanTheEstimateRestartsAtOnce) {
     EkfSteeringOptions so;
     so.ekf = c.Options();
     EkfSteeringFilter steer(c.sensors, so);
-    int steer_resets_before = 0;
     double steer_reset_t = -1;
     for (const Measurement& m : c.Log(person)) {
       ekf.Add(m);
       fl.Add(m);
       steer.Add(m);
-      if (steer.resets() > steer_resets_before && steer_reset_t < 0) steer_reset_t = m.t;
-      steer_resets_before = static_cast<int>(steer.resets());
+      if (steer_reset_t < 0 && steer.resets() > 0) steer_reset_t = m.t;
     }
     fl.Finish();
     EXPECT_EQ(ekf.counts().restarts, 1);
