@@ -125,12 +125,14 @@ struct World::Motion {
   size_t k = 0;  // the next sample to store
 };
 
-Eigen::Vector2d World::NewWaypoint(Motion& m) const {
+Eigen::Vector2d World::NewWaypoint(Motion& m, bool any_bearing) const {
   const Scene& s = scene_;
   const double hfov = std::atan2(s.camera.width / 2.0, s.camera.fx);
   Rng& rng = m.rng;
   double bearing = rng.Uniform(-1, 1) * s.max_bearing_deg * M_PI / 180.0;
-  if (rng.Bernoulli(s.leave_view_prob)) {
+  if (any_bearing) {
+    bearing = rng.Uniform(-M_PI, M_PI);
+  } else if (rng.Bernoulli(s.leave_view_prob)) {
     bearing = (rng.Bernoulli(0.5) ? 1 : -1) * (hfov + rng.Uniform(0.1, 0.45));
   }
   const double range = rng.Uniform(s.range_min_m + 0.5, s.range_max_m - 0.5);
@@ -139,11 +141,20 @@ Eigen::Vector2d World::NewWaypoint(Motion& m) const {
   return Eigen::Vector2d(m.robot.x, m.robot.y) + range * Dir(m.robot.yaw + bearing);
 }
 
-// With walls, a waypoint behind one (or within 0.5 m of one) is drawn again (scenes without
-// walls draw exactly as before).
+// A waypoint is drawn again while the way to it crosses a wall (or ends within 0.5 m of one) or
+// passes nearer the robot than the keep-off distance, which would pin the walk against the
+// robot. Where nothing in the robot's view can be reached (the end of a room ahead of the
+// robot, a van the person stands against), the person turns back, as one leading a robot does:
+// the waypoint is drawn at any bearing from the robot. Without that the walk stood still for
+// good at a dead end, and a robot following it stood too.
 Eigen::Vector2d World::ReachableWaypoint(Motion& m) const {
-  Eigen::Vector2d w = NewWaypoint(m);
-  for (int tries = 0; tries < 50 && CrossesWall(m.pos, w, 0.5); ++tries) w = NewWaypoint(m);
+  const Eigen::Vector2d robot(m.robot.x, m.robot.y);
+  auto blocked = [&](const Eigen::Vector2d& w) {
+    return CrossesWall(m.pos, w, 0.5) || DistanceToSegment(robot, m.pos, w) < scene_.range_min_m;
+  };
+  Eigen::Vector2d w = NewWaypoint(m, false);
+  for (int tries = 0; tries < 50 && blocked(w); ++tries) w = NewWaypoint(m, false);
+  for (int tries = 0; tries < 50 && blocked(w); ++tries) w = NewWaypoint(m, true);
   return w;
 }
 
@@ -209,11 +220,21 @@ void World::StepMotion(Motion& m, const RobotCommand* command) {
   const Pose2& robot = m.robot;
   const Eigen::Vector2d rel = m.pos - Eigen::Vector2d(robot.x, robot.y);
   const double r = rel.norm();
-  if (r < s.range_min_m) m.pos = Eigen::Vector2d(robot.x, robot.y) + rel / r * s.range_min_m;
+  if (r < s.range_min_m) {
+    m.pos = Eigen::Vector2d(robot.x, robot.y) + rel / r * s.range_min_m;
+    // The robot has come between the person and the waypoint: walk on elsewhere rather than
+    // press against it (the walk stood pinned at the keep-off until its 12 s segment ran out).
+    if (DistanceToSegment(Eigen::Vector2d(robot.x, robot.y), m.pos, m.waypoint) <
+        s.range_min_m - 0.1) {
+      m.waypoint = ReachableWaypoint(m);
+    }
+  }
   if (r > s.range_max_m) m.pos = Eigen::Vector2d(robot.x, robot.y) + rel / r * s.range_max_m;
-  if (!barriers_.empty() && CrossesWall(before, m.pos, 0.25)) {  // a wall: stop, turn away
+  // A wall: stop and turn, towards a new waypoint if the one headed for is behind the wall (a
+  // new one at every blocked step kept the heading wandering at the wall for seconds).
+  if (!barriers_.empty() && CrossesWall(before, m.pos, 0.25)) {
     m.pos = before;
-    m.waypoint = ReachableWaypoint(m);
+    if (CrossesWall(m.pos, m.waypoint, 0.5)) m.waypoint = ReachableWaypoint(m);
   }
 
   double v = 0, w = 0;

@@ -114,7 +114,7 @@ class World {
   struct Motion;
   Motion StartMotion(Rng& rng);
   void StepMotion(Motion& m, const RobotCommand* command);
-  Eigen::Vector2d NewWaypoint(Motion& m) const;
+  Eigen::Vector2d NewWaypoint(Motion& m, bool any_bearing) const;
   Eigen::Vector2d ReachableWaypoint(Motion& m) const;
   void SimulateMotion(Rng& rng);
   void ScheduleHeight(Rng& rng);

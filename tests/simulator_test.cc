@@ -1134,5 +1134,35 @@ TEST(SceneFile, TheWalkKeepsToItsSideOfTheWalls) {
   }
 }
 
+// A person leading a robot walks on. The walk drew every waypoint in the robot's view, so at
+// a dead end ahead of the robot it stood still for good (indoor-hard seed 6: 57 s of 60), and
+// where the robot came between it and its waypoint it stood pinned at the keep-off distance
+// until its 12 s segment ran out (open ground: over 5 s in 22 of 30 seeds of 120 s).
+TEST(SceneFile, TheWalkNeitherStallsAtADeadEndNorAgainstTheRobot) {
+  for (const bool room : {true, false}) {
+    Scene scene = SceneNamed("indoor");
+    if (room)
+      scene.walls = {
+          {-3, -2.5, 9, -2.5}, {-3, 2.5, 9, 2.5}, {9, -2.5, 9, 2.5}, {-3, -2.5, -3, 2.5}};
+    scene.stops_per_min = scene.sit_per_min = 0;  // any stillness is the walk's, not a pause
+    for (uint64_t seed = 1; seed <= 30; ++seed) {
+      const World world(scene, 120, seed, true);
+      double still_since = 0, longest = 0;
+      Eigen::Vector3d at = world.Person(0).pod_world;
+      for (double t = 0; t < 120; t += 0.05) {
+        const Eigen::Vector3d p = world.Person(t).pod_world;
+        if ((p - at).head<2>().norm() > 0.2) {
+          at = p;
+          still_since = t;
+        }
+        longest = std::max(longest, t - still_since);
+      }
+      // Turning at a wall or round the robot at 2 rad/s takes up to 1.6 s, and the slowest
+      // pace (0.3 m/s) covers 0.2 m in 0.7 s.
+      EXPECT_LT(longest, 4.0) << (room ? "room" : "open ground") << ", seed " << seed;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace camsonar
