@@ -141,6 +141,8 @@ Scene LoadScene(const std::string& path) {
   r.Number("robot", "follow_k_angular", 0, 10, &s.follow_k_angular);
   r.Number("robot", "follow_max_linear_mps", 0, 3, &s.follow_max_linear_mps);
   r.Number("robot", "follow_max_angular_rps", 0, 3, &s.follow_max_angular_rps);
+  r.Number("robot", "search_after_s", 0, 60, &s.search_after_s);
+  r.Number("robot", "search_rate_rps", 0, 3, &s.search_rate_rps);
 
   r.Integer("camera", "image_width", 64, 4096, &s.camera.width);
   r.Integer("camera", "image_height", 64, 4096, &s.camera.height);

@@ -85,6 +85,10 @@ struct Scene {
   double follow_k_angular = 1.5;
   double follow_max_linear_mps = 1.2;
   double follow_max_angular_rps = 0.9;
+  // Steering on its own estimate, lost for longer than search_after_s: turn in place at
+  // search_rate_rps toward the side the person was last seen on (0: stand still).
+  double search_after_s = 2.0;
+  double search_rate_rps = 0.6;
 
   // The person.
   double person_height_m = 1.75;

@@ -198,6 +198,7 @@ SimulationSummary SimulateRendered(const Scene& scene, const SimulateOptions& o,
   double last_report = 0;
   ClosedLoopSteering* const loop = o.follow_robot ? o.steering : nullptr;
   RobotCommand command;  // held from one sample to the next
+  EstimateFollower follower(scene);
   if (loop) {
     world.StartClosedLoop();
     loop->Start(config);
@@ -226,8 +227,7 @@ SimulationSummary SimulateRendered(const Scene& scene, const SimulateOptions& o,
     }
     if (loop) {
       const std::optional<ClosedLoopSteering::Target> target = loop->TargetAt(t);
-      command = target ? FollowCommand(scene, target->position) : RobotCommand{};
-      if (target && !target->confident) command.v = 0;  // turn to face it, do not drive
+      command = follower.Command(t, target);
     }
     truth.push_back(s);
     if (o.progress && t - last_report >= 5.0) {
@@ -388,6 +388,21 @@ SimulationSummary SimulateSweepRun(const Scene& scene, const SimulateOptions& o,
 }
 
 }  // namespace
+
+RobotCommand EstimateFollower::Command(double t,
+                                       const std::optional<ClosedLoopSteering::Target>& target) {
+  if (target && target->confident) {
+    lost_since_ = -1;
+    const double bearing = std::atan2(target->position.y(), target->position.x());
+    if (bearing != 0) last_side_ = bearing > 0 ? 1 : -1;
+    return FollowCommand(scene_, target->position);
+  }
+  if (lost_since_ < 0) lost_since_ = t;
+  if (scene_.search_rate_rps > 0 && t - lost_since_ > scene_.search_after_s)
+    return {0, last_side_ * scene_.search_rate_rps};
+  if (!target) return {};
+  return {0, FollowCommand(scene_, target->position).w};  // turn to face it, do not drive
+}
 
 SimulationSummary Simulate(const Scene& scene, const SimulateOptions& o,
                            const std::string& out_dir) {

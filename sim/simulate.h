@@ -11,6 +11,7 @@
 
 #include "io/run.h"
 #include "sim/scene.h"
+#include "sim/world.h"
 
 namespace cv {
 class Mat;
@@ -37,6 +38,23 @@ class ClosedLoopSteering {
     bool confident = true;
   };
   virtual std::optional<Target> TargetAt(double t) = 0;
+};
+
+// The following robot's controller on its own estimate: the paper's proportional controller
+// toward a confident target; toward a doubtful one it only turns, and with no answer it stands;
+// lost (doubtful or no answer) for longer than the scene's search_after_s it turns in place at
+// search_rate_rps toward the side the person was last seen on, so that the camera and the
+// sonar's beam sweep round for them. A robot that stands looks at nothing new: a person who
+// walked past it stayed behind it for the rest of the run.
+class EstimateFollower {
+ public:
+  explicit EstimateFollower(const Scene& scene) : scene_(scene) {}
+  RobotCommand Command(double t, const std::optional<ClosedLoopSteering::Target>& target);
+
+ private:
+  const Scene& scene_;
+  double lost_since_ = -1;  // < 0: not lost
+  double last_side_ = 1;    // the sign of the last confident target's bearing
 };
 
 enum class SimulationMode { kRendered, kMeasurementsOnly, kSweep };

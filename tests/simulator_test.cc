@@ -97,6 +97,7 @@ std::vector<std::vector<double>> TruthColumns(const std::string& path) {
 TEST(Simulator, TheFollowingRobotSteersOnWhatItsEstimateSays) {
   Scene scene = SceneNamed("indoor");
   scene.clutter_props = 2;
+  scene.search_rate_rps = 0;  // a lost robot stands (the search is the test below)
   TempDir dir;
   SimulateOptions o;
   o.duration_s = 2.5;
@@ -148,6 +149,73 @@ TEST(Simulator, TheFollowingRobotSteersOnWhatItsEstimateSays) {
   o.steering = nullptr;
   Simulate(scene, o, dir.File("truth"));
   EXPECT_NE(ReadText(dir.File("truth/truth.csv")), ReadText(dir.File("stopped/truth.csv")));
+}
+
+TEST(EstimateFollower, FollowsTurnsToADoubtfulTargetAndSearchesWhenLost) {
+  Scene scene = SceneNamed("indoor");
+  scene.search_after_s = 2.0;
+  scene.search_rate_rps = 0.6;
+  EstimateFollower follower(scene);
+  using Target = ClosedLoopSteering::Target;
+  const Target right{Eigen::Vector3d(4, -1, 0), true}, doubt_left{Eigen::Vector3d(3, 2, 0), false};
+  auto expect = [](const RobotCommand& got, const RobotCommand& want, double t) {
+    EXPECT_DOUBLE_EQ(got.v, want.v) << t;
+    EXPECT_DOUBLE_EQ(got.w, want.w) << t;
+  };
+  expect(follower.Command(0.0, right), FollowCommand(scene, right.position), 0.0);
+  // Doubtful: turn to face it without driving, until the search begins 2 s after the loss;
+  // then turn toward where the person was last seen (right), not toward the doubtful estimate.
+  const RobotCommand face{0, FollowCommand(scene, doubt_left.position).w};
+  EXPECT_GT(face.w, 0);
+  expect(follower.Command(1.0, doubt_left), face, 1.0);
+  expect(follower.Command(2.9, doubt_left), face, 2.9);
+  expect(follower.Command(3.1, doubt_left), RobotCommand{0, -0.6}, 3.1);
+  expect(follower.Command(9.0, std::nullopt), RobotCommand{0, -0.6}, 9.0);
+  // Found again: following, and a new loss waits its 2 s again, searching on the new side.
+  const Target left{Eigen::Vector3d(4, 0.5, 0), true};
+  expect(follower.Command(10.0, left), FollowCommand(scene, left.position), 10.0);
+  expect(follower.Command(10.5, std::nullopt), RobotCommand{}, 10.5);
+  expect(follower.Command(12.6, std::nullopt), RobotCommand{0, 0.6}, 12.6);
+  // Without a search rate a lost robot stands.
+  scene.search_rate_rps = 0;
+  EstimateFollower stands(scene);
+  expect(stands.Command(0.0, right), FollowCommand(scene, right.position), 0.0);
+  expect(stands.Command(30.0, std::nullopt), RobotCommand{}, 30.0);
+}
+
+// In the loop: an estimate that never comes leaves the robot standing for search_after_s, then
+// turning in place, so the person (walking as before in the world) swings round in its frame.
+TEST(Simulator, ALostRobotTurnsInPlaceToSearch) {
+  Scene scene = SceneNamed("indoor");
+  scene.clutter_props = 2;
+  scene.search_after_s = 1.0;
+  scene.search_rate_rps = 0.5;
+  TempDir dir;
+  SimulateOptions o;
+  o.duration_s = 2.5;
+  o.seed = 4;
+  o.write_video = false;
+  Simulate(scene, o, dir.File("static"));
+  o.follow_robot = true;
+  ScriptedSteering none(std::nullopt);
+  o.steering = &none;
+  Simulate(scene, o, dir.File("search"));
+  const auto a = TruthColumns(dir.File("static/truth.csv")),
+             b = TruthColumns(dir.File("search/truth.csv"));
+  ASSERT_EQ(a.size(), b.size());
+  int checked = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const double t = a[i][0];
+    EXPECT_NEAR(std::hypot(a[i][1], a[i][2]), std::hypot(b[i][1], b[i][2]), 1e-3) << t;
+    // Turned at 0.5 rad/s to the left (the side searched first) from 1 s on, the person's
+    // bearing falls by as much; a command acts after the next sample (up to a frame, 0.04 s)
+    // and the loop's look-ahead, so up to 0.1 s late.
+    const double turned = std::atan2(a[i][2], a[i][1]) - std::atan2(b[i][2], b[i][1]);
+    EXPECT_LE(turned, 0.5 * std::max(0.0, t - 1.0) + 1e-3) << t;
+    EXPECT_GE(turned, 0.5 * std::max(0.0, t - 1.1) - 1e-3) << t;
+    checked += t > 2.0;
+  }
+  EXPECT_GT(checked, 10);
 }
 
 TEST(Simulator, BothScenesWriteRunsTheReaderRoundTrips) {
@@ -916,6 +984,9 @@ TEST(SceneFile, NewFieldsAreValidatedWithFileAndLine) {
   expect_bad("walls: [0, 1, 5000, 1]\n", "out of range", 4);        // absurd
   expect_bad("walls: wall\n", "walls", 4);
   expect_bad("wall_height_m: 0\n", "wall_height_m", 4);
+  expect_bad("robot:\n  search_rate_rps: 5\n", "robot.search_rate_rps", 5);  // beyond 3 rad/s
+  expect_bad("robot:\n  search_after_s: -1\n", "robot.search_after_s", 5);
+  expect_bad("robot:\n  search_after: 2\n", "robot.search_after': unknown field", 5);
   expect_bad("sonar:\n  rate_hz: 5\n  line_of_sight: 2\n", "sonar.line_of_sight", 6);
   expect_bad("sonar:\n  interference_prob: 1.5\n", "sonar.interference_prob", 5);
   expect_bad("sonar:\n  air_jitter_per_m: -0.01\n", "sonar.air_jitter_per_m", 5);
