@@ -47,7 +47,8 @@ DEFINE_string(
     steer, "estimate",
     "simulate --robot=follow: what the robot steers on: estimate (its own, from the front "
     "ends and the EKF run live on what is simulated, as the paper's robot does; --config "
-    "and --sonar_model apply) or truth (the true position). Rendered runs only: "
+    "and --sonar_model apply; lost, it turns to face the estimate and then searches, "
+    "docs/scenes.md) or truth (the true position). Rendered runs only: "
     "--measurements_only always steers on the truth.");
 DEFINE_bool(
     measurements_only, false,
@@ -296,8 +297,8 @@ int CmdSimulate() {
     const camsonar::FrontEndStats& st = steering->stats();
     std::fprintf(stderr,
                  "  closed loop: the robot steered on its estimate (%ld camera measurements of "
-                 "%ld frames, %ld sonar fixes of %ld readings; stopped, estimate lost, on %ld "
-                 "samples)\n",
+                 "%ld frames, %ld sonar fixes of %ld readings; not driving, estimate lost, on "
+                 "%ld samples)\n",
                  st.camera_measurements, st.frames, st.sonar.fixes, st.sonar.readings,
                  steering->stopped_samples());
   }
