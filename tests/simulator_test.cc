@@ -1228,8 +1228,8 @@ TEST(SceneFile, TheWalkNeitherStallsAtADeadEndNorAgainstTheRobot) {
         }
         longest = std::max(longest, t - still_since);
       }
-      // Turning at a wall or round the robot at 2 rad/s takes up to 1.6 s, and the slowest
-      // pace (0.3 m/s) covers 0.2 m in 0.7 s.
+      // Turning right round at a wall at 1.2 rad/s takes up to 2.6 s, and the slowest pace
+      // (0.3 m/s) covers 0.2 m in 0.7 s.
       EXPECT_LT(longest, 4.0) << (room ? "room" : "open ground") << ", seed " << seed;
     }
   }
