@@ -122,7 +122,8 @@ struct World::Motion {
   Pose2 robot;
   Eigen::Vector2d pos = Eigen::Vector2d::Zero(), waypoint = Eigen::Vector2d::Zero();
   double heading = 0, speed = 0, target_speed = 0, segment_time = 0, phase = 0;
-  size_t k = 0;  // the next sample to store
+  double blocked_s = 0;  // how long the walk's steps have been stopped by a wall
+  size_t k = 0;          // the next sample to store
 };
 
 Eigen::Vector2d World::NewWaypoint(Motion& m, bool any_bearing) const {
@@ -150,7 +151,8 @@ Eigen::Vector2d World::NewWaypoint(Motion& m, bool any_bearing) const {
 Eigen::Vector2d World::ReachableWaypoint(Motion& m) const {
   const Eigen::Vector2d robot(m.robot.x, m.robot.y);
   auto blocked = [&](const Eigen::Vector2d& w) {
-    return CrossesWall(m.pos, w, 0.5) || DistanceToSegment(robot, m.pos, w) < scene_.range_min_m;
+    return CrossesWall(m.pos, w, 0.5) || PassesWallEnd(m.pos, w, 0.3) ||
+           DistanceToSegment(robot, m.pos, w) < scene_.range_min_m;
   };
   Eigen::Vector2d w = NewWaypoint(m, false);
   for (int tries = 0; tries < 50 && blocked(w); ++tries) w = NewWaypoint(m, false);
@@ -230,11 +232,19 @@ void World::StepMotion(Motion& m, const RobotCommand* command) {
     }
   }
   if (r > s.range_max_m) m.pos = Eigen::Vector2d(robot.x, robot.y) + rel / r * s.range_max_m;
-  // A wall: stop and turn, towards a new waypoint if the one headed for is behind the wall (a
-  // new one at every blocked step kept the heading wandering at the wall for seconds).
+  // A wall: stop and turn, towards a new waypoint if the one headed for cannot be reached (a
+  // new one at every blocked step kept the heading wandering at the wall for seconds), or if
+  // turning right round has not freed the way.
   if (!barriers_.empty() && CrossesWall(before, m.pos, 0.25)) {
     m.pos = before;
-    if (CrossesWall(m.pos, m.waypoint, 0.5)) m.waypoint = ReachableWaypoint(m);
+    m.blocked_s += kDt;
+    if (m.blocked_s > M_PI / s.turn_rate_rps + 0.5 || CrossesWall(m.pos, m.waypoint, 0.5) ||
+        PassesWallEnd(m.pos, m.waypoint, 0.3)) {
+      m.waypoint = ReachableWaypoint(m);
+      m.blocked_s = 0;
+    }
+  } else {
+    m.blocked_s = 0;
   }
 
   double v = 0, w = 0;
@@ -344,6 +354,22 @@ void World::PlaceWalls() {
     p.colour = scene_.outdoor ? Bgr{120, 130, 150} : Bgr{200, 205, 210};
     panels_.push_back(p);
   }
+}
+
+// Whether the way from -> to passes within `margin` of a wall's free end on its way (nearest
+// somewhere past `from`: a walk standing by an end may still leave it). The walk's steps keep
+// 0.25 m from every wall, so a way that brushes an end is one the walk cannot take.
+bool World::PassesWallEnd(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
+                          double margin) const {
+  const Eigen::Vector2d d = to - from;
+  if (d.squaredNorm() < 1e-12) return false;
+  for (const auto& w : barriers_) {
+    for (const Eigen::Vector2d& e : {Eigen::Vector2d(w[0], w[1]), Eigen::Vector2d(w[2], w[3])}) {
+      const double u = Clamp((e - from).dot(d) / d.squaredNorm(), 0, 1);
+      if (u > 0 && (from + u * d - e).norm() < margin) return true;
+    }
+  }
+  return false;
 }
 
 // Whether the segment from -> to passes within `margin` of a wall, or ends that close to one.

@@ -124,6 +124,7 @@ class World {
   void PlaceWalls();
   void PlaceParked(Rng& rng);
   bool CrossesWall(const Eigen::Vector2d& from, const Eigen::Vector2d& to, double margin) const;
+  bool PassesWallEnd(const Eigen::Vector2d& from, const Eigen::Vector2d& to, double margin) const;
   size_t Index(double t, double* frac) const;
 
   const Scene& scene_;

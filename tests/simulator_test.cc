@@ -1206,15 +1206,24 @@ TEST(SceneFile, TheWalkKeepsToItsSideOfTheWalls) {
 }
 
 // A person leading a robot walks on. The walk drew every waypoint in the robot's view, so at
-// a dead end ahead of the robot it stood still for good (indoor-hard seed 6: 57 s of 60), and
+// a dead end ahead of the robot it stood still for good (indoor-hard seed 6: 57 s of 60);
 // where the robot came between it and its waypoint it stood pinned at the keep-off distance
-// until its 12 s segment ran out (open ground: over 5 s in 22 of 30 seeds of 120 s).
+// until its 12 s segment ran out (open ground: over 5 s in 22 of 30 seeds of 120 s); and a way
+// that brushed a counter stopped it for the same 12 s, again and again (24 of 30 seeds here).
 TEST(SceneFile, TheWalkNeitherStallsAtADeadEndNorAgainstTheRobot) {
-  for (const bool room : {true, false}) {
+  enum Ground { kRoom, kRoomWithCounters, kOpen };
+  for (const Ground ground : {kRoom, kRoomWithCounters, kOpen}) {
     Scene scene = SceneNamed("indoor");
-    if (room)
+    if (ground != kOpen)
       scene.walls = {
           {-3, -2.5, 9, -2.5}, {-3, 2.5, 9, 2.5}, {9, -2.5, 9, 2.5}, {-3, -2.5, -3, 2.5}};
+    // Counters with free ends, across the room and along it, clear of where the walk starts
+    // and 1 m or more from the walls (a narrower pocket still traps the walk, docs/scenes.md).
+    if (ground == kRoomWithCounters) {
+      scene.walls.push_back({5.5, -1, 5.5, 1});
+      scene.walls.push_back({6, 1.2, 7.5, 1.2});
+      scene.walls.push_back({0.5, -1.2, 2, -1.2});
+    }
     scene.stops_per_min = scene.sit_per_min = 0;  // any stillness is the walk's, not a pause
     for (uint64_t seed = 1; seed <= 30; ++seed) {
       const World world(scene, 120, seed, true);
@@ -1229,8 +1238,10 @@ TEST(SceneFile, TheWalkNeitherStallsAtADeadEndNorAgainstTheRobot) {
         longest = std::max(longest, t - still_since);
       }
       // Turning right round at a wall at 1.2 rad/s takes up to 2.6 s, and the slowest pace
-      // (0.3 m/s) covers 0.2 m in 0.7 s.
-      EXPECT_LT(longest, 4.0) << (room ? "room" : "open ground") << ", seed " << seed;
+      // (0.3 m/s) covers 0.2 m in 0.7 s; beside a counter a blocked walk may first turn as
+      // long (and 0.5 s more) toward a waypoint it then gives up.
+      const double bound = ground == kRoomWithCounters ? 2 * M_PI / 1.2 + 0.5 + 0.7 : 4.0;
+      EXPECT_LT(longest, bound) << "ground " << ground << ", seed " << seed;
     }
   }
 }
