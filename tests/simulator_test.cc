@@ -94,15 +94,21 @@ std::vector<std::vector<double>> TruthColumns(const std::string& path) {
   return rows;
 }
 
+// 2.5 s of a static robot's run without video: the closed-loop tests' baseline and options.
+SimulateOptions ShortLoopRunOptions() {
+  SimulateOptions o;
+  o.duration_s = 2.5;
+  o.seed = 4;
+  o.write_video = false;
+  return o;
+}
+
 TEST(Simulator, TheFollowingRobotSteersOnWhatItsEstimateSays) {
   Scene scene = SceneNamed("indoor");
   scene.clutter_props = 2;
   scene.search_rate_rps = 0;  // a lost robot stands (the search is the test below)
   TempDir dir;
-  SimulateOptions o;
-  o.duration_s = 2.5;
-  o.seed = 4;
-  o.write_video = false;
+  SimulateOptions o = ShortLoopRunOptions();
   Simulate(scene, o, dir.File("static"));
   // An estimate that never comes: the following robot stays where it is, and the person's walk
   // (relative to the robot) is the static robot's.
@@ -191,10 +197,7 @@ TEST(Simulator, ALostRobotTurnsInPlaceToSearch) {
   scene.search_after_s = 1.0;
   scene.search_rate_rps = 0.5;
   TempDir dir;
-  SimulateOptions o;
-  o.duration_s = 2.5;
-  o.seed = 4;
-  o.write_video = false;
+  SimulateOptions o = ShortLoopRunOptions();
   Simulate(scene, o, dir.File("static"));
   o.follow_robot = true;
   ScriptedSteering none(std::nullopt);
