@@ -151,8 +151,7 @@ Eigen::Vector2d World::NewWaypoint(Motion& m, bool any_bearing) const {
 Eigen::Vector2d World::ReachableWaypoint(Motion& m) const {
   const Eigen::Vector2d robot(m.robot.x, m.robot.y);
   auto blocked = [&](const Eigen::Vector2d& w) {
-    return CrossesWall(m.pos, w, 0.5) || PassesWallEnd(m.pos, w, 0.3) ||
-           DistanceToSegment(robot, m.pos, w) < scene_.range_min_m;
+    return WalledOff(m.pos, w) || DistanceToSegment(robot, m.pos, w) < scene_.range_min_m;
   };
   Eigen::Vector2d w = NewWaypoint(m, false);
   for (int tries = 0; tries < 50 && blocked(w); ++tries) w = NewWaypoint(m, false);
@@ -219,27 +218,24 @@ void World::StepMotion(Motion& m, const RobotCommand* command) {
   m.pos += m.speed * kDt * Dir(m.heading);
   m.phase += 2 * M_PI * m.speed * kDt / 1.3;  // a 1.3 m stride
   // Keep 1.5 - 8 m (by default) from the robot.
-  const Pose2& robot = m.robot;
-  const Eigen::Vector2d rel = m.pos - Eigen::Vector2d(robot.x, robot.y);
+  const Eigen::Vector2d robot_at(m.robot.x, m.robot.y);
+  const Eigen::Vector2d rel = m.pos - robot_at;
   const double r = rel.norm();
   if (r < s.range_min_m) {
-    m.pos = Eigen::Vector2d(robot.x, robot.y) + rel / r * s.range_min_m;
+    m.pos = robot_at + rel / r * s.range_min_m;
     // The robot has come between the person and the waypoint: walk on elsewhere rather than
     // press against it (the walk stood pinned at the keep-off until its 12 s segment ran out).
-    if (DistanceToSegment(Eigen::Vector2d(robot.x, robot.y), m.pos, m.waypoint) <
-        s.range_min_m - 0.1) {
+    if (DistanceToSegment(robot_at, m.pos, m.waypoint) < s.range_min_m - 0.1)
       m.waypoint = ReachableWaypoint(m);
-    }
   }
-  if (r > s.range_max_m) m.pos = Eigen::Vector2d(robot.x, robot.y) + rel / r * s.range_max_m;
+  if (r > s.range_max_m) m.pos = robot_at + rel / r * s.range_max_m;
   // A wall: stop and turn, towards a new waypoint if the one headed for cannot be reached (a
   // new one at every blocked step kept the heading wandering at the wall for seconds), or if
   // turning right round has not freed the way.
   if (!barriers_.empty() && CrossesWall(before, m.pos, 0.25)) {
     m.pos = before;
     m.blocked_s += kDt;
-    if (m.blocked_s > M_PI / s.turn_rate_rps + 0.5 || CrossesWall(m.pos, m.waypoint, 0.5) ||
-        PassesWallEnd(m.pos, m.waypoint, 0.3)) {
+    if (m.blocked_s > M_PI / s.turn_rate_rps + 0.5 || WalledOff(m.pos, m.waypoint)) {
       m.waypoint = ReachableWaypoint(m);
       m.blocked_s = 0;
     }
@@ -356,16 +352,23 @@ void World::PlaceWalls() {
   }
 }
 
+// Whether the walls keep the walk from the way from -> to: it crosses one, ends within 0.5 m of
+// one, or brushes a free end. The one test for a waypoint drawn and a waypoint kept.
+bool World::WalledOff(const Eigen::Vector2d& from, const Eigen::Vector2d& to) const {
+  return CrossesWall(from, to, 0.5) || PassesWallEnd(from, to, 0.3);
+}
+
 // Whether the way from -> to passes within `margin` of a wall's free end on its way (nearest
 // somewhere past `from`: a walk standing by an end may still leave it). The walk's steps keep
 // 0.25 m from every wall, so a way that brushes an end is one the walk cannot take.
 bool World::PassesWallEnd(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
                           double margin) const {
   const Eigen::Vector2d d = to - from;
-  if (d.squaredNorm() < 1e-12) return false;
+  const double dd = d.squaredNorm();
+  if (dd < 1e-12) return false;
   for (const auto& w : barriers_) {
     for (const Eigen::Vector2d& e : {Eigen::Vector2d(w[0], w[1]), Eigen::Vector2d(w[2], w[3])}) {
-      const double u = Clamp((e - from).dot(d) / d.squaredNorm(), 0, 1);
+      const double u = Clamp((e - from).dot(d) / dd, 0, 1);
       if (u > 0 && (from + u * d - e).norm() < margin) return true;
     }
   }

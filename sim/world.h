@@ -125,6 +125,7 @@ class World {
   void PlaceParked(Rng& rng);
   bool CrossesWall(const Eigen::Vector2d& from, const Eigen::Vector2d& to, double margin) const;
   bool PassesWallEnd(const Eigen::Vector2d& from, const Eigen::Vector2d& to, double margin) const;
+  bool WalledOff(const Eigen::Vector2d& from, const Eigen::Vector2d& to) const;
   size_t Index(double t, double* frac) const;
 
   const Scene& scene_;
