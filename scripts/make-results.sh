@@ -176,7 +176,7 @@ CPU=$(awk -F': ' '/model name/ { print $2; exit }' /proc/cpuinfo 2>/dev/null || 
   echo "  fixes ahead of it that are not the person (most likely the person's echo off a wall: the"
   echo "  shipped scenes have no other pods; not traced further)."
   echo "* With \`motion: constant_velocity\` the EKF lost the track for good in 2 of the 20 fused"
-  echo "  runs of this study (measured on its runs before 77137c1 changed the walk) at the default q,"
+  echo "  runs of this study (indoor 8 and outdoor 8; re-tracked at 891659a) at the default q,"
   echo "  carried through the robot to the mirror image, where"
   echo "  the sonar fits as well and nothing restarts it (4 of 20 before the EKF's restart;"
   echo "  docs/estimators.md)."
