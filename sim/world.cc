@@ -123,7 +123,10 @@ struct World::Motion {
   Eigen::Vector2d pos = Eigen::Vector2d::Zero(), waypoint = Eigen::Vector2d::Zero();
   double heading = 0, speed = 0, target_speed = 0, segment_time = 0, phase = 0;
   double blocked_s = 0;  // how long the walk's steps have been stopped by a wall
-  size_t k = 0;          // the next sample to store
+  // How near the robot the walk lets itself come on its way to the waypoint: the scene's
+  // range_min_m, less while a person the robot has cornered walks past it (ReachableWaypoint).
+  double keep_off_m = 0;
+  size_t k = 0;  // the next sample to store
 };
 
 Eigen::Vector2d World::NewWaypoint(Motion& m, bool any_bearing) const {
@@ -148,14 +151,29 @@ Eigen::Vector2d World::NewWaypoint(Motion& m, bool any_bearing) const {
 // robot, a van the person stands against), the person turns back, as one leading a robot does:
 // the waypoint is drawn at any bearing from the robot. Without that the walk stood still for
 // good at a dead end, and a robot following it stood too.
+//
+// Where the robot has cornered the person (against a wall, at the keep-off distance, every way
+// out passing nearer the robot), the person walks past it at arm's length, as people do: the
+// way may then pass as near as kPassRobotM. A walk nearer the robot than range_min_m (after
+// such a pass) takes no way that brings it nearer still, so the keep-off never jumps it away.
 Eigen::Vector2d World::ReachableWaypoint(Motion& m) const {
   const Eigen::Vector2d robot(m.robot.x, m.robot.y);
+  const double pass = std::min(kPassRobotM, scene_.range_min_m);
+  const double r = (m.pos - robot).norm();
+  double keep_off = r > scene_.range_min_m - 1e-6 ? scene_.range_min_m : std::max(pass, r);
+  // A walk held at the keep-off distance starts its way there: a way that leaves the robot is
+  // open (without the tolerance, rounding blocked every one, and the last draw was taken).
   auto blocked = [&](const Eigen::Vector2d& w) {
-    return WalledOff(m.pos, w) || DistanceToSegment(robot, m.pos, w) < scene_.range_min_m;
+    return WalledOff(m.pos, w) || DistanceToSegment(robot, m.pos, w) < keep_off - 1e-6;
   };
   Eigen::Vector2d w = NewWaypoint(m, false);
   for (int tries = 0; tries < 50 && blocked(w); ++tries) w = NewWaypoint(m, false);
   for (int tries = 0; tries < 50 && blocked(w); ++tries) w = NewWaypoint(m, true);
+  if (blocked(w)) {
+    keep_off = pass;
+    for (int tries = 0; tries < 50 && blocked(w); ++tries) w = NewWaypoint(m, true);
+  }
+  m.keep_off_m = keep_off;
   return w;
 }
 
@@ -171,6 +189,7 @@ World::Motion World::StartMotion(Rng& rng) {
   m.heading = m.rng.Uniform(-M_PI, M_PI);
   m.speed = m.rng.Uniform(s.speed_min_mps, s.speed_max_mps);
   m.target_speed = m.speed;
+  m.keep_off_m = s.range_min_m;
   m.waypoint = ReachableWaypoint(m);
   return m;
 }
@@ -217,18 +236,23 @@ void World::StepMotion(Motion& m, const RobotCommand* command) {
   const Eigen::Vector2d before = m.pos;
   m.pos += m.speed * kDt * Dir(m.heading);
   m.phase += 2 * M_PI * m.speed * kDt / 1.3;  // a 1.3 m stride
-  // Keep 1.5 - 8 m (by default) from the robot.
+  // Keep 1.5 - 8 m (by default) from the robot, or the pass's arm's length (ReachableWaypoint).
   const Eigen::Vector2d robot_at(m.robot.x, m.robot.y);
   const Eigen::Vector2d rel = m.pos - robot_at;
   const double r = rel.norm();
-  if (r < s.range_min_m) {
-    m.pos = robot_at + rel / r * s.range_min_m;
+  if (r < m.keep_off_m) {
+    m.pos = robot_at + rel / r * m.keep_off_m;
     // The robot has come between the person and the waypoint: walk on elsewhere rather than
     // press against it (the walk stood pinned at the keep-off until its 12 s segment ran out).
-    if (DistanceToSegment(robot_at, m.pos, m.waypoint) < s.range_min_m - 0.1)
+    if (DistanceToSegment(robot_at, m.pos, m.waypoint) < m.keep_off_m - 0.1)
       m.waypoint = ReachableWaypoint(m);
   }
-  if (r > s.range_max_m) m.pos = robot_at + rel / r * s.range_max_m;
+  if (r > s.range_max_m) {
+    m.pos = robot_at + rel / r * s.range_max_m;
+    // The robot has driven off and left the waypoint out of reach: walk on toward a new one
+    // rather than strain at the far limit (12 s beside a robot chasing a phantom).
+    if ((m.waypoint - robot_at).norm() > s.range_max_m - 0.1) m.waypoint = ReachableWaypoint(m);
+  }
   // A wall: stop and turn, towards a new waypoint if the one headed for cannot be reached (a
   // new one at every blocked step kept the heading wandering at the wall for seconds), or if
   // turning right round has not freed the way.
@@ -255,8 +279,13 @@ void World::StepMotion(Motion& m, const RobotCommand* command) {
   }
   const Eigen::Vector2d from(m.robot.x, m.robot.y),
       to = from + v * kDt * Eigen::Vector2d(std::cos(m.robot.yaw), std::sin(m.robot.yaw));
-  // The robot does not drive through a wall either: it stops short of one, and may turn.
-  if (barriers_.empty() || !CrossesWall(from, to, 0.3)) {
+  // The robot does not drive through a wall either: it stops short of one, and may turn. Nor
+  // does it drive nearer the person than the walk keeps from it (a safety stop: a robot steering
+  // on a wrong estimate drove into the person and pinned it against a van, outdoor-hard seed 5:
+  // 0.57 m apart for 45 s).
+  const double gap = (to - m.pos).norm();
+  const bool runs_down = gap < s.range_min_m && gap < (from - m.pos).norm();
+  if (!runs_down && (barriers_.empty() || !CrossesWall(from, to, 0.3))) {
     m.robot.x = to.x();
     m.robot.y = to.y();
   }

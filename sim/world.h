@@ -136,6 +136,8 @@ class World {
   // What the walker and the robot do not pass through: the walls and the parked occluders.
   std::vector<std::array<double, 4>> barriers_;
   static constexpr double kDt = 0.01;
+  // How near a person cornered by the robot walks past it: at arm's length, body to body.
+  static constexpr double kPassRobotM = 0.8;
   std::vector<PersonState> person_;  // every kDt
   std::vector<Pose2> robot_;
   struct HeightEvent {

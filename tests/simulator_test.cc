@@ -1249,5 +1249,42 @@ TEST(SceneFile, TheWalkNeitherStallsAtADeadEndNorAgainstTheRobot) {
   }
 }
 
+// A robot steering on a wrong estimate (here a phantom it chases, then a search in place) drove
+// into the person and pinned it against a wall or a van: outdoor-hard seed 5 stood 0.57 m from
+// the robot for 45 s; in indoor-hard seed 20 a person backed into the end of the room at the
+// keep-off distance stood 23 s, every way out passing nearer the robot than 1.5 m. Now the
+// robot stops short of the person, and a person cornered walks past it at arm's length.
+TEST(SceneFile, ARobotSteeredAstrayNeitherRunsThePersonDownNorPinsItToAWall) {
+  Scene scene = SceneNamed("indoor");
+  scene.walls = {{-3, -2.5, 9, -2.5}, {-3, 2.5, 9, 2.5}, {9, -2.5, 9, 2.5}, {-3, -2.5, -3, 2.5}};
+  scene.stops_per_min = scene.sit_per_min = 0;  // any stillness is the walk's, not a pause
+  const double duration = 120;
+  for (uint64_t seed = 1; seed <= 30; ++seed) {
+    World world(scene, duration, seed, true);
+    world.StartClosedLoop();
+    double still_since = 0, longest = 0, nearest = 1e9;
+    Eigen::Vector3d at = world.Person(0).pod_world;
+    for (double t = 0; t < duration; t += 0.05) {
+      // A phantom ahead that wanders from side to side for 8 s, then 4 s of turning in place.
+      const double phase = std::fmod(t + 3.0 * seed, 12.0);
+      const RobotCommand command =
+          phase < 8 ? FollowCommand(scene, Eigen::Vector3d(6, 2 * std::sin(0.37 * t + seed), 0))
+                    : RobotCommand{0, 0.6};
+      world.AdvanceTo(t, command);
+      const Eigen::Vector3d p = world.Person(t).pod_world;
+      const Pose2 r = world.Robot(t);
+      nearest = std::min(nearest, std::hypot(p.x() - r.x, p.y() - r.y));
+      if ((p - at).head<2>().norm() > 0.2) {
+        at = p;
+        still_since = t;
+      }
+      longest = std::max(longest, t - still_since);
+    }
+    // As in the walk's test above: turning right round, then the slowest pace over 0.2 m.
+    EXPECT_GE(nearest, 0.8 - 1e-9) << "seed " << seed;  // the pass's arm's length
+    EXPECT_LT(longest, 4.0) << "seed " << seed;
+  }
+}
+
 }  // namespace
 }  // namespace camsonar
