@@ -159,12 +159,13 @@ Eigen::Vector2d World::NewWaypoint(Motion& m, bool any_bearing) const {
 Eigen::Vector2d World::ReachableWaypoint(Motion& m) const {
   const Eigen::Vector2d robot(m.robot.x, m.robot.y);
   const double pass = std::min(kPassRobotM, scene_.range_min_m);
-  const double r = (m.pos - robot).norm();
-  double keep_off = r > scene_.range_min_m - 1e-6 ? scene_.range_min_m : std::max(pass, r);
   // A walk held at the keep-off distance starts its way there: a way that leaves the robot is
   // open (without the tolerance, rounding blocked every one, and the last draw was taken).
+  constexpr double kRoundingM = 1e-6;
+  const double r = (m.pos - robot).norm();
+  double keep_off = r > scene_.range_min_m - kRoundingM ? scene_.range_min_m : std::max(pass, r);
   auto blocked = [&](const Eigen::Vector2d& w) {
-    return WalledOff(m.pos, w) || DistanceToSegment(robot, m.pos, w) < keep_off - 1e-6;
+    return WalledOff(m.pos, w) || DistanceToSegment(robot, m.pos, w) < keep_off - kRoundingM;
   };
   Eigen::Vector2d w = NewWaypoint(m, false);
   for (int tries = 0; tries < 50 && blocked(w); ++tries) w = NewWaypoint(m, false);

@@ -1185,10 +1185,34 @@ TEST(Renderer, TextureOnClothesAndFloor) {
   EXPECT_GT(correlation, 0.8);
 }
 
+// A room 5 m wide along the robot's view, from 3 m behind it to 9 m out (the walk's tests).
+std::vector<std::array<double, 4>> FiveMetreRoom() {
+  return {{-3, -2.5, 9, -2.5}, {-3, 2.5, 9, 2.5}, {9, -2.5, 9, 2.5}, {-3, -2.5, -3, 2.5}};
+}
+
+// The longest the person has stood within 0.2 m of one spot, fed the pod's world position in
+// time order.
+class Standstill {
+ public:
+  void Add(double t, const Eigen::Vector3d& pod_world) {
+    if (!started_ || (pod_world - at_).head<2>().norm() > 0.2) {
+      started_ = true;
+      at_ = pod_world;
+      since_ = t;
+    }
+    longest_ = std::max(longest_, t - since_);
+  }
+  double longest() const { return longest_; }
+
+ private:
+  bool started_ = false;
+  Eigen::Vector3d at_ = Eigen::Vector3d::Zero();
+  double since_ = 0, longest_ = 0;
+};
+
 TEST(SceneFile, TheWalkKeepsToItsSideOfTheWalls) {
   Scene scene = SceneNamed("indoor");
-  // A room 5 m wide along the robot's view, from 3 m behind it to 9 m out.
-  scene.walls = {{-3, -2.5, 9, -2.5}, {-3, 2.5, 9, 2.5}, {9, -2.5, 9, 2.5}, {-3, -2.5, -3, 2.5}};
+  scene.walls = FiveMetreRoom();
   scene.leave_view_prob = 0.3;
   for (const bool follow : {false, true}) {
     const World world(scene, 120, 11, follow);
@@ -1217,9 +1241,7 @@ TEST(SceneFile, TheWalkNeitherStallsAtADeadEndNorAgainstTheRobot) {
   enum Ground { kRoom, kRoomWithCounters, kOpen };
   for (const Ground ground : {kRoom, kRoomWithCounters, kOpen}) {
     Scene scene = SceneNamed("indoor");
-    if (ground != kOpen)
-      scene.walls = {
-          {-3, -2.5, 9, -2.5}, {-3, 2.5, 9, 2.5}, {9, -2.5, 9, 2.5}, {-3, -2.5, -3, 2.5}};
+    if (ground != kOpen) scene.walls = FiveMetreRoom();
     // Counters with free ends, across the room and along it, clear of where the walk starts
     // and 1 m or more from the walls (a narrower pocket still traps the walk, docs/scenes.md).
     if (ground == kRoomWithCounters) {
@@ -1230,21 +1252,13 @@ TEST(SceneFile, TheWalkNeitherStallsAtADeadEndNorAgainstTheRobot) {
     scene.stops_per_min = scene.sit_per_min = 0;  // any stillness is the walk's, not a pause
     for (uint64_t seed = 1; seed <= 30; ++seed) {
       const World world(scene, 120, seed, true);
-      double still_since = 0, longest = 0;
-      Eigen::Vector3d at = world.Person(0).pod_world;
-      for (double t = 0; t < 120; t += 0.05) {
-        const Eigen::Vector3d p = world.Person(t).pod_world;
-        if ((p - at).head<2>().norm() > 0.2) {
-          at = p;
-          still_since = t;
-        }
-        longest = std::max(longest, t - still_since);
-      }
+      Standstill still;
+      for (double t = 0; t < 120; t += 0.05) still.Add(t, world.Person(t).pod_world);
       // Turning right round at a wall at 1.2 rad/s takes up to 2.6 s, and the slowest pace
       // (0.3 m/s) covers 0.2 m in 0.7 s; beside a counter a blocked walk may first turn as
       // long (and 0.5 s more) toward a waypoint it then gives up.
       const double bound = ground == kRoomWithCounters ? 2 * M_PI / 1.2 + 0.5 + 0.7 : 4.0;
-      EXPECT_LT(longest, bound) << "ground " << ground << ", seed " << seed;
+      EXPECT_LT(still.longest(), bound) << "ground " << ground << ", seed " << seed;
     }
   }
 }
@@ -1256,14 +1270,14 @@ TEST(SceneFile, TheWalkNeitherStallsAtADeadEndNorAgainstTheRobot) {
 // robot stops short of the person, and a person cornered walks past it at arm's length.
 TEST(SceneFile, ARobotSteeredAstrayNeitherRunsThePersonDownNorPinsItToAWall) {
   Scene scene = SceneNamed("indoor");
-  scene.walls = {{-3, -2.5, 9, -2.5}, {-3, 2.5, 9, 2.5}, {9, -2.5, 9, 2.5}, {-3, -2.5, -3, 2.5}};
+  scene.walls = FiveMetreRoom();
   scene.stops_per_min = scene.sit_per_min = 0;  // any stillness is the walk's, not a pause
   const double duration = 120;
   for (uint64_t seed = 1; seed <= 30; ++seed) {
     World world(scene, duration, seed, true);
     world.StartClosedLoop();
-    double still_since = 0, longest = 0, nearest = 1e9;
-    Eigen::Vector3d at = world.Person(0).pod_world;
+    Standstill still;
+    double nearest = 1e9;
     for (double t = 0; t < duration; t += 0.05) {
       // A phantom ahead that wanders from side to side for 8 s, then 4 s of turning in place.
       const double phase = std::fmod(t + 3.0 * seed, 12.0);
@@ -1274,15 +1288,11 @@ TEST(SceneFile, ARobotSteeredAstrayNeitherRunsThePersonDownNorPinsItToAWall) {
       const Eigen::Vector3d p = world.Person(t).pod_world;
       const Pose2 r = world.Robot(t);
       nearest = std::min(nearest, std::hypot(p.x() - r.x, p.y() - r.y));
-      if ((p - at).head<2>().norm() > 0.2) {
-        at = p;
-        still_since = t;
-      }
-      longest = std::max(longest, t - still_since);
+      still.Add(t, p);
     }
     // As in the walk's test above: turning right round, then the slowest pace over 0.2 m.
     EXPECT_GE(nearest, 0.8 - 1e-9) << "seed " << seed;  // the pass's arm's length
-    EXPECT_LT(longest, 4.0) << "seed " << seed;
+    EXPECT_LT(still.longest(), 4.0) << "seed " << seed;
   }
 }
 
