@@ -197,6 +197,61 @@ TEST(KcfTracker, OccludedFramesAreLostAndDoNotUpdateTheModel) {
   EXPECT_NEAR(back.z.y(), 121, 1.0);
 }
 
+// The target of Scene on a checked background, the bottom `hidden` fraction of its box behind a
+// grey occluder.
+cv::Mat PartlyHidden(double hidden) {
+  cv::Mat img(240, 320, CV_8UC3);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x)
+      img.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(80 + x / 8, 90 + 40 * ((x / 13 + y / 17) % 2), 100 + y / 8);
+  cv::Mat target(80, 40, CV_8UC3);
+  for (int y = 0; y < target.rows; ++y)
+    for (int x = 0; x < target.cols; ++x)
+      target.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(120 + 100 * std::sin(x / 3.0)),
+                                             static_cast<uchar>(60 + 120 * ((y / 10) % 2)), 200);
+  target.copyTo(img(cv::Rect(140, 80, 40, 80)));
+  const int h = static_cast<int>(80 * hidden);
+  if (h > 0) cv::rectangle(img, cv::Rect(130, 160 - h, 60, h), cv::Scalar(90, 90, 90), cv::FILLED);
+  return img;
+}
+
+// eq. (PCE) with relative thresholds: frames tracked but not learned from (a target partly
+// hidden for a long time) do not lower the reference while there is a prior, so a frame hidden
+// further is still lost. Without a prior the reference follows every tracked frame: nothing
+// else would re-find a walker whose view has faded.
+TEST(KcfTracker, WithAPriorFramesNotLearnedFromDoNotLowerTheLostThreshold) {
+  TrackerPrior prior;
+  prior.valid = true;
+  prior.uv = Eigen::Vector2d(160, 120);
+  prior.covariance = 25 * Eigen::Matrix2d::Identity();
+  for (const bool with_prior : {true, false}) {
+    TrackerOptions o;
+    o.people_detector = false;
+    KcfTracker t(o, CameraModel());
+    t.Init(PartlyHidden(0), {160, 120, 40, 80});
+    const TrackerPrior* p = with_prior ? &prior : nullptr;
+    double clear = 0, partly = 0;
+    for (int i = 0; i < 5; ++i) clear = t.Update(PartlyHidden(0), p).pce;
+    for (int i = 0; i < 25; ++i) {
+      const TrackerOutput out = t.Update(PartlyHidden(0.36), p);
+      EXPECT_FALSE(out.lost) << with_prior << " " << i;
+      partly = out.pce;
+    }
+    const TrackerOutput further = t.Update(PartlyHidden(0.45), p);
+    if (with_prior) {
+      // Tracked, not learned from: between the lost (0.5) and learning (0.6) ratios of the
+      // clear frames' PCE. The frame hidden further would pass half of theirs.
+      EXPECT_GT(partly, 0.5 * clear);
+      EXPECT_LT(partly, 0.6 * clear);
+      EXPECT_LT(further.pce, 0.5 * clear);
+      EXPECT_GT(further.pce, 0.5 * partly);
+    }
+    EXPECT_EQ(further.lost, with_prior)
+        << further.pce << " clear " << clear << " partly " << partly;
+  }
+}
+
 TEST(KcfTracker, PriorGateRefusesAFarDistractor) {
   CameraModel cam;
   KcfTracker t(TrackerOptions(), cam);

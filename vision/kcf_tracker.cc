@@ -630,7 +630,13 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
     }
     scale_ = std::clamp(out.sk, 0.2, 5.0);
     const bool learn = det.pce >= learn_threshold;  // eq. (PCE): no update under occlusion
-    if (det.pce >= lost_threshold) {
+    // The reference is the track's confident view. Without a prior it must also follow a view
+    // that fades as the walker turns (nothing else re-finds the walker), so every tracked frame
+    // counts. With a prior, frames the model does not learn from (partly hidden, or clutter
+    // held while the person is out of view) would drag the reference down with them: on a
+    // rendered run the lost threshold fell from 0.10 to the floor within 1.5 s of the person
+    // leaving the view, and the track then held the background for 10 s.
+    if (use_prior ? learn : det.pce >= lost_threshold) {
       recent_pce_.push_back(det.pce);
       if (static_cast<int>(recent_pce_.size()) > o_.pce_reference_frames)
         recent_pce_.erase(recent_pce_.begin());

@@ -58,11 +58,12 @@ struct TrackerOptions {
   double color_names_pca_rate = 0.15;
   double pce_threshold = 0.2;  // fixed mode: below it, no update and the frame is lost (eq. PCE)
   // Relative mode: the thresholds follow the track's own PCE, the median over its last
-  // pce_reference_frames tracked frames (started from the first update's): lost below
-  // pce_lost_ratio of it, no model update below pce_learn_ratio of it, never above
-  // pce_threshold nor below pce_floor. Real footage's response maps are flatter than rendered
-  // ones (clear frames: PCE 0.1-0.3 on PETS 2009 against 0.34-0.43 rendered), so one fixed
-  // value cannot serve both; the ratio to the track's own confident frames can.
+  // pce_reference_frames tracked frames (with a prior, frames the model learned from; started
+  // from the first update's): lost below pce_lost_ratio of it, no model update below
+  // pce_learn_ratio of it, never above pce_threshold nor below pce_floor. Real footage's
+  // response maps are flatter than rendered ones (clear frames: PCE 0.1-0.3 on PETS 2009
+  // against 0.34-0.43 rendered), so one fixed value cannot serve both; the ratio to the track's
+  // own confident frames can.
   bool pce_relative = true;
   double pce_lost_ratio = 0.5;
   // Without a prior, a detection between pce_weak_ratio and pce_lost_ratio of the reference
