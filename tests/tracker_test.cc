@@ -70,12 +70,8 @@ TEST(Fhog, HandComputedCellOfAHorizontalRamp) {
   for (int i = 27; i < 31; ++i) EXPECT_NEAR(f[i].at<float>(cy, cx), 0.2357f * 0.2f, 1e-5);
 }
 
-// A textured target on a smooth background, movable with sub-pixel precision.
-cv::Mat Scene(double cx, double cy, double scale = 1.0, bool occluded = false) {
-  cv::Mat img(240, 320, CV_8UC3);
-  for (int y = 0; y < img.rows; ++y)
-    for (int x = 0; x < img.cols; ++x)
-      img.at<cv::Vec3b>(y, x) = cv::Vec3b(80 + x / 8, 90, 100 + y / 8);
+// The textured 40 x 80 px target, drawn at `scale`.
+cv::Mat Target(double scale) {
   cv::Mat target(static_cast<int>(80 * scale), static_cast<int>(40 * scale), CV_8UC3);
   for (int y = 0; y < target.rows; ++y)
     for (int x = 0; x < target.cols; ++x) {
@@ -84,6 +80,16 @@ cv::Mat Scene(double cx, double cy, double scale = 1.0, bool occluded = false) {
           cv::Vec3b(static_cast<uchar>(120 + 100 * std::sin(u / 3.0)),
                     static_cast<uchar>(60 + 120 * ((static_cast<int>(v / 10)) % 2)), 200);
     }
+  return target;
+}
+
+// A textured target on a smooth background, movable with sub-pixel precision.
+cv::Mat Scene(double cx, double cy, double scale = 1.0, bool occluded = false) {
+  cv::Mat img(240, 320, CV_8UC3);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x)
+      img.at<cv::Vec3b>(y, x) = cv::Vec3b(80 + x / 8, 90, 100 + y / 8);
+  const cv::Mat target = Target(scale);
   const cv::Mat M =
       (cv::Mat_<double>(2, 3) << 1, 0, cx - target.cols / 2.0, 0, 1, cy - target.rows / 2.0);
   cv::Mat mask(target.size(), CV_8U, cv::Scalar(255)), warped_mask;
@@ -205,12 +211,7 @@ cv::Mat PartlyHidden(double hidden) {
     for (int x = 0; x < img.cols; ++x)
       img.at<cv::Vec3b>(y, x) =
           cv::Vec3b(80 + x / 8, 90 + 40 * ((x / 13 + y / 17) % 2), 100 + y / 8);
-  cv::Mat target(80, 40, CV_8UC3);
-  for (int y = 0; y < target.rows; ++y)
-    for (int x = 0; x < target.cols; ++x)
-      target.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(120 + 100 * std::sin(x / 3.0)),
-                                             static_cast<uchar>(60 + 120 * ((y / 10) % 2)), 200);
-  target.copyTo(img(cv::Rect(140, 80, 40, 80)));
+  Target(1.0).copyTo(img(cv::Rect(140, 80, 40, 80)));
   const int h = static_cast<int>(80 * hidden);
   if (h > 0) cv::rectangle(img, cv::Rect(130, 160 - h, 60, h), cv::Scalar(90, 90, 90), cv::FILLED);
   return img;
