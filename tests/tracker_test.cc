@@ -141,7 +141,12 @@ TEST(TrackerOptions, LoadsTheColorNamesReductionAndRefusesAnUnknownOne) {
     const TrackerOptions o = TrackerOptions::Load(dir + "/adaptive.yaml");
     EXPECT_EQ(o.color_names_reduction, ColorNamesReduction::kAdaptivePca);
     EXPECT_DOUBLE_EQ(o.color_names_pca_rate, 0.3);
+    EXPECT_TRUE(o.pce_reference_learned);
   }
+  std::ofstream(dir + "/every_frame.yaml") << "%YAML:1.0\npce_reference_learned: 0\n";
+  EXPECT_FALSE(TrackerOptions::Load(dir + "/every_frame.yaml").pce_reference_learned);
+  std::ofstream(dir + "/bad_bool.yaml") << "%YAML:1.0\npce_reference_learned: 2\n";
+  EXPECT_THROW(TrackerOptions::Load(dir + "/bad_bool.yaml"), InputError);
   std::ofstream(dir + "/bad.yaml") << "%YAML:1.0\ncolor_names_reduction: svd\n";
   EXPECT_THROW(TrackerOptions::Load(dir + "/bad.yaml"), InputError);
   std::ofstream(dir + "/bad_rate.yaml") << "%YAML:1.0\ncolor_names_pca_rate: 2\n";
@@ -221,6 +226,7 @@ cv::Mat PartlyHidden(double hidden) {
 // hidden for a long time) do not lower the reference while there is a prior, so a frame hidden
 // further is still lost. Without a prior the reference follows every tracked frame: nothing
 // else would re-find a walker whose view has faded.
+// pce_reference_learned: 0 restores the old rule, with a prior too.
 TEST(KcfTracker, WithAPriorFramesNotLearnedFromDoNotLowerTheLostThreshold) {
   TrackerPrior prior;
   prior.valid = true;
@@ -229,6 +235,15 @@ TEST(KcfTracker, WithAPriorFramesNotLearnedFromDoNotLowerTheLostThreshold) {
   for (const bool with_prior : {true, false}) {
     TrackerOptions o;
     o.people_detector = false;
+    if (with_prior) {
+      TrackerOptions every_frame = o;
+      every_frame.pce_reference_learned = false;
+      KcfTracker old_rule(every_frame, CameraModel());
+      old_rule.Init(PartlyHidden(0), {160, 120, 40, 80});
+      for (int i = 0; i < 5; ++i) old_rule.Update(PartlyHidden(0), &prior);
+      for (int i = 0; i < 25; ++i) old_rule.Update(PartlyHidden(0.36), &prior);
+      EXPECT_FALSE(old_rule.Update(PartlyHidden(0.45), &prior).lost);
+    }
     KcfTracker t(o, CameraModel());
     t.Init(PartlyHidden(0), {160, 120, 40, 80});
     const TrackerPrior* p = with_prior ? &prior : nullptr;

@@ -636,7 +636,7 @@ TrackerOutput KcfTracker::Update(const cv::Mat& frame, const TrackerPrior* prior
     // held while the person is out of view) would drag the reference down with them: on a
     // rendered run the lost threshold fell from 0.10 to the floor within 1.5 s of the person
     // leaving the view, and the track then held the background for 10 s.
-    if (use_prior ? learn : det.pce >= lost_threshold) {
+    if (use_prior && o_.pce_reference_learned ? learn : det.pce >= lost_threshold) {
       recent_pce_.push_back(det.pce);
       if (static_cast<int>(recent_pce_.size()) > o_.pce_reference_frames)
         recent_pce_.erase(recent_pce_.begin());

@@ -58,13 +58,19 @@ struct TrackerOptions {
   double color_names_pca_rate = 0.15;
   double pce_threshold = 0.2;  // fixed mode: below it, no update and the frame is lost (eq. PCE)
   // Relative mode: the thresholds follow the track's own PCE, the median over its last
-  // pce_reference_frames tracked frames (with a prior, frames the model learned from; started
-  // from the first update's): lost below pce_lost_ratio of it, no model update below
-  // pce_learn_ratio of it, never above pce_threshold nor below pce_floor. Real footage's
-  // response maps are flatter than rendered ones (clear frames: PCE 0.1-0.3 on PETS 2009
+  // pce_reference_frames tracked frames (with a prior, frames the model learned from:
+  // pce_reference_learned; started from the first update's): lost below pce_lost_ratio of it, no
+  // model update below pce_learn_ratio of it, never above pce_threshold nor below pce_floor. Real
+  // footage's response maps are flatter than rendered ones (clear frames: PCE 0.1-0.3 on PETS 2009
   // against 0.34-0.43 rendered), so one fixed value cannot serve both; the ratio to the track's
   // own confident frames can.
   bool pce_relative = true;
+  // With a prior, only frames the model learned from (pce_learn_ratio) enter the reference, so
+  // clutter held while the person is out of view does not lower the bar it must pass; without a
+  // prior every tracked frame does, to follow a walker's fading view. 0: every tracked frame
+  // with a prior too, as before 93153f4, which follows a wearer's posture change but also the
+  // background (docs/vision.md, "The PCE reference with a prior").
+  bool pce_reference_learned = true;
   double pce_lost_ratio = 0.5;
   // Without a prior, a detection between pce_weak_ratio and pce_lost_ratio of the reference
   // that no re-detection window beats may count as the person (tracked, no model update).
@@ -173,6 +179,7 @@ void TrackerOptions::VisitFields(TrackerOptions* o, Visitor* f) {
   f->Number("color_names_pca_rate", 0, 1, &o->color_names_pca_rate);
   f->Number("pce_threshold", 0, 1, &o->pce_threshold);
   f->Bool("pce_relative", &o->pce_relative);
+  f->Bool("pce_reference_learned", &o->pce_reference_learned);
   f->Number("pce_lost_ratio", 0, 1, &o->pce_lost_ratio);
   f->Number("pce_weak_ratio", 0, 1, &o->pce_weak_ratio);
   f->Number("pce_learn_ratio", 0, 1, &o->pce_learn_ratio);
