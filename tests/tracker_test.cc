@@ -222,6 +222,28 @@ cv::Mat PartlyHidden(double hidden) {
   return img;
 }
 
+// Five clear frames, 25 with the target 36% hidden, then one 45% hidden: the PCE of the last
+// clear frame, of the last partly hidden one, whether any partly hidden frame was lost, and the
+// frame hidden further.
+struct HidingSequence {
+  double clear = 0, partly = 0;
+  bool partly_lost = false;
+  TrackerOutput further;
+};
+HidingSequence RunHidingSequence(const TrackerOptions& o, const TrackerPrior* prior) {
+  KcfTracker t(o, CameraModel());
+  t.Init(PartlyHidden(0), {160, 120, 40, 80});
+  HidingSequence r;
+  for (int i = 0; i < 5; ++i) r.clear = t.Update(PartlyHidden(0), prior).pce;
+  for (int i = 0; i < 25; ++i) {
+    const TrackerOutput out = t.Update(PartlyHidden(0.36), prior);
+    r.partly_lost = r.partly_lost || out.lost;
+    r.partly = out.pce;
+  }
+  r.further = t.Update(PartlyHidden(0.45), prior);
+  return r;
+}
+
 // eq. (PCE) with relative thresholds: frames tracked but not learned from (a target partly
 // hidden for a long time) do not lower the reference while there is a prior, so a frame hidden
 // further is still lost. Without a prior the reference follows every tracked frame: nothing
@@ -232,39 +254,24 @@ TEST(KcfTracker, WithAPriorFramesNotLearnedFromDoNotLowerTheLostThreshold) {
   prior.valid = true;
   prior.uv = Eigen::Vector2d(160, 120);
   prior.covariance = 25 * Eigen::Matrix2d::Identity();
+  TrackerOptions o;
+  o.people_detector = false;
+  TrackerOptions every_frame = o;
+  every_frame.pce_reference_learned = false;
+  EXPECT_FALSE(RunHidingSequence(every_frame, &prior).further.lost);
   for (const bool with_prior : {true, false}) {
-    TrackerOptions o;
-    o.people_detector = false;
-    if (with_prior) {
-      TrackerOptions every_frame = o;
-      every_frame.pce_reference_learned = false;
-      KcfTracker old_rule(every_frame, CameraModel());
-      old_rule.Init(PartlyHidden(0), {160, 120, 40, 80});
-      for (int i = 0; i < 5; ++i) old_rule.Update(PartlyHidden(0), &prior);
-      for (int i = 0; i < 25; ++i) old_rule.Update(PartlyHidden(0.36), &prior);
-      EXPECT_FALSE(old_rule.Update(PartlyHidden(0.45), &prior).lost);
-    }
-    KcfTracker t(o, CameraModel());
-    t.Init(PartlyHidden(0), {160, 120, 40, 80});
-    const TrackerPrior* p = with_prior ? &prior : nullptr;
-    double clear = 0, partly = 0;
-    for (int i = 0; i < 5; ++i) clear = t.Update(PartlyHidden(0), p).pce;
-    for (int i = 0; i < 25; ++i) {
-      const TrackerOutput out = t.Update(PartlyHidden(0.36), p);
-      EXPECT_FALSE(out.lost) << with_prior << " " << i;
-      partly = out.pce;
-    }
-    const TrackerOutput further = t.Update(PartlyHidden(0.45), p);
+    const HidingSequence r = RunHidingSequence(o, with_prior ? &prior : nullptr);
+    EXPECT_FALSE(r.partly_lost) << with_prior;
     if (with_prior) {
       // Tracked, not learned from: between the lost (0.5) and learning (0.6) ratios of the
       // clear frames' PCE. The frame hidden further would pass half of theirs.
-      EXPECT_GT(partly, 0.5 * clear);
-      EXPECT_LT(partly, 0.6 * clear);
-      EXPECT_LT(further.pce, 0.5 * clear);
-      EXPECT_GT(further.pce, 0.5 * partly);
+      EXPECT_GT(r.partly, 0.5 * r.clear);
+      EXPECT_LT(r.partly, 0.6 * r.clear);
+      EXPECT_LT(r.further.pce, 0.5 * r.clear);
+      EXPECT_GT(r.further.pce, 0.5 * r.partly);
     }
-    EXPECT_EQ(further.lost, with_prior)
-        << further.pce << " clear " << clear << " partly " << partly;
+    EXPECT_EQ(r.further.lost, with_prior)
+        << r.further.pce << " clear " << r.clear << " partly " << r.partly;
   }
 }
 

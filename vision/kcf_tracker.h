@@ -68,8 +68,8 @@ struct TrackerOptions {
   // With a prior, only frames the model learned from (pce_learn_ratio) enter the reference, so
   // clutter held while the person is out of view does not lower the bar it must pass; without a
   // prior every tracked frame does, to follow a walker's fading view. 0: every tracked frame
-  // with a prior too, as before 93153f4, which follows a wearer's posture change but also the
-  // background (docs/vision.md, "The PCE reference with a prior").
+  // with a prior too, as before 93153f4: a wearer's change of posture is then followed, and so
+  // is the background (docs/vision.md, "The PCE reference with a prior").
   bool pce_reference_learned = true;
   double pce_lost_ratio = 0.5;
   // Without a prior, a detection between pce_weak_ratio and pce_lost_ratio of the reference
